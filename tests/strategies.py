@@ -1,0 +1,31 @@
+"""Hypothesis strategies over the model's valid input space."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import strategies as st
+
+from visco_gym.model import Material
+
+
+def log_uniform(lo: float, hi: float):
+    """Floats spread evenly over the decades between lo and hi."""
+    return st.floats(np.log10(lo), np.log10(hi)).map(lambda x: float(10.0**x))
+
+
+MODULI = log_uniform(1e3, 1e7)  # Pa
+TIMES = log_uniform(1e-3, 1e5)  # s
+FORCES = log_uniform(0.1, 100.0)  # N
+AGES = st.one_of(st.just(0.0), log_uniform(1e-4, 1e5))  # s
+
+
+@st.composite
+def materials(draw, max_branches: int = 6) -> Material:
+    """Random valid generalized Maxwell materials: 1-6 branches, 1 kPa-10 MPa, 1 ms-1e5 s."""
+    m = draw(st.integers(1, max_branches))
+    return Material(
+        e_inf=draw(MODULI),
+        e_branches=tuple(draw(MODULI) for _ in range(m)),
+        tau=tuple(draw(TIMES) for _ in range(m)),
+        nu=draw(st.floats(0.05, 0.495)),
+    )

@@ -1,0 +1,215 @@
+"""Grasp stiffness matrix and grasp-quality metrics G1-G3 (paper Eqs. 21-29).
+
+Planar model (the paper's, Fig. 1(d)): the grasp plane is x-z, rotation is about y and the
+object wrench is ``(f_x, f_z, m_y)``. A contact at ``p = (x, z)`` with inward unit normal ``n``
+and tangent ``t`` maps a small object displacement ``(dx, dz, dtheta)`` to the contact
+deformation ``(n . d, t . d, dtheta)`` with ``d = (dx, dz) + dtheta (z, -x)``; its stiffness is
+``J^T diag(K_n, K_t, K_m) J`` (Eq. 21) and the grasp stiffness is the sum over contacts (Eq. 26).
+
+Spatial model: a soft-finger contact transmits a normal force, two tangential forces and a torque
+about its normal, so each contact adds ``K_n j_n j_n^T + K_t (j_t1 j_t1^T + j_t2 j_t2^T) +
+K_m j_m j_m^T`` to a 6x6 matrix over the object twist ``(v, omega)``, with ``j = (u, p x u)`` for a
+force direction ``u`` and ``j_m = (0, n)``. It has no bending stiffness: the paper's planar model
+gives the in-plane rotation the torsional stiffness ``K_m``, the spatial one does not.
+
+All arrays broadcast over leading (batch) dimensions; the contact index is the last before the
+coordinate axis. Positions in m, moduli in N/m and N m/rad.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _checks
+
+
+def _unit_normals(normals: np.ndarray, dim: int) -> np.ndarray:
+    normals = _checks.as_array("normals", normals)
+    if normals.ndim < 2 or normals.shape[-1] != dim:
+        raise ValueError(f"normals must have shape (..., N, {dim}), got {normals.shape}")
+    norm = np.linalg.norm(normals, axis=-1)
+    bad = np.abs(norm - 1.0) > 1e-6
+    if bad.any():
+        raise ValueError(f"normals must be unit vectors, got norm {_checks._first_bad(norm, bad)}")
+    return normals
+
+
+def _positions(positions, dim: int) -> np.ndarray:
+    positions = _checks.as_array("positions", positions)
+    if positions.ndim < 2 or positions.shape[-1] != dim:
+        raise ValueError(f"positions must have shape (..., N, {dim}), got {positions.shape}")
+    return positions
+
+
+def _stiffnesses(k_n, k_t, k_m):
+    return (
+        _checks.non_negative("k_n", k_n),
+        _checks.non_negative("k_t", k_t),
+        _checks.non_negative("k_m", k_m),
+    )
+
+
+def planar_contact_jacobian(positions, normals) -> np.ndarray:
+    """Rows ``(normal, tangential, rotation)`` mapping ``(dx, dz, dtheta)`` to deformation.
+
+    ``positions`` and ``normals`` have shape ``(..., N, 2)`` as ``(x, z)``; returns
+    ``(..., N, 3, 3)``.
+    """
+    p = _positions(positions, 2)
+    n = _unit_normals(normals, 2)
+    p, n = np.broadcast_arrays(p, n)
+    x, z = p[..., 0], p[..., 1]
+    nx, nz = n[..., 0], n[..., 1]
+    tx, tz = -nz, nx
+    zero, one = np.zeros_like(x), np.ones_like(x)
+    rows = [
+        [nx, nz, nx * z - nz * x],
+        [tx, tz, tx * z - tz * x],
+        [zero, zero, one],
+    ]
+    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+def planar_grasp_stiffness(positions, normals, k_n, k_t, k_m) -> np.ndarray:
+    """Planar grasp stiffness ``K = sum_j J_j^T diag(K_n, K_t, K_m)_j J_j`` (Eqs. 21, 26).
+
+    Returns shape ``(..., 3, 3)``.
+
+    ``k_n, k_t, k_m`` have shape ``(..., N)`` (one value per contact) and broadcast with the
+    contact arrays of shape ``(..., N, 2)``.
+    """
+    jac = planar_contact_jacobian(positions, normals)
+    k_n, k_t, k_m = _stiffnesses(k_n, k_t, k_m)
+    jn, jt = jac[..., 0, :], jac[..., 1, :]
+    k = np.einsum("...c,...ci,...cj->...ij", k_n, jn, jn)
+    k = k + np.einsum("...c,...ci,...cj->...ij", k_t, jt, jt)
+    k[..., 2, 2] += np.sum(np.broadcast_to(k_m, jn.shape[:-1]), axis=-1)
+    return k
+
+
+def tangent_basis(normals) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit tangents ``t1, t2`` with ``(n, t1, t2)`` right-handed and orthonormal."""
+    n = _unit_normals(normals, 3)
+    helper = np.where((np.abs(n[..., 0]) < 0.9)[..., None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    t1 = np.cross(n, helper)
+    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
+    return t1, np.cross(n, t1)
+
+
+def spatial_grasp_stiffness(positions, normals, k_n, k_t, k_m) -> np.ndarray:
+    """Spatial soft-finger grasp stiffness over the object twist ``(v, omega)``, (..., 6, 6).
+
+    ``positions`` and ``normals`` (inward, unit) have shape ``(..., N, 3)``; ``k_n, k_t, k_m``
+    shape ``(..., N)``. The tangential stiffness is isotropic in the tangent plane.
+    """
+    p = _positions(positions, 3)
+    n = _unit_normals(normals, 3)
+    p, n = np.broadcast_arrays(p, n)
+    k_n, k_t, k_m = _stiffnesses(k_n, k_t, k_m)
+    t1, t2 = tangent_basis(n)
+
+    def row(u):
+        return np.concatenate([u, np.cross(p, u)], axis=-1)
+
+    jm = np.concatenate([np.zeros_like(n), n], axis=-1)
+    k = np.einsum("...c,...ci,...cj->...ij", k_n, row(n), row(n))
+    for t in (t1, t2):
+        k = k + np.einsum("...c,...ci,...cj->...ij", k_t, row(t), row(t))
+    return k + np.einsum("...c,...ci,...cj->...ij", k_m, jm, jm)
+
+
+def _safe_divide(num: np.ndarray, den: np.ndarray) -> np.ndarray:
+    """num / den, and 0 where den == 0 (a zero pivot of a PSD matrix has a zero row)."""
+    return np.divide(num, den, out=np.zeros(np.broadcast(num, den).shape), where=den != 0)
+
+
+def _planar_pivots(k: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pivots ``d1, d2, d3`` of the symmetric elimination ``K = L diag(d) L^T`` of 3x3 matrices.
+
+    ``det K = d1 d2 d3`` and ``det K_FF = d1 d2``. Unlike the cofactor expansion, elimination of
+    a positive semi-definite matrix loses only ~eps * cond(K) in relative accuracy.
+    """
+    k00, k01, k02 = k[..., 0, 0], k[..., 0, 1], k[..., 0, 2]
+    l10, l20 = _safe_divide(k01, k00), _safe_divide(k02, k00)
+    s11 = k[..., 1, 1] - k01 * l10
+    s12 = k[..., 1, 2] - k01 * l20
+    s22 = k[..., 2, 2] - k02 * l20
+    d3 = s22 - s12 * _safe_divide(s12, s11)
+    return k00, s11, d3
+
+
+def _check_stiffness_matrix(k) -> np.ndarray:
+    k = _checks.as_array("K", k)
+    if k.ndim < 2 or k.shape[-2:] not in ((3, 3), (6, 6)):
+        raise ValueError(
+            f"K must have shape (..., 3, 3) (planar) or (..., 6, 6) (spatial), got {k.shape}"
+        )
+    asym = np.abs(k - np.swapaxes(k, -1, -2)).max(axis=(-1, -2))
+    scale = np.abs(k).max(axis=(-1, -2))
+    bad = asym > 1e-9 * scale
+    if bad.any():
+        raise ValueError(
+            "K must be symmetric (a grasp stiffness matrix is); largest asymmetry "
+            f"{_checks._first_bad(asym, bad)}"
+        )
+    return k
+
+
+def _require_psd(smallest: np.ndarray, k: np.ndarray) -> None:
+    """Reject matrices with a clearly negative pivot or eigenvalue (beyond rounding)."""
+    bad = smallest < -1e-9 * np.abs(k).max(axis=(-1, -2))
+    if bad.any():
+        raise ValueError(
+            "K must be positive semi-definite (the stiffness of a passive grasp is); found a "
+            f"negative pivot/eigenvalue {_checks._first_bad(smallest, bad)}"
+        )
+
+
+def _ratio(num: np.ndarray, den: np.ndarray) -> np.ndarray:
+    if ((num == 0) & (den == 0)).any():
+        raise ValueError("G3 is undefined: both the force and the moment blocks of K are singular")
+    return np.divide(num, den, out=np.full(np.broadcast(num, den).shape, np.inf), where=den > 0)
+
+
+def grasp_metrics(k) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Grasp-quality metrics ``(G1, G2, G3)`` of grasp stiffness matrices (Eqs. 27-29).
+
+    ``k`` has shape ``(..., 3, 3)`` (planar: force block ``(f_x, f_z)``, moment block ``m_y``) or
+    ``(..., 6, 6)`` (spatial: forces then moments) and must be symmetric positive semi-definite,
+    as every grasp stiffness is, so its singular values are its eigenvalues.
+
+    - ``G1``: geometric mean of all singular values of K (Eq. 27), ``|det K|^(1/n)``.
+    - ``G2 = sqrt(sigma_min(K_FF) sigma_min(K_MM))`` (Eq. 28): the weakest force and moment
+      directions.
+    - ``G3``: geometric mean of the singular values of K_FF over that of K_MM (Eq. 29; the
+      paper's denominator index n^F is a typo for n^M). Infinite if K_MM is singular.
+
+    Units: G1 mixes N/m and N m/rad as the paper does; G2 is sqrt(N/m * N m/rad); G3 is
+    (N/m) / (N m/rad).
+    """
+    k = _check_stiffness_matrix(k)
+    if k.shape[-1] == 3:
+        # Symmetric elimination without pivoting is stable for the positive semi-definite
+        # matrices of grasps; a negative pivot reveals any other input.
+        d1, d2, d3 = _planar_pivots(k)
+        _require_psd(np.minimum(np.minimum(d1, d2), d3), k)
+        g1 = np.cbrt(np.abs(d1 * d2 * d3))
+        a, b, d = k[..., 0, 0], k[..., 0, 1], k[..., 1, 1]
+        det_ff = np.abs(d1 * d2)
+        sigma_max_ff = np.abs(0.5 * (a + d)) + np.hypot(0.5 * (a - d), b)
+        # det / sigma_max avoids the cancellation of (tr - sqrt(disc)) / 2 for the small one.
+        sigma_min_ff = np.divide(
+            det_ff, sigma_max_ff, out=np.zeros_like(det_ff), where=sigma_max_ff > 0
+        )
+        k_mm = np.abs(k[..., 2, 2])
+        g2 = np.sqrt(sigma_min_ff * k_mm)
+        g3 = _ratio(np.sqrt(det_ff), k_mm)
+        return g1, g2, g3
+    eig = np.linalg.eigvalsh(k)
+    _require_psd(eig[..., 0], k)
+    g1 = np.cbrt(np.sqrt(np.abs(np.prod(eig, axis=-1))))
+    s_ff = np.abs(np.linalg.eigvalsh(k[..., :3, :3]))
+    s_mm = np.abs(np.linalg.eigvalsh(k[..., 3:, 3:]))
+    g2 = np.sqrt(s_ff.min(axis=-1) * s_mm.min(axis=-1))
+    g3 = _ratio(np.cbrt(np.prod(s_ff, axis=-1)), np.cbrt(np.prod(s_mm, axis=-1)))
+    return g1, g2, g3

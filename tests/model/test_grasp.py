@@ -164,3 +164,14 @@ def test_singular_moment_block_gives_infinite_g3():
 def test_indefinite_matrix_is_rejected(k):
     with pytest.raises(ValueError, match="positive semi-definite"):
         grasp_metrics(k)
+
+
+@given(st.integers(0, 2**32 - 1), st.integers(1, 5))
+def test_planar_stiffness_equals_eq21_jacobian_form(seed, n):
+    """The per-entry hot path equals sum_j J_j^T diag(K_n, K_t, K_m) J_j built from Eq. 21."""
+    from visco_gym.model import planar_contact_jacobian
+
+    pos, nrm, ks = _random_planar_grasp(np.random.default_rng(seed), n)
+    jac = planar_contact_jacobian(pos, nrm)
+    expected = sum(jac[c].T @ np.diag([k[c] for k in ks]) @ jac[c] for c in range(n))
+    assert np.allclose(planar_grasp_stiffness(pos, nrm, *ks), expected, rtol=1e-12, atol=1e-12)

@@ -144,10 +144,12 @@ def three_finger_contacts(theta, radius=0.04) -> tuple[np.ndarray, np.ndarray]:
             f"fingertip 1; got {_checks._first_bad(theta, outside)}"
         )
     r = _checks.positive("radius", radius)
-    phi = np.stack(
-        np.broadcast_arrays(np.pi / 2, 1.5 * np.pi - theta, 1.5 * np.pi + theta), axis=-1
+    # (sin phi, cos phi) at phi = pi/2, 3pi/2 -+ theta, written exactly.
+    cos, sin = np.cos(theta), np.sin(theta)
+    one, zero = np.ones_like(theta), np.zeros_like(theta)
+    direction = np.stack(
+        [np.stack([one, zero], -1), np.stack([-cos, -sin], -1), np.stack([-cos, sin], -1)], axis=-2
     )
-    direction = np.stack([np.sin(phi), np.cos(phi)], axis=-1)
     return np.asarray(r)[..., None, None] * direction, -direction
 
 

@@ -27,7 +27,7 @@ def _unit_normals(normals: np.ndarray, dim: int) -> np.ndarray:
     normals = _checks.as_array("normals", normals)
     if normals.ndim < 2 or normals.shape[-1] != dim:
         raise ValueError(f"normals must have shape (..., N, {dim}), got {normals.shape}")
-    norm = np.linalg.norm(normals, axis=-1)
+    norm = np.sqrt(np.einsum("...i,...i->...", normals, normals))
     bad = np.abs(norm - 1.0) > 1e-6
     if bad.any():
         raise ValueError(f"normals must be unit vectors, got norm {_checks._first_bad(norm, bad)}")
@@ -70,20 +70,43 @@ def planar_contact_jacobian(positions, normals) -> np.ndarray:
     return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
 
 
+def _contact_major(a: np.ndarray) -> np.ndarray:
+    """Move the contact axis (last) to the front, contiguous, so per-contact rows are fast."""
+    return np.ascontiguousarray(np.moveaxis(a, -1, 0))
+
+
 def planar_grasp_stiffness(positions, normals, k_n, k_t, k_m) -> np.ndarray:
     """Planar grasp stiffness ``K = sum_j J_j^T diag(K_n, K_t, K_m)_j J_j`` (Eqs. 21, 26).
 
-    Returns shape ``(..., 3, 3)``.
-
-    ``k_n, k_t, k_m`` have shape ``(..., N)`` (one value per contact) and broadcast with the
-    contact arrays of shape ``(..., N, 2)``.
+    ``positions`` and ``normals`` (inward, unit) have shape ``(..., N, 2)`` as ``(x, z)``;
+    ``k_n, k_t, k_m`` have shape ``(..., N)`` (one value per contact) and broadcast with them.
+    Returns shape ``(..., 3, 3)``. Same map as :func:`planar_contact_jacobian`, written out per
+    entry because these batches are the hot path of the analytic environments.
     """
-    jac = planar_contact_jacobian(positions, normals)
+    p = _positions(positions, 2)
+    n = _unit_normals(normals, 2)
     k_n, k_t, k_m = _stiffnesses(k_n, k_t, k_m)
-    jn, jt = jac[..., 0, :], jac[..., 1, :]
-    k = np.einsum("...c,...ci,...cj->...ij", k_n, jn, jn)
-    k = k + np.einsum("...c,...ci,...cj->...ij", k_t, jt, jt)
-    k[..., 2, 2] += np.sum(np.broadcast_to(k_m, jn.shape[:-1]), axis=-1)
+    shape = np.broadcast_shapes(p.shape[:-1], n.shape[:-1], k_n.shape, k_t.shape, k_m.shape)
+    x, z, nx, nz, k_n, k_t, k_m = (
+        _contact_major(np.broadcast_to(a, shape))
+        for a in (p[..., 0], p[..., 1], n[..., 0], n[..., 1], k_n, k_t, k_m)
+    )
+    # Rows of J: u = (n_x, n_z, l_n) for the normal, v = (-n_z, n_x, l_t) for the tangent.
+    l_n = nx * z - nz * x
+    l_t = -(nz * z + nx * x)
+    kn_nx, kn_nz, kn_ln = k_n * nx, k_n * nz, k_n * l_n
+    kt_nx, kt_nz, kt_lt = k_t * nx, k_t * nz, k_t * l_t
+    entries = {
+        (0, 0): kn_nx * nx + kt_nz * nz,
+        (0, 1): (kn_nx - kt_nx) * nz,
+        (0, 2): kn_nx * l_n - kt_nz * l_t,
+        (1, 1): kn_nz * nz + kt_nx * nx,
+        (1, 2): kn_nz * l_n + kt_nx * l_t,
+        (2, 2): kn_ln * l_n + kt_lt * l_t + k_m,
+    }
+    k = np.empty((*shape[:-1], 3, 3))
+    for (i, j), per_contact in entries.items():
+        k[..., i, j] = k[..., j, i] = per_contact.sum(axis=0)
     return k
 
 
@@ -144,7 +167,8 @@ def _check_stiffness_matrix(k) -> np.ndarray:
         raise ValueError(
             f"K must have shape (..., 3, 3) (planar) or (..., 6, 6) (spatial), got {k.shape}"
         )
-    asym = np.abs(k - np.swapaxes(k, -1, -2)).max(axis=(-1, -2))
+    upper = np.triu_indices(k.shape[-1], 1)
+    asym = np.abs(k[..., upper[0], upper[1]] - k[..., upper[1], upper[0]]).max(axis=-1)
     scale = np.abs(k).max(axis=(-1, -2))
     bad = asym > 1e-9 * scale
     if bad.any():

@@ -1,0 +1,185 @@
+"""``visco-gym`` command line: ``figures`` and ``metrics`` (later: demo, train, evaluate).
+
+Errors in what the user typed end with a one-line message and exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .model import CREEP_DEFINITIONS, VHB4910, Material, instantaneous_elastic
+from .model.cases import LOADINGS, single_finger, three_finger, two_finger
+
+
+def _load_material(spec: str | None) -> Material:
+    """A material from a YAML file path, or VHB 4910 by default."""
+    if spec is None:
+        return VHB4910
+    import yaml
+
+    path = Path(spec)
+    if not path.is_file():
+        raise ValueError(f"--material: no such file {spec!r}")
+    return Material.from_dict(yaml.safe_load(path.read_text()))
+
+
+def _figures(args) -> int:
+    from . import figures
+
+    start = time.perf_counter()
+
+    def progress(name):
+        print(f"  {name}", file=sys.stderr, flush=True)
+
+    print(f"writing figures ({args.creep} creep) to {args.out}", file=sys.stderr)
+    paths = figures.write_all(args.out, args.creep, args.only, progress)
+    pngs = [p for p in paths if p.suffix == ".png"]
+    elapsed = time.perf_counter() - start
+    print(f"{len(pngs)} figures, {len(paths) - len(pngs)} CSV files in {elapsed:.1f} s")
+    return 0
+
+
+def _value(values: list[float] | None):
+    """One number stays a number, several become an array (they broadcast)."""
+    if values is None:
+        return None
+    return values[0] if len(values) == 1 else np.array(values)
+
+
+def _plain(x):
+    """JSON-ready numbers; infinities become the strings "inf"/"-inf" (JSON has no inf)."""
+    x = np.asarray(x, dtype=float)
+    if x.ndim:
+        return [_plain(v) for v in x]
+    return float(x) if np.isfinite(x) else str(float(x))
+
+
+def _metrics(args) -> int:
+    material = _load_material(args.material)
+    t, f_n = _value(args.time), _value(args.force)
+    common = {
+        "loading": args.loading,
+        "creep": args.creep,
+        "preload": _value(args.preload),
+        "gamma": _value(args.gamma),
+        "r_f": args.r_f,
+    }
+    inputs = {"t_s": t, "f_n_N": f_n, **common}
+    if args.case == "single":
+        values = single_finger(t, f_n, material=material, r_b=args.r_b, **common)
+        names = ("K_n_N_per_m", "K_t_N_per_m", "K_m_Nm_per_rad")
+        inputs["r_b"] = args.r_b
+    elif args.case == "two-finger":
+        if args.offset is None:
+            raise ValueError("--offset is required for the two-finger case")
+        offset = _value(args.offset)
+        values = two_finger(
+            offset, t, f_n, half_width=args.half_width, materials=[material] * 2, **common
+        )
+        names = ("G1", "G2", "G3")
+        inputs.update(offset_m=offset, half_width_m=args.half_width)
+    else:
+        if args.theta is None:
+            raise ValueError("--theta is required for the three-finger case")
+        theta = _value(args.theta)
+        mats = [material] * 3
+        if args.mismatch:
+            elastic = instantaneous_elastic(material, args.creep)
+            mats = [material, elastic, elastic]
+        values = three_finger(theta, t, f_n, radius=args.radius, materials=mats, **common)
+        names = ("G1", "G2", "G3")
+        inputs.update(theta_rad=theta, radius_m=args.radius, mismatch=args.mismatch)
+
+    out = {
+        "case": args.case,
+        "material": material.name,
+        "inputs": {k: _plain(v) if not isinstance(v, str | bool) else v for k, v in inputs.items()},
+    }
+    out.update({name: _plain(v) for name, v in zip(names, values, strict=True)})
+    print(json.dumps(out, indent=2 if args.pretty else None))
+    return 0
+
+
+def _floats(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="visco-gym",
+        description="Time-aware grasping with viscoelastic fingertips (Li & Ma model).",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    fig = sub.add_parser("figures", help="regenerate the paper's simulated figures (PNG + CSV)")
+    fig.add_argument("--out", required=True, type=Path, help="output folder")
+    fig.add_argument(
+        "--creep", choices=CREEP_DEFINITIONS, default="exact", help="creep-modulus definition"
+    )
+    fig.add_argument(
+        "--only", nargs="+", metavar="FIG", help="only these figures (e.g. fig02 fig10b)"
+    )
+    fig.set_defaults(run=_figures)
+
+    met = sub.add_parser(
+        "metrics",
+        help="evaluate one case of Section III and print JSON",
+        description="Evaluate a case; every numeric option takes one value or several (broadcast).",
+    )
+    met.add_argument("case", choices=("single", "two-finger", "three-finger"))
+    met.add_argument(
+        "--time",
+        "-t",
+        nargs="+",
+        type=_floats,
+        default=[0.0],
+        help="time since the lift or closing, s",
+    )
+    met.add_argument(
+        "--force", "-f", nargs="+", type=_floats, default=[5.0], help="normal force per finger, N"
+    )
+    met.add_argument("--loading", choices=LOADINGS, default="loaded")
+    met.add_argument("--creep", choices=CREEP_DEFINITIONS, default="exact")
+    met.add_argument(
+        "--preload", nargs="+", type=_floats, default=[0.0], help="normal-force hold before t, s"
+    )
+    met.add_argument(
+        "--gamma", nargs="+", type=_floats, default=[1.0], help="viscosity coefficient (Eq. 11)"
+    )
+    met.add_argument("--offset", nargs="+", type=_floats, help="two-finger: contact offset X, m")
+    met.add_argument(
+        "--half-width", type=_floats, default=0.03, help="two-finger: object half width, m"
+    )
+    met.add_argument("--theta", nargs="+", type=_floats, help="three-finger: angle theta, rad")
+    met.add_argument("--radius", type=_floats, default=0.04, help="three-finger: sphere radius, m")
+    met.add_argument("--mismatch", action="store_true", help="three-finger: fingertips 2-3 elastic")
+    met.add_argument("--r-f", type=_floats, default=0.1, help="fingertip radius of curvature, m")
+    met.add_argument(
+        "--r-b", type=_floats, default=float("inf"), help="single: object radius, m (inf: flat)"
+    )
+    met.add_argument("--material", help="YAML file of a fingertip material (default VHB 4910)")
+    met.add_argument("--pretty", action="store_true", help="indent the JSON")
+    met.set_defaults(run=_metrics)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except (ValueError, RuntimeError) as exc:
+        parser.exit(2, f"visco-gym {args.command}: error: {exc}\n")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -127,6 +127,14 @@ def test_compliance_limits():
     assert np.all(c > 0)
 
 
+def test_branch_times_equal_to_rounding_are_one_branch():
+    # found by hypothesis: relaxation rates one ulp apart left no float between the poles
+    close = Material(1e3, (1e3, 1e3), (1.0, 0.9999999999999998), 0.25)
+    merged = Material(1e3, (2e3,), (1.0,), 0.25)
+    t = np.logspace(-3, 3, 30)
+    assert np.allclose(close.creep_compliance(t), merged.creep_compliance(t), rtol=1e-14)
+
+
 def test_identical_branch_times_merge_exactly():
     split = Material(1e5, (1e5, 2e5, 3e5), (1.0, 1.0, 5.0), 0.3)
     merged = Material(1e5, (3e5, 3e5), (1.0, 5.0), 0.3)
@@ -169,7 +177,10 @@ def test_kelvin_chain_exact_limit_reproduces_compliance():
 @given(materials())
 def test_kelvin_chain_eq_6_8_converges_to_exact_random(material):
     chain = material.kelvin_chain(eta0=1e-6)
-    assert chain.moduli.size == len(set(material.tau)) + 1
+    # m + 1 elements, m counting branches with equal times (to rounding) once
+    taus = np.sort(material.tau)
+    clearly_distinct = 1 + int(np.sum(np.diff(taus) > 1e-12 * taus[1:]))
+    assert clearly_distinct + 1 <= chain.moduli.size <= len(set(material.tau)) + 1
     assert np.all(chain.moduli > 0) and np.all(chain.times > 0)
     rel = np.abs(chain.compliance(T_KELVIN) / material.creep_compliance(T_KELVIN) - 1)
     assert rel.max() < 1e-6

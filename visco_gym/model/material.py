@@ -55,15 +55,24 @@ class KelvinChain(NamedTuple):
 
 
 def _branch_arrays(e_branches, tau) -> tuple[np.ndarray, np.ndarray]:
-    """Sort branches by relaxation rate and merge branches with identical times (exact)."""
+    """Sort branches by relaxation rate; merge branches whose rates agree to rounding.
+
+    Rates within a few ulps of each other are the same branch to machine precision (their
+    exponentials agree to the last bits at any time), and merging them keeps every interval
+    between consecutive rates wide enough to hold a root of the secular equation.
+    """
     rates = 1.0 / np.asarray(tau, dtype=float)
     moduli = np.asarray(e_branches, dtype=float)
     order = np.argsort(rates)
     rates, moduli = rates[order], moduli[order]
-    unique_rates, inverse = np.unique(rates, return_inverse=True)
-    merged = np.zeros(unique_rates.shape)
-    np.add.at(merged, inverse, moduli)
-    return unique_rates, merged
+    merged_rates, merged_moduli = [], []
+    for rate, modulus in zip(rates, moduli, strict=True):
+        if merged_rates and rate - merged_rates[-1] <= 8 * np.finfo(float).eps * rate:
+            merged_moduli[-1] += modulus
+        else:
+            merged_rates.append(float(rate))
+            merged_moduli.append(float(modulus))
+    return np.array(merged_rates), np.array(merged_moduli)
 
 
 def _secular_roots(
@@ -290,10 +299,12 @@ class Material:
         return self._compliance(t)
 
     def _compliance(self, t: np.ndarray) -> np.ndarray:
+        # J(t) = 1/E_g + sum c_k (1 - exp(-lambda_k t)): exact at t = 0, a sum of non-decreasing
+        # terms (so J is monotone to the last bit) and free of cancellation at small t.
         lam, c = self.creep_spectrum
-        out = np.full(t.shape, 1.0 / self.e_inf)
+        out = np.full(t.shape, 1.0 / self.e_glassy)
         for lam_k, c_k in zip(lam, c, strict=True):
-            out -= c_k * np.exp(-lam_k * t)
+            out -= c_k * np.expm1(-lam_k * t)
         return out
 
     def g(self, t, creep: str = "exact") -> np.ndarray:

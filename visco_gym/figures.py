@@ -56,6 +56,9 @@ class Figure:
     note: str = ""
 
 
+LOADING_PHRASE = {"loaded": "tangential and torsional loads", "normal": "normal load only"}
+
+
 def _times(t_max: float = 10.0, n: int = 201) -> np.ndarray:
     return np.linspace(0.0, t_max, n)
 
@@ -140,7 +143,7 @@ def fig05(creep: str = "exact") -> Figure:
 def _fig06(loading: str, key: str, creep: str) -> Figure:
     t = _times()
     series = {f"F_n = {f:g} N": (t, two_finger(0.0, t, f, loading, creep=creep)) for f in FORCES}
-    what = "tangential and torsional loads" if loading == "loaded" else "normal load only"
+    what = LOADING_PHRASE[loading]
     return Figure(
         key,
         f"Fig. 6({key[-1]}): two-finger grasp metrics over time, {what} (X = 0)",
@@ -200,7 +203,7 @@ def _fig08(loading: str, key: str, creep: str) -> Figure:
     series = {
         f"t = {t:g} s": (1e3 * x, two_finger(x, t, 5.0, loading, creep=creep)) for t in SNAPSHOTS
     }
-    what = "tangential and torsional loads" if loading == "loaded" else "normal force only"
+    what = LOADING_PHRASE[loading]
     return Figure(
         key,
         f"Fig. 8({key[-1]}): two-finger metrics against offset X, {what} (F_n = 5 N)",
@@ -230,7 +233,7 @@ def _fig09(loading: str, key: str, creep: str) -> Figure:
         f"t = {t:g} s": (np.degrees(THETA), three_finger(THETA, t, 5.0, loading, creep=creep))
         for t in SNAPSHOTS
     }
-    what = "tangential and torsional loads" if loading == "loaded" else "normal load only"
+    what = LOADING_PHRASE[loading]
     return Figure(
         key,
         f"Fig. 9({key[-1]}): three-finger metrics against theta, {what} (F_n = 5 N)",

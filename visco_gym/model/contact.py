@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _checks
+from ._backend import NUMPY
 from .material import Material
 
 
@@ -119,9 +120,7 @@ def contact_stiffness(
     creep = _checks.creep_definition(creep)
     t_n, t_t, t_m = _ages(t_n, t_t, t_m)
     gamma = _checks.positive("gamma", gamma)
-    a0 = hertz_radius(material, f_n, r_f, r_b, creep)
-    nu = material.nu
-    e0 = material.initial_modulus(creep)
+    f_n = _checks.positive("f_n", f_n)
 
     # Ages often coincide (Eqs. 16-18: all equal; Eqs. 19-20: two are zero): evaluate g once each.
     cache: dict[int, np.ndarray] = {}
@@ -139,13 +138,27 @@ def contact_stiffness(
     elif t_m is not t_t and np.array_equal(t_m, t_t):
         t_m = t_t
     g_n, g_t, g_m = g_of(t_n), g_of(t_t), g_of(t_m)
+    radius = effective_radius(r_f, r_b)
+    k_n, k_t, k_m = stiffness_from_g(material, creep, f_n, radius, g_n, g_t, g_m)
+    shape = np.broadcast_shapes(np.shape(k_n), np.shape(k_t), np.shape(k_m))
+    return tuple(
+        np.asarray(k) if np.shape(k) == shape else np.broadcast_to(k, shape).copy()
+        for k in (k_n, k_t, k_m)
+    )
 
-    a = a0 / np.sqrt(g_n)  # Eq. 14
+
+def stiffness_from_g(material: Material, creep: str, f_n, radius, g_n, g_t, g_m, xp=NUMPY):
+    """Kernel of :func:`contact_stiffness` given the effect-function values at the three ages.
+
+    No validation: callers pass checked forces, radii and ``g = g(age / gamma)`` values. Works on
+    numpy arrays or Python floats (``xp``).
+    """
+    nu = material.nu
+    e0 = material.initial_modulus(creep)
+    a0 = xp.cbrt(3.0 * (1.0 - nu**2) * f_n * radius / (4.0 * e0))  # Eq. 15
+    a = a0 / xp.sqrt(g_n)  # Eq. 14
     shear0 = e0 / (2.0 * (1.0 + nu))
     k_n = 2.0 * a * (e0 * g_n) / (1.0 - nu**2)
     k_t = 4.0 * a * (shear0 * g_t) / (2.0 - nu)
     k_m = (16.0 / 3.0) * a**3 * (shear0 * g_m)
-    shape = np.broadcast_shapes(k_n.shape, k_t.shape, k_m.shape)
-    return tuple(
-        k if k.shape == shape else np.broadcast_to(k, shape).copy() for k in (k_n, k_t, k_m)
-    )
+    return k_n, k_t, k_m

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _checks
+from ._backend import NUMPY
 
 
 def _unit_normals(normals: np.ndarray, dim: int) -> np.ndarray:
@@ -75,39 +76,62 @@ def _contact_major(a: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.moveaxis(a, -1, 0))
 
 
+PlanarEntries = tuple  # (k00, k01, k02, k11, k12, k22) of a symmetric 3x3 grasp stiffness
+
+
+def planar_entries(contacts, xp=NUMPY) -> PlanarEntries:
+    """Kernel of :func:`planar_grasp_stiffness`: the six distinct entries of K (Eqs. 21, 26).
+
+    ``contacts`` iterates over ``(x, z, n_x, n_z, K_n, K_t, K_m)`` per contact, each a float or an
+    array of the batch shape. No validation. Rows of each contact's J: ``u = (n_x, n_z, l_n)``
+    for the normal and ``v = (-n_z, n_x, l_t)`` for the tangent, the rotation row ``(0, 0, 1)``.
+    """
+    k00 = k01 = k02 = k11 = k12 = k22 = 0.0
+    for x, z, nx, nz, k_n, k_t, k_m in contacts:
+        l_n = nx * z - nz * x
+        l_t = -(nz * z + nx * x)
+        kn_nx, kn_nz = k_n * nx, k_n * nz
+        kt_nx, kt_nz = k_t * nx, k_t * nz
+        k00 = k00 + kn_nx * nx + kt_nz * nz
+        k01 = k01 + (kn_nx - kt_nx) * nz
+        k02 = k02 + kn_nx * l_n - kt_nz * l_t
+        k11 = k11 + kn_nz * nz + kt_nx * nx
+        k12 = k12 + kn_nz * l_n + kt_nx * l_t
+        k22 = k22 + k_n * l_n * l_n + k_t * l_t * l_t + k_m
+    return k00, k01, k02, k11, k12, k22
+
+
+def planar_matrix(entries: PlanarEntries) -> np.ndarray:
+    """The (..., 3, 3) matrix of six planar entries."""
+    k00, k01, k02, k11, k12, k22 = np.broadcast_arrays(
+        *(np.asarray(e, dtype=float) for e in entries)
+    )
+    k = np.empty((*k00.shape, 3, 3))
+    for (i, j), v in zip(_UPPER3, (k00, k01, k02, k11, k12, k22), strict=True):
+        k[..., i, j] = k[..., j, i] = v
+    return k
+
+
+_UPPER3 = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+
+
 def planar_grasp_stiffness(positions, normals, k_n, k_t, k_m) -> np.ndarray:
     """Planar grasp stiffness ``K = sum_j J_j^T diag(K_n, K_t, K_m)_j J_j`` (Eqs. 21, 26).
 
     ``positions`` and ``normals`` (inward, unit) have shape ``(..., N, 2)`` as ``(x, z)``;
     ``k_n, k_t, k_m`` have shape ``(..., N)`` (one value per contact) and broadcast with them.
     Returns shape ``(..., 3, 3)``. Same map as :func:`planar_contact_jacobian`, written out per
-    entry because these batches are the hot path of the analytic environments.
+    entry (:func:`planar_entries`) because these batches are the hot path of the environments.
     """
     p = _positions(positions, 2)
     n = _unit_normals(normals, 2)
     k_n, k_t, k_m = _stiffnesses(k_n, k_t, k_m)
     shape = np.broadcast_shapes(p.shape[:-1], n.shape[:-1], k_n.shape, k_t.shape, k_m.shape)
-    x, z, nx, nz, k_n, k_t, k_m = (
+    columns = (
         _contact_major(np.broadcast_to(a, shape))
         for a in (p[..., 0], p[..., 1], n[..., 0], n[..., 1], k_n, k_t, k_m)
     )
-    # Rows of J: u = (n_x, n_z, l_n) for the normal, v = (-n_z, n_x, l_t) for the tangent.
-    l_n = nx * z - nz * x
-    l_t = -(nz * z + nx * x)
-    kn_nx, kn_nz, kn_ln = k_n * nx, k_n * nz, k_n * l_n
-    kt_nx, kt_nz, kt_lt = k_t * nx, k_t * nz, k_t * l_t
-    entries = {
-        (0, 0): kn_nx * nx + kt_nz * nz,
-        (0, 1): (kn_nx - kt_nx) * nz,
-        (0, 2): kn_nx * l_n - kt_nz * l_t,
-        (1, 1): kn_nz * nz + kt_nx * nx,
-        (1, 2): kn_nz * l_n + kt_nx * l_t,
-        (2, 2): kn_ln * l_n + kt_lt * l_t + k_m,
-    }
-    k = np.empty((*shape[:-1], 3, 3))
-    for (i, j), per_contact in entries.items():
-        k[..., i, j] = k[..., j, i] = per_contact.sum(axis=0)
-    return k
+    return planar_matrix(planar_entries(zip(*columns, strict=True)))
 
 
 def tangent_basis(normals) -> tuple[np.ndarray, np.ndarray]:
@@ -141,24 +165,51 @@ def spatial_grasp_stiffness(positions, normals, k_n, k_t, k_m) -> np.ndarray:
     return k + np.einsum("...c,...ci,...cj->...ij", k_m, jm, jm)
 
 
-def _safe_divide(num: np.ndarray, den: np.ndarray) -> np.ndarray:
-    """num / den, and 0 where den == 0 (a zero pivot of a PSD matrix has a zero row)."""
-    return np.divide(num, den, out=np.zeros(np.broadcast(num, den).shape), where=den != 0)
-
-
-def _planar_pivots(k: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Pivots ``d1, d2, d3`` of the symmetric elimination ``K = L diag(d) L^T`` of 3x3 matrices.
+def planar_pivots(entries: PlanarEntries, xp=NUMPY):
+    """Pivots ``d1, d2, d3`` of the symmetric elimination ``K = L diag(d) L^T`` (3x3).
 
     ``det K = d1 d2 d3`` and ``det K_FF = d1 d2``. Unlike the cofactor expansion, elimination of
-    a positive semi-definite matrix loses only ~eps * cond(K) in relative accuracy.
+    a positive semi-definite matrix loses only ~eps * cond(K) in relative accuracy. A zero pivot
+    of a PSD matrix comes with a zero row, hence the safe division.
     """
-    k00, k01, k02 = k[..., 0, 0], k[..., 0, 1], k[..., 0, 2]
-    l10, l20 = _safe_divide(k01, k00), _safe_divide(k02, k00)
-    s11 = k[..., 1, 1] - k01 * l10
-    s12 = k[..., 1, 2] - k01 * l20
-    s22 = k[..., 2, 2] - k02 * l20
-    d3 = s22 - s12 * _safe_divide(s12, s11)
-    return k00, s11, d3
+    k00, k01, k02, k11, k12, k22 = entries
+    l10, l20 = xp.safe_divide(k01, k00), xp.safe_divide(k02, k00)
+    s11 = k11 - k01 * l10
+    s12 = k12 - k01 * l20
+    s22 = k22 - k02 * l20
+    return k00, s11, s22 - s12 * xp.safe_divide(s12, s11)
+
+
+def planar_metrics(entries: PlanarEntries, pivots=None, xp=NUMPY):
+    """Kernel of :func:`grasp_metrics` for planar K given its six entries (and pivots)."""
+    k00, k01, _, k11, _, k22 = entries
+    d1, d2, d3 = planar_pivots(entries, xp) if pivots is None else pivots
+    g1 = xp.cbrt(xp.abs(d1 * d2 * d3))
+    det_ff = xp.abs(d1 * d2)
+    sigma_max_ff = xp.abs(0.5 * (k00 + k11)) + xp.hypot(0.5 * (k00 - k11), k01)
+    # det / sigma_max avoids the cancellation of (tr - sqrt(disc)) / 2 for the small one.
+    sigma_min_ff = xp.safe_divide(det_ff, sigma_max_ff)
+    k_mm = xp.abs(k22)
+    g2 = xp.sqrt(sigma_min_ff * k_mm)
+    return g1, g2, xp.divide_or_inf(xp.sqrt(det_ff), k_mm)
+
+
+def planar_solve(entries: PlanarEntries, w, xp=NUMPY):
+    """Displacement ``K^-1 w`` (Cramer's rule) of a non-singular planar K for a wrench w."""
+    k00, k01, k02, k11, k12, k22 = entries
+    w0, w1, w2 = w
+    c00 = k11 * k22 - k12 * k12
+    c01 = k02 * k12 - k01 * k22
+    c02 = k01 * k12 - k02 * k11
+    c11 = k00 * k22 - k02 * k02
+    c12 = k01 * k02 - k00 * k12
+    c22 = k00 * k11 - k01 * k01
+    det = k00 * c00 + k01 * c01 + k02 * c02
+    return (
+        (c00 * w0 + c01 * w1 + c02 * w2) / det,
+        (c01 * w0 + c11 * w1 + c12 * w2) / det,
+        (c02 * w0 + c12 * w1 + c22 * w2) / det,
+    )
 
 
 def _check_stiffness_matrix(k) -> np.ndarray:
@@ -189,10 +240,9 @@ def _require_psd(smallest: np.ndarray, k: np.ndarray) -> None:
         )
 
 
-def _ratio(num: np.ndarray, den: np.ndarray) -> np.ndarray:
-    if ((num == 0) & (den == 0)).any():
+def _require_defined_g3(det_ff: np.ndarray, det_mm: np.ndarray) -> None:
+    if ((det_ff == 0) & (det_mm == 0)).any():
         raise ValueError("G3 is undefined: both the force and the moment blocks of K are singular")
-    return np.divide(num, den, out=np.full(np.broadcast(num, den).shape, np.inf), where=den > 0)
 
 
 def grasp_metrics(k) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -215,25 +265,18 @@ def grasp_metrics(k) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if k.shape[-1] == 3:
         # Symmetric elimination without pivoting is stable for the positive semi-definite
         # matrices of grasps; a negative pivot reveals any other input.
-        d1, d2, d3 = _planar_pivots(k)
-        _require_psd(np.minimum(np.minimum(d1, d2), d3), k)
-        g1 = np.cbrt(np.abs(d1 * d2 * d3))
-        a, b, d = k[..., 0, 0], k[..., 0, 1], k[..., 1, 1]
-        det_ff = np.abs(d1 * d2)
-        sigma_max_ff = np.abs(0.5 * (a + d)) + np.hypot(0.5 * (a - d), b)
-        # det / sigma_max avoids the cancellation of (tr - sqrt(disc)) / 2 for the small one.
-        sigma_min_ff = np.divide(
-            det_ff, sigma_max_ff, out=np.zeros_like(det_ff), where=sigma_max_ff > 0
-        )
-        k_mm = np.abs(k[..., 2, 2])
-        g2 = np.sqrt(sigma_min_ff * k_mm)
-        g3 = _ratio(np.sqrt(det_ff), k_mm)
-        return g1, g2, g3
+        entries = tuple(k[..., i, j] for i, j in _UPPER3)
+        pivots = planar_pivots(entries)
+        _require_psd(np.minimum(np.minimum(pivots[0], pivots[1]), pivots[2]), k)
+        _require_defined_g3(np.abs(pivots[0] * pivots[1]), np.abs(entries[5]))
+        return planar_metrics(entries, pivots)
     eig = np.linalg.eigvalsh(k)
     _require_psd(eig[..., 0], k)
     g1 = np.cbrt(np.sqrt(np.abs(np.prod(eig, axis=-1))))
     s_ff = np.abs(np.linalg.eigvalsh(k[..., :3, :3]))
     s_mm = np.abs(np.linalg.eigvalsh(k[..., 3:, 3:]))
     g2 = np.sqrt(s_ff.min(axis=-1) * s_mm.min(axis=-1))
-    g3 = _ratio(np.cbrt(np.prod(s_ff, axis=-1)), np.cbrt(np.prod(s_mm, axis=-1)))
+    num, den = np.cbrt(np.prod(s_ff, axis=-1)), np.cbrt(np.prod(s_mm, axis=-1))
+    _require_defined_g3(num, den)
+    g3 = NUMPY.divide_or_inf(num, den)
     return g1, g2, g3

@@ -31,6 +31,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import _checks
+from ._backend import NUMPY
 
 
 class KelvinChain(NamedTuple):
@@ -298,14 +299,17 @@ class Material:
         t = _checks.non_negative("t", t)
         return self._compliance(t)
 
-    def _compliance(self, t: np.ndarray) -> np.ndarray:
+    def _compliance(self, t, xp=NUMPY):
         # J(t) = 1/E_g + sum c_k (1 - exp(-lambda_k t)): exact at t = 0, a sum of non-decreasing
         # terms (so J is monotone to the last bit) and free of cancellation at small t.
-        lam, c = self.creep_spectrum
-        out = np.full(t.shape, 1.0 / self.e_glassy)
-        for lam_k, c_k in zip(lam, c, strict=True):
-            out -= c_k * np.expm1(-lam_k * t)
+        out = (1.0 / self.e_glassy) * xp.ones_like(t)
+        for lam_k, c_k in self._spectrum_floats:
+            out = out - c_k * xp.expm1(-lam_k * t)
         return out
+
+    @cached_property
+    def _spectrum_floats(self) -> tuple[tuple[float, float], ...]:
+        return tuple((float(lam), float(c)) for lam, c in zip(*self.creep_spectrum, strict=True))
 
     def g(self, t, creep: str = "exact") -> np.ndarray:
         """Viscoelastic effect function ``g(t) = E(t) / E_0`` (Eqs. 9-11), dimensionless.
@@ -320,13 +324,14 @@ class Material:
         t = _checks.non_negative("t", t)
         return self._g(t, creep)
 
-    def _g(self, t: np.ndarray, creep: str) -> np.ndarray:
+    def _g(self, t, creep: str, xp=NUMPY):
+        """Kernel of :meth:`g` on validated ages, for either backend."""
         if self.is_elastic:
-            return np.ones(t.shape)
-        compliance = self._compliance(t)
+            return xp.ones_like(t)
+        compliance = self._compliance(t, xp)
         if creep == "exact":
             return (1.0 / self.e_glassy) / compliance
-        return np.where(t == 0.0, 1.0, 1.0 / (1.0 + self.e_inf * compliance))
+        return xp.where(t == 0.0, 1.0, 1.0 / (1.0 + self.e_inf * compliance))
 
     def creep_modulus(self, t, creep: str = "exact") -> np.ndarray:
         """Creep modulus ``E(t) = E_0 g(t)`` (Eq. 9), Pa; ``E_0`` as :meth:`initial_modulus`."""

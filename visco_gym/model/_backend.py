@@ -30,6 +30,8 @@ class _Scalar:
     maximum = staticmethod(max)
     cos = staticmethod(math.cos)
     sin = staticmethod(math.sin)
+    log = staticmethod(math.log)
+    floor = staticmethod(math.floor)
     inf = math.inf
 
     @staticmethod
@@ -52,6 +54,15 @@ class _Scalar:
         return a / -b if b < 0 else math.inf
 
     @staticmethod
+    def interval(a, b):
+        """The interval of s with a + b s >= 0, as (low, high); empty when low > high."""
+        if b > 0:
+            return -a / b, math.inf
+        if b < 0:
+            return -math.inf, a / -b
+        return (-math.inf, math.inf) if a >= 0 else (math.inf, -math.inf)
+
+    @staticmethod
     def ones_like(x):
         return 1.0
 
@@ -69,6 +80,8 @@ class _Numpy:
     maximum = staticmethod(np.maximum)
     cos = staticmethod(np.cos)
     sin = staticmethod(np.sin)
+    log = staticmethod(np.log)
+    floor = staticmethod(np.floor)
     where = staticmethod(np.where)
     inf = np.inf
 
@@ -89,6 +102,14 @@ class _Numpy:
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
         out = np.full(np.broadcast_shapes(a.shape, b.shape), np.inf)
         return np.divide(a, -b, out=out, where=b < 0)
+
+    @staticmethod
+    def interval(a, b):
+        a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+        low = np.divide(-a, b, out=np.full(a.shape, -np.inf), where=b > 0)
+        high = np.divide(a, -b, out=np.full(a.shape, np.inf), where=b < 0)
+        infeasible = (b == 0) & (a < 0)
+        return np.where(infeasible, np.inf, low), np.where(infeasible, -np.inf, high)
 
     @staticmethod
     def ones_like(x):

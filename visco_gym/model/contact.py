@@ -155,10 +155,16 @@ def stiffness_from_g(material: Material, creep: str, f_n, radius, g_n, g_t, g_m,
     """
     nu = material.nu
     e0 = material.initial_modulus(creep)
-    a0 = xp.cbrt(3.0 * (1.0 - nu**2) * f_n * radius / (4.0 * e0))  # Eq. 15
-    a = a0 / xp.sqrt(g_n)  # Eq. 14
+    a = contact_radius_from_g(material, creep, f_n, radius, g_n, xp)
     shear0 = e0 / (2.0 * (1.0 + nu))
     k_n = 2.0 * a * (e0 * g_n) / (1.0 - nu**2)
     k_t = 4.0 * a * (shear0 * g_t) / (2.0 - nu)
     k_m = (16.0 / 3.0) * a**3 * (shear0 * g_m)
     return k_n, k_t, k_m
+
+
+def contact_radius_from_g(material: Material, creep: str, f_n, radius, g_n, xp=NUMPY):
+    """Contact radius ``a = a_0 / sqrt(g(t_n))`` (Eqs. 14-15), m; kernel without validation."""
+    e0 = material.initial_modulus(creep)
+    a0 = xp.cbrt(3.0 * (1.0 - material.nu**2) * f_n * radius / (4.0 * e0))
+    return a0 / xp.sqrt(g_n)

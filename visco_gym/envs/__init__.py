@@ -1,0 +1,5 @@
+"""Gymnasium environments of the visco-gym tasks (registered by ``import visco_gym``)."""
+
+from .analytic import AnalyticEnv, AnalyticVectorEnv, PreloadAnalyticEnv, PreloadAnalyticVectorEnv
+
+__all__ = ["AnalyticEnv", "AnalyticVectorEnv", "PreloadAnalyticEnv", "PreloadAnalyticVectorEnv"]

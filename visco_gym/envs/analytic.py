@@ -1,0 +1,253 @@
+"""Analytic environments: the tasks of :mod:`visco_gym.tasks` computed with the model, no simulator.
+
+:class:`AnalyticEnv` runs one episode at a time on Python floats; :class:`AnalyticVectorEnv`
+steps N episodes at once on numpy arrays. Both only connect a task definition (sampling,
+observation, transition, reward) to Gymnasium's interfaces: the physics lives in the task.
+
+Random numbers are counter-based (:mod:`visco_gym.tasks.rng`): the vector environment seeded
+with ``s`` reproduces single environments seeded with ``s, s + 1, ...`` bit for bit.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
+
+from ..model._backend import NUMPY, SCALAR
+from ..tasks.preload import PreloadTask
+from ..tasks.rng import seed_from_generator, uniforms_array, uniforms_scalar
+
+
+def check_action(action, space: gym.spaces.Box, batch: int | None = None):
+    """Validate an action: NaN/inf is a ValueError; out of bounds is clipped and flagged.
+
+    Returns ``(clipped float64 action, clipped flag)`` (per environment for a batch).
+    """
+    shape = space.shape if batch is None else (batch, *space.shape)
+    try:
+        a = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be numeric with shape {shape}, got {action!r}") from None
+    if a.shape != shape:
+        if a.size == int(np.prod(shape)):
+            a = a.reshape(shape)
+        else:
+            raise ValueError(f"action must have shape {shape}, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"action must be finite, got {a.tolist()!r}")
+    clipped = np.clip(a, space.low, space.high)
+    flag = clipped != a
+    return clipped, (flag.any() if batch is None else flag.reshape(batch, -1).any(axis=1))
+
+
+class AnalyticEnv(gym.Env):
+    """A task as a Gymnasium environment, computed analytically (one episode, Python floats).
+
+    ``config``: a YAML path or mapping (defaults in ``configs/envs/``); ``**overrides`` by
+    top-level or dotted key. ``info`` after a step carries the metrics G1-G3, survival, the
+    contact ages, time used, every reward term and ``action_clipped``.
+    """
+
+    metadata = {"render_modes": []}
+    task_class: type = PreloadTask
+
+    def __init__(self, config=None, render_mode=None, **overrides):
+        if render_mode is not None:
+            raise ValueError(
+                f"render_mode: analytic environments do not render, got {render_mode!r}"
+            )
+        self.task = self.task_class(config, **overrides)
+        self.observation_space = self.task.observation_space
+        self.action_space = self.task.action_space
+        self._key: int | None = None
+        self._episode = -1
+        self._params: dict | None = None
+        self._state: dict | None = None
+
+    def _observation(self) -> np.ndarray:
+        obs = np.array(self.task.observe(self._params, self._state, SCALAR), dtype=np.float32)
+        return np.clip(obs, -1.0, 1.0)  # guards float32 rounding at the bounds only
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None:
+            self._key, self._episode = int(seed), 0
+        elif self._key is None:
+            self._key, self._episode = seed_from_generator(self.np_random), 0
+        else:
+            self._episode += 1
+        u = uniforms_scalar(self._key, self._episode, self.task.random_slots)
+        self._params = self.task.sample(u)
+        self._state = self.task.initial_state(self._params, SCALAR)
+        return self._observation(), {"task": dict(self._params)}
+
+    def step(self, action):
+        if self._params is None:
+            raise RuntimeError("call reset() before step()")
+        unit, clipped = check_action(action, self.action_space)
+        state, reward, terminated, truncated, info = self.task.transition(
+            self._params, self._state, unit.tolist(), SCALAR
+        )
+        info["action_clipped"] = bool(clipped)
+        if terminated or truncated:
+            obs = self._observation()
+            self._params = None  # a finished episode takes no more steps
+        else:
+            self._state = state
+            obs = self._observation()
+        return obs, float(reward), bool(terminated), bool(truncated), info
+
+
+def _stack_info(info: dict, num_envs: int, mask: np.ndarray) -> dict:
+    """Gymnasium's vector-info layout: each key an array over envs plus a ``_key`` mask."""
+    out = {}
+    for key, value in info.items():
+        arr = np.asarray(value)
+        out[key] = np.broadcast_to(arr, (num_envs,)).copy() if arr.ndim == 0 else arr
+        out[f"_{key}"] = mask
+    return out
+
+
+class AnalyticVectorEnv(gym.vector.VectorEnv):
+    """N episodes of a task stepped together with numpy (``make_vec(..., "vector_entry_point")``).
+
+    ``autoreset_mode``: ``"NextStep"`` (Gymnasium's default) or ``"SameStep"``.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+    task_class: type = PreloadTask
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        config=None,
+        autoreset_mode="NextStep",
+        render_mode=None,
+        **overrides,
+    ):
+        if not isinstance(num_envs, int | np.integer) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if render_mode is not None:
+            raise ValueError(
+                f"render_mode: analytic environments do not render, got {render_mode!r}"
+            )
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            raise ValueError(
+                f"autoreset_mode must be 'NextStep' or 'SameStep', got {autoreset_mode!r}"
+            ) from None
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ValueError(
+                f"autoreset_mode must be 'NextStep' or 'SameStep', got {autoreset_mode!r}"
+            )
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self.autoreset_mode = mode
+        self.num_envs = int(num_envs)
+        self.task = self.task_class(config, **overrides)
+        self.single_observation_space = self.task.observation_space
+        self.single_action_space = self.task.action_space
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._keys = np.zeros(self.num_envs, dtype=np.uint64)
+        self._episodes = np.zeros(self.num_envs, dtype=np.uint64)
+        self._params: dict | None = None
+        self._state: dict | None = None
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+
+    # --- episodes -------------------------------------------------------------------------------
+    def _sample(self, index: np.ndarray) -> tuple[dict, dict]:
+        u = uniforms_array(self._keys[index], self._episodes[index], self.task.random_slots)
+        params = self.task.sample(tuple(u.T))
+        return params, self.task.initial_state(params, NUMPY)
+
+    def _restart(self, index: np.ndarray) -> None:
+        """New episodes in the environments ``index`` (their episode counters already advanced)."""
+        params, state = self._sample(index)
+        for store, new in ((self._params, params), (self._state, state)):
+            for key, value in new.items():
+                store[key][index] = value
+
+    def _observation(self) -> np.ndarray:
+        columns = self.task.observe(self._params, self._state, NUMPY)
+        obs = np.stack([np.broadcast_to(c, (self.num_envs,)) for c in columns], axis=-1)
+        return np.clip(obs.astype(np.float32), -1.0, 1.0)
+
+    def reset(self, *, seed=None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is None:
+            self._keys = np.array(
+                [seed_from_generator(self.np_random) for _ in range(self.num_envs)], dtype=np.uint64
+            )
+        elif isinstance(seed, int | np.integer):
+            self._keys = (int(seed) + np.arange(self.num_envs)).astype(np.uint64)
+        else:
+            if len(seed) != self.num_envs or any(s is None for s in seed):
+                raise ValueError(
+                    f"seed must be an int or a list of {self.num_envs} ints, got {seed!r}"
+                )
+            self._keys = np.array([int(s) for s in seed], dtype=np.uint64)
+        self._episodes = np.zeros(self.num_envs, dtype=np.uint64)
+        params, state = self._sample(np.arange(self.num_envs))
+        self._params = {
+            k: np.broadcast_to(v, (self.num_envs,)).astype(float) for k, v in params.items()
+        }
+        self._state = {k: np.broadcast_to(v, (self.num_envs,)).copy() for k, v in state.items()}
+        self._autoreset[:] = False
+        return self._observation(), {"task": dict(self._params)}
+
+    def step(self, actions):
+        if self._params is None:
+            raise RuntimeError("call reset() before step()")
+        unit, clipped = check_action(actions, self.single_action_space, self.num_envs)
+        n = self.num_envs
+        resetting = self._autoreset.copy()
+        if resetting.any():  # NEXT_STEP: these envs start their next episode instead of stepping
+            index = np.flatnonzero(resetting)
+            self._episodes[index] += np.uint64(1)
+            self._restart(index)
+        state, reward, terminated, truncated, info = self.task.transition(
+            self._params, self._state, tuple(unit.T), NUMPY
+        )
+        reward = np.where(resetting, 0.0, np.broadcast_to(reward, (n,)))
+        terminated = np.broadcast_to(terminated, (n,)) & ~resetting
+        truncated = np.broadcast_to(truncated, (n,)) & ~resetting
+        for key, value in state.items():
+            self._state[key] = np.where(resetting, self._state[key], value)
+        info = _stack_info(info, n, ~resetting)
+        info["action_clipped"], info["_action_clipped"] = clipped & ~resetting, ~resetting
+        done = terminated | truncated
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
+            info["final_obs"], info["_final_obs"] = self._observation(), done
+            index = np.flatnonzero(done)
+            self._episodes[index] += np.uint64(1)
+            self._restart(index)
+            self._autoreset[:] = False
+        else:
+            self._autoreset = done
+        return (
+            self._observation(),
+            reward.astype(np.float64),
+            terminated.copy(),
+            truncated.copy(),
+            info,
+        )
+
+    def close(self, **kwargs: Any) -> None:
+        self._params = None
+
+
+class PreloadAnalyticEnv(AnalyticEnv):
+    """``visco_gym/PreloadAnalytic-v0``: when to lift, where to grasp, how hard (docs/envs.md)."""
+
+    task_class = PreloadTask
+
+
+class PreloadAnalyticVectorEnv(AnalyticVectorEnv):
+    """Native vector version of :class:`PreloadAnalyticEnv`."""
+
+    task_class = PreloadTask

@@ -1,0 +1,114 @@
+"""Pieces shared by the task definitions: scaling, quasi-static survival, reward weighting.
+
+All kernels take a backend ``xp`` (:data:`~visco_gym.model._backend.NUMPY` or ``SCALAR``) so the
+same code serves the single environments (Python floats), the native vector environments and
+the analytic optimum (numpy arrays).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..model._backend import NUMPY
+from ..model.grasp import planar_solve
+
+GRAVITY = 9.81  # m/s^2
+TORSION_FRICTION_FACTOR = 3.0 * math.pi / 16.0  # max friction torque / (mu F_n a), Hertz pressure
+
+
+# --- scaling between physical values and the normalized spaces ---------------------------------
+
+
+def to_unit(value, bounds: tuple[float, float], log: bool = False, xp=NUMPY):
+    """Map ``value`` in ``bounds`` to [-1, 1] (log-scaled when ``log``); 0 for a fixed value."""
+    low, high = bounds
+    if high == low:
+        return 0.0 * value
+    if log:
+        return 2.0 * (xp.log(value) - math.log(low)) / (math.log(high) - math.log(low)) - 1.0
+    return 2.0 * (value - low) / (high - low) - 1.0
+
+
+def from_unit(u, bounds: tuple[float, float]):
+    """Map ``u`` in [-1, 1] linearly onto ``bounds``."""
+    low, high = bounds
+    return low + 0.5 * (u + 1.0) * (high - low)
+
+
+def draw(u, bounds: tuple[float, float], log: bool = False):
+    """A uniform (or log-uniform) draw in ``bounds`` from a uniform ``u`` in [0, 1)."""
+    low, high = bounds
+    if log and high > low:
+        return low * (high / low) ** u
+    return low + u * (high - low)
+
+
+# --- quasi-static survival of a perturbation ---------------------------------------------------
+
+
+def _deformation(x, z, nx, nz, displacement):
+    """Normal, tangential and rotational deformation of a contact for an object displacement."""
+    dx, dz, dtheta = displacement
+    ux = dx + dtheta * z
+    uz = dz - dtheta * x
+    return nx * ux + nz * uz, nx * uz - nz * ux, dtheta
+
+
+def survival_interval(
+    entries,
+    contacts,
+    gravity_wrench,
+    direction,
+    tol_translation,
+    tol_rotation,
+    xp=NUMPY,
+):
+    """Perturbation magnitudes the grasp survives, quasi-statically: ``(low, high, d_g, d_1)``.
+
+    The object carries its weight (``gravity_wrench``, N and N m, in the planar frame) and a
+    perturbation ``P * direction`` (``direction`` a unit wrench). The linear grasp stiffness
+    (``entries`` of K) gives the displacement ``K^-1 w`` and each contact's deformation, hence its
+    forces: normal ``N = F_n - K_n e_n``, tangential ``-K_t e_t`` and torsional ``-K_m e_m``. The
+    grasp survives ``P`` when, at every contact, ``N >= 0`` (no separation), ``|K_t e_t| <= mu N``
+    (no slip), ``|K_m e_m| <= (3 pi / 16) mu a N`` (no twist slip, Hertz pressure), and the
+    perturbation displacement ``P K^-1 direction`` stays within the translation (m) and rotation
+    (rad) tolerances. Every condition is affine in ``P``, so the survived set is an interval
+    ``[low, high]`` (empty when ``low > high``).
+
+    ``contacts`` iterates over ``(x, z, n_x, n_z, K_n, K_t, K_m, F_n, mu, a)``. Returns also the
+    displacement under gravity ``d_g`` and per unit perturbation ``d_1`` (3-tuples).
+    """
+    d_g = planar_solve(entries, gravity_wrench, xp)
+    d_1 = planar_solve(entries, direction, xp)
+    low, high = xp.interval(tol_translation, -xp.hypot(d_1[0], d_1[1]))
+    bounds = [xp.interval(tol_rotation, -xp.abs(d_1[2]))]
+    for x, z, nx, nz, k_n, k_t, k_m, f_n, mu, a in contacts:
+        en_g, et_g, em_g = _deformation(x, z, nx, nz, d_g)
+        en_1, et_1, em_1 = _deformation(x, z, nx, nz, d_1)
+        normal_a, normal_b = f_n - k_n * en_g, -k_n * en_1
+        mu_m = TORSION_FRICTION_FACTOR * mu * a
+        bounds.append(xp.interval(normal_a, normal_b))
+        for sign in (1.0, -1.0):
+            bounds.append(
+                xp.interval(mu * normal_a - sign * k_t * et_g, mu * normal_b - sign * k_t * et_1)
+            )
+            bounds.append(
+                xp.interval(
+                    mu_m * normal_a - sign * k_m * em_g, mu_m * normal_b - sign * k_m * em_1
+                )
+            )
+    for lo, hi in bounds:
+        low = xp.maximum(low, lo)
+        high = xp.minimum(high, hi)
+    return low, high, d_g, d_1
+
+
+def survival_probability(low, high, p_max, xp=NUMPY):
+    """P(low <= P <= high) for a magnitude ``P`` uniform on [0, p_max] (``p_max`` > 0)."""
+    covered = xp.minimum(high, p_max) - xp.maximum(low, 0.0)
+    return xp.maximum(covered, 0.0) / p_max
+
+
+def metric_term(g, reference, weights):
+    """Weighted sum of the metrics normalized by a reference grasp: ``sum_i w_i G_i / G_i_ref``."""
+    return sum(w * gi / ri for gi, ri, w in zip(g, reference, weights, strict=True))

@@ -1,0 +1,314 @@
+"""The Preload task: when to lift, where to grasp and how hard (paper §III-B, Figs. 6-8, 13).
+
+A two-finger parallel gripper grasps an object with flat-ish sides. One decision per episode:
+
+1. **close** to the grasp force ``F_n`` at contact offset ``X`` (above the centre of mass for
+   ``X > 0``) with the object supported: normal load only, the contacts grow (Eqs. 19-20);
+2. **preload** for the chosen duration ``t_p``;
+3. **lift**: gravity loads both contacts tangentially (Eqs. 16-18 in ``t_t``); no torsional load,
+   as the weight acts in the plane of the two contacts;
+4. **hold** for the episode's hold time ``t_h``;
+5. **perturbation test**: a force of random direction (one of ``perturbation.directions``
+   equally spaced in the grasp plane) and magnitude uniform on ``[0, P_max]`` at the centre of
+   mass (:func:`~visco_gym.tasks.common.survival_interval`).
+
+At the perturbation the contact ages are ``t_n = t_p + t_h``, ``t_t = t_h``, ``t_m = 0``. The
+reward is ``sum_i w_i G_i / G_i_ref + w_s survived - c_t t_p - c_c max(0, F_n / F_crush - 1)^2``:
+a longer preload stiffens the contacts but costs time, a larger force stiffens them and holds
+the weight by friction but can crush the object, and the offset trades G2 (up with |X|) against
+G3 and the moment a perturbation causes about the contacts.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from gymnasium import spaces
+
+from ..model import Material
+from ..model._backend import NUMPY, SCALAR
+from ..model.cases import two_finger
+from ..model.contact import contact_radius_from_g, stiffness_from_g
+from ..model.grasp import planar_entries, planar_metrics
+from . import common
+from .config import Param, resolve
+
+SCHEMA = {
+    "material": Param("material", {"preset": "VHB 4910"}, "fingertip material (preset or moduli)"),
+    "creep": Param("str", "exact", "creep-modulus definition", choices=("exact", "paper")),
+    "fingertip_radius": Param(
+        "float", 0.1, "radius of curvature of the pads, R_f", "m", 1e-3, 10.0
+    ),
+    "gamma": Param(
+        "range",
+        [0.25, 4.0],
+        "viscosity coefficient of the pads per episode (Eq. 11)",
+        "",
+        1e-3,
+        1e3,
+        log=True,
+    ),
+    "hold_time": Param(
+        "range", [0.5, 3.0], "hold after the lift, before the perturbation", "s", 0.0, 1e4
+    ),
+    "object": {
+        "half_width": Param(
+            "range", [0.02, 0.04], "half the object's width between the pads", "m", 1e-3, 1.0
+        ),
+        "mass": Param("range", [0.1, 0.5], "object mass", "kg", 1e-3, 100.0),
+        "friction": Param("range", [0.5, 1.0], "pad-object friction coefficient", "", 0.01, 5.0),
+        "curvature": Param(
+            "range",
+            [0.0, 10.0],
+            "side curvature 1/R_b (> 0 convex, 0 flat, < 0 concave)",
+            "1/m",
+            -9.0,
+            1e3,
+        ),
+        "crush_force": Param(
+            "range", [6.0, 15.0], "grasp force beyond which the object is damaged", "N", 0.01, 1e4
+        ),
+    },
+    "perturbation": {
+        "max_force": Param(
+            "range", [1.0, 5.0], "P_max: the magnitude is uniform on [0, P_max]", "N", 0.0, 1e4
+        ),
+        "directions": Param("int", 8, "number of equally spaced force directions", "", 1, 360),
+        "duration": Param(
+            "float", 0.2, "how long the force acts (simulated environments)", "s", 1e-3, 10.0
+        ),
+    },
+    "tolerance": {
+        "translation": Param(
+            "float", 2e-4, "largest perturbation displacement survived", "m", 1e-6, 1.0
+        ),
+        "rotation": Param(
+            "float", 0.05, "largest perturbation rotation survived", "rad", 1e-6, 3.0
+        ),
+    },
+    "action": {
+        "preload": Param("range", [0.0, 10.0], "preload duration t_p", "s", 0.0, 1e4),
+        "offset": Param(
+            "range", [-0.02, 0.02], "contact offset X from the centre of mass", "m", -1.0, 1.0
+        ),
+        "force": Param("range", [1.0, 15.0], "grasp force F_n per finger", "N", 1e-3, 1e4),
+    },
+    "reward": {
+        "metric_weights": Param(
+            "floats", [0.3, 0.3, 0.05], "w_1..w_3 of G1..G3 / reference", "", 0.0, 1e3, length=3
+        ),
+        "survival": Param("float", 1.0, "w_s, reward for surviving the perturbation", "", 0.0, 1e3),
+        "time_cost": Param("float", 0.015, "c_t, cost per second of preload", "1/s", 0.0, 1e3),
+        "crush_cost": Param(
+            "float", 2.0, "c_c, cost of (F_n / F_crush - 1)^2 beyond the limit", "", 0.0, 1e6
+        ),
+        "reference": {
+            "force": Param("float", 5.0, "reference grasp: force", "N", 1e-3, 1e4),
+            "offset": Param("float", 0.01, "reference grasp: offset", "m", -1.0, 1.0),
+            "half_width": Param("float", 0.03, "reference grasp: half width", "m", 1e-3, 1.0),
+        },
+    },
+    "timing": {
+        "physics_dt": Param(
+            "float", 1e-3, "physics time step (simulated environments)", "s", 1e-5, 0.1
+        ),
+        "fast_forward": Param("bool", True, "advance holds analytically (simulated environments)"),
+    },
+}
+
+# Observed episode quantities, in observation order: (name, config path, log-scaled).
+OBSERVED = (
+    ("gamma", ("gamma",), True),
+    ("hold_time", ("hold_time",), False),
+    ("max_force", ("perturbation", "max_force"), False),
+    ("half_width", ("object", "half_width"), False),
+    ("mass", ("object", "mass"), False),
+    ("friction", ("object", "friction"), False),
+    ("curvature", ("object", "curvature"), False),
+    ("crush_force", ("object", "crush_force"), False),
+)
+ACTIONS = ("preload", "offset", "force")
+RANDOM_SLOTS = len(OBSERVED) + 2  # observed quantities, then perturbation direction and magnitude
+
+
+def _lookup(config: dict, path: tuple[str, ...]):
+    for key in path:
+        config = config[key]
+    return config
+
+
+class PreloadTask:
+    """Definition of the Preload task, shared by its analytic and simulated environments.
+
+    ``PreloadTask(config=None, **overrides)``: ``config`` a YAML path or mapping (see
+    ``configs/envs/preload.yaml``); overrides by top-level key or dotted key.
+    """
+
+    name = "preload"
+    schema = SCHEMA
+    random_slots = RANDOM_SLOTS
+
+    def __init__(self, config=None, **overrides):
+        self.config = resolve(SCHEMA, config, **overrides)
+        cfg = self.config
+        self.material = Material.from_dict(cfg["material"])
+        self.creep = cfg["creep"]
+        self.observed = [(name, _lookup(cfg, path), log) for name, path, log in OBSERVED]
+        self.action_bounds = [cfg["action"][name] for name in ACTIONS]
+        self.observation_space = spaces.Box(-1.0, 1.0, (len(OBSERVED),), np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (len(ACTIONS),), np.float32)
+        ref = cfg["reward"]["reference"]
+        self.reference = tuple(
+            float(g)
+            for g in two_finger(
+                ref["offset"],
+                0.0,
+                ref["force"],
+                "normal",
+                ref["half_width"],
+                [self.material] * 2,
+                self.creep,
+                cfg["fingertip_radius"],
+            )
+        )
+        curvature = cfg["object"]["curvature"]
+        if 1.0 / cfg["fingertip_radius"] + curvature[0] <= 0:
+            raise ValueError(
+                "config key 'object.curvature': a concave side must be flatter than the pads, "
+                f"1/R_f + curvature > 0; got curvature {curvature[0]!r} with "
+                f"R_f {cfg['fingertip_radius']!r}"
+            )
+
+    # --- episodes -------------------------------------------------------------------------------
+    def sample(self, u) -> dict:
+        """Episode parameters from ``RANDOM_SLOTS`` uniforms (floats, or arrays for a batch)."""
+        params = {
+            name: common.draw(u[i], bounds, log)
+            for i, (name, bounds, log) in enumerate(self.observed)
+        }
+        n_dir = self.config["perturbation"]["directions"]
+        k = u[len(OBSERVED)] * n_dir
+        k = math.floor(k) if isinstance(k, float) else np.floor(k)
+        params["direction"] = (2.0 * math.pi / n_dir) * k
+        params["magnitude"] = u[len(OBSERVED) + 1] * params["max_force"]
+        return params
+
+    def initial_state(self, params: dict, xp=NUMPY) -> dict:
+        """Nothing evolves before the single decision."""
+        return {}
+
+    def observe(self, params: dict, state: dict | None = None, xp=NUMPY) -> list:
+        """Normalized observation entries (each in [-1, 1]) of the observed quantities."""
+        return [
+            common.to_unit(params[name], bounds, log, xp) for name, bounds, log in self.observed
+        ]
+
+    def transition(self, params: dict, state: dict, unit_action, xp=NUMPY):
+        """The whole episode for one decision: ``(state, reward, terminated, truncated, info)``."""
+        preload, offset, force = self.decode(unit_action)
+        info = self.outcome(params, preload, offset, force, xp)
+        info["preload"], info["offset"], info["force"] = preload, offset, force
+        return state, info["reward"], True, False, info
+
+    def decode(self, unit_action):
+        """Physical ``(t_p, X, F_n)`` of an action in [-1, 1]^3 (already checked and clipped)."""
+        return tuple(common.from_unit(unit_action[i], b) for i, b in enumerate(self.action_bounds))
+
+    # --- physics --------------------------------------------------------------------------------
+    def evaluate(self, params: dict, preload, offset, force, xp=NUMPY, direction=None) -> dict:
+        """Contact state, metrics and survival at the perturbation (quasi-static, analytic)."""
+        cfg = self.config
+        m, creep = self.material, self.creep
+        hold, gamma = params["hold_time"], params["gamma"]
+        t_n = preload + hold
+        g_n = m._g(t_n / gamma, creep, xp)
+        g_t = m._g(hold / gamma, creep, xp)
+        radius = 1.0 / (1.0 / cfg["fingertip_radius"] + params["curvature"])
+        k_n, k_t, k_m = stiffness_from_g(m, creep, force, radius, g_n, g_t, 1.0, xp)
+        a = contact_radius_from_g(m, creep, force, radius, g_n, xp)
+        w, mu = params["half_width"], params["friction"]
+        contacts = (
+            (w, offset, -1.0, 0.0, k_n, k_t, k_m, force, mu, a),
+            (-w, offset, 1.0, 0.0, k_n, k_t, k_m, force, mu, a),
+        )
+        entries = planar_entries((c[:7] for c in contacts), xp)
+        g1, g2, g3 = planar_metrics(entries, xp=xp)
+        psi = params["direction"] if direction is None else direction
+        tol = cfg["tolerance"]
+        low, high, d_g, d_1 = common.survival_interval(
+            entries,
+            contacts,
+            (0.0, -params["mass"] * common.GRAVITY, 0.0),
+            (xp.cos(psi), xp.sin(psi), 0.0),
+            tol["translation"],
+            tol["rotation"],
+            xp,
+        )
+        return {
+            "G1": g1,
+            "G2": g2,
+            "G3": g3,
+            "K_n": k_n,
+            "K_t": k_t,
+            "K_m": k_m,
+            "t_n": t_n,
+            "t_t": hold,
+            "t_m": 0.0 * hold,
+            "survival_low": low,
+            "survival_high": high,
+            "creep_displacement": xp.hypot(d_g[0], d_g[1]),
+            "unit_displacement": xp.hypot(d_1[0], d_1[1]),
+        }
+
+    def reward_terms(self, params: dict, state: dict, preload, force, survived) -> dict:
+        """Every reward term (config keys under ``reward``) and their sum ``reward``."""
+        r = self.config["reward"]
+        metric = common.metric_term(
+            (state["G1"], state["G2"], state["G3"]), self.reference, r["metric_weights"]
+        )
+        excess = force / params["crush_force"] - 1.0
+        excess = excess * (excess > 0)
+        terms = {
+            "metric": metric,
+            "survival": r["survival"] * survived,
+            "time_cost": r["time_cost"] * preload,
+            "crush_cost": r["crush_cost"] * excess * excess,
+        }
+        terms["reward"] = (
+            terms["metric"] + terms["survival"] - terms["time_cost"] - terms["crush_cost"]
+        )
+        return terms
+
+    def outcome(self, params: dict, preload, offset, force, xp=NUMPY) -> dict:
+        """One realized episode: state, survival of the drawn perturbation, reward terms."""
+        state = self.evaluate(params, preload, offset, force, xp)
+        p = params["magnitude"]
+        survived = (p >= state["survival_low"]) & (p <= state["survival_high"])
+        if xp is SCALAR:
+            survived = bool(survived)
+        terms = self.reward_terms(params, state, preload, force, 1.0 * survived)
+        state.update(terms)
+        state["survived"] = survived
+        state["displacement"] = p * state["unit_displacement"]
+        state["time_used"] = preload + params["hold_time"]
+        return state
+
+    def expected_reward(self, params: dict, preload, offset, force) -> np.ndarray:
+        """Expected reward over the perturbation (direction and magnitude) for given actions.
+
+        ``params`` holds one episode's observed quantities (scalars); the actions broadcast.
+        """
+        n_dir = self.config["perturbation"]["directions"]
+        psi = (2.0 * np.pi / n_dir) * np.arange(n_dir)
+        preload, offset, force = (
+            np.asarray(v, dtype=float)[..., None] for v in (preload, offset, force)
+        )
+        state = self.evaluate(params, preload, offset, force, NUMPY, direction=psi)
+        p_max = params["max_force"]
+        if p_max > 0:
+            prob = common.survival_probability(state["survival_low"], state["survival_high"], p_max)
+        else:
+            prob = 1.0 * ((state["survival_low"] <= 0) & (state["survival_high"] >= 0))
+        terms = self.reward_terms(params, state, preload, force, prob.mean(axis=-1, keepdims=True))
+        return terms["reward"][..., 0]

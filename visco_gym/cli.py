@@ -106,6 +106,17 @@ def _metrics(args) -> int:
     return 0
 
 
+def _config(args) -> int:
+    from .tasks import TASKS
+    from .tasks.config import to_yaml
+
+    task = TASKS[args.task]
+    sys.stdout.write(
+        to_yaml(task.schema, f"Default configuration of the {args.task} task.", args.task)
+    )
+    return 0
+
+
 def _floats(text: str) -> float:
     try:
         return float(text)
@@ -129,6 +140,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--only", nargs="+", metavar="FIG", help="only these figures (e.g. fig02 fig10b)"
     )
     fig.set_defaults(run=_figures)
+
+    cfg = sub.add_parser("config", help="print a task's default configuration as commented YAML")
+    cfg.add_argument("task", choices=("preload",))
+    cfg.set_defaults(run=_config)
 
     met = sub.add_parser(
         "metrics",

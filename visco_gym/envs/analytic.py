@@ -20,6 +20,7 @@ from gymnasium.vector.utils import batch_space
 from ..model._backend import NUMPY, SCALAR
 from ..tasks.preload import PreloadTask
 from ..tasks.rng import seed_from_generator, uniforms_array, uniforms_scalar
+from .schematic import preload_frame
 
 
 def check_action(action, space: gym.spaces.Box, batch: int | None = None):
@@ -52,14 +53,13 @@ class AnalyticEnv(gym.Env):
     contact ages, time used, every reward term and ``action_clipped``.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
     task_class: type = PreloadTask
 
     def __init__(self, config=None, render_mode=None, **overrides):
-        if render_mode is not None:
-            raise ValueError(
-                f"render_mode: analytic environments do not render, got {render_mode!r}"
-            )
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
         self.task = self.task_class(config, **overrides)
         self.observation_space = self.task.observation_space
         self.action_space = self.task.action_space
@@ -67,6 +67,18 @@ class AnalyticEnv(gym.Env):
         self._episode = -1
         self._params: dict | None = None
         self._state: dict | None = None
+        self._shown: tuple | None = None  # (params, state, last step info) for render()
+
+    def frame(self, params: dict, state: dict, info: dict | None) -> np.ndarray:
+        """A schematic RGB frame of an episode (see :mod:`visco_gym.envs.schematic`)."""
+        raise NotImplementedError
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        if self._shown is None:
+            raise RuntimeError("call reset() before render()")
+        return self.frame(*self._shown)
 
     def _observation(self) -> np.ndarray:
         obs = np.array(self.task.observe(self._params, self._state, SCALAR), dtype=np.float32)
@@ -83,6 +95,7 @@ class AnalyticEnv(gym.Env):
         u = uniforms_scalar(self._key, self._episode, self.task.random_slots)
         self._params = self.task.sample(u)
         self._state = self.task.initial_state(self._params, SCALAR)
+        self._shown = (self._params, self._state, None)
         return self._observation(), {"task": dict(self._params)}
 
     def step(self, action):
@@ -93,6 +106,7 @@ class AnalyticEnv(gym.Env):
             self._params, self._state, unit.tolist(), SCALAR
         )
         info["action_clipped"] = bool(clipped)
+        self._shown = (self._params, state, info)
         if terminated or truncated:
             obs = self._observation()
             self._params = None  # a finished episode takes no more steps
@@ -133,7 +147,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         if render_mode is not None:
             raise ValueError(
-                f"render_mode: analytic environments do not render, got {render_mode!r}"
+                f"render_mode: the native vector environments do not render, got {render_mode!r}"
             )
         try:
             mode = AutoresetMode(autoreset_mode)
@@ -245,6 +259,9 @@ class PreloadAnalyticEnv(AnalyticEnv):
     """``visco_gym/PreloadAnalytic-v0``: when to lift, where to grasp, how hard (docs/envs.md)."""
 
     task_class = PreloadTask
+
+    def frame(self, params, state, info):
+        return preload_frame(params, info, self.task.reference)
 
 
 class PreloadAnalyticVectorEnv(AnalyticVectorEnv):

@@ -177,9 +177,9 @@ def resolve(schema: Mapping, config=None, **overrides) -> dict:
     return _validate(merged, schema)
 
 
-def to_yaml(schema: Mapping, title: str) -> str:
+def to_yaml(schema: Mapping, title: str, name: str) -> str:
     """The default configuration as commented YAML (doc, unit and admissible range per key)."""
-    lines = [f"# {title}", "# Generated from the task schema: `visco-gym config <task>`.", ""]
+    lines = [f"# {title}", f"# Generated from the task schema by `visco-gym config {name}`.", ""]
 
     def emit(node: Mapping, indent: int) -> None:
         pad = "  " * indent
@@ -188,9 +188,7 @@ def to_yaml(schema: Mapping, title: str) -> str:
                 lines.append(f"{pad}{key}:")
                 emit(value, indent + 1)
                 continue
-            notes = [value.doc]
-            if value.unit:
-                notes.append(f"[{value.unit}]")
+            notes = [value.doc + (f" [{value.unit}]" if value.unit else "")]
             if value.kind == "range":
                 notes.append(
                     "number or [low, high]" + (", log-uniform" if value.log else ", uniform")
@@ -199,7 +197,7 @@ def to_yaml(schema: Mapping, title: str) -> str:
                 notes.append(f"admissible {value.low:g} .. {value.high:g}")
             if value.choices:
                 notes.append("one of " + ", ".join(map(str, value.choices)))
-            lines.append(f"{pad}# {' '.join(notes)}")
+            lines.append(f"{pad}# {'; '.join(notes)}")
             dumped = yaml.safe_dump(
                 {key: _plain(value.default)}, default_flow_style=True, width=1000
             )
@@ -210,8 +208,4 @@ def to_yaml(schema: Mapping, title: str) -> str:
 
 
 def _plain(value):
-    if isinstance(value, tuple):
-        return [_plain(v) for v in value]
-    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
-        return value
-    return value
+    return [_plain(v) for v in value] if isinstance(value, tuple) else value

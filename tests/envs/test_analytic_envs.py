@@ -1,0 +1,199 @@
+"""Contract tests of the analytic environments (Gymnasium-Robotics style)."""
+
+from __future__ import annotations
+
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import visco_gym
+
+ANALYTIC_IDS = [f"visco_gym/{name}" for name in visco_gym.ENVIRONMENTS if "Analytic" in name]
+
+
+def _rollout(env, seed, steps, action_seed=0):
+    rng = np.random.default_rng(action_seed)
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for _ in range(steps):
+        action = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+        obs, reward, terminated, truncated, _info = env.step(action)
+        out += [obs, reward, terminated, truncated]
+        if terminated or truncated:
+            obs, _ = env.reset()
+            out.append(obs)
+    return out
+
+
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_gymnasium_check_env_without_warnings(env_id):
+    for render_mode in (None, "rgb_array"):
+        env = gym.make(env_id, render_mode=render_mode)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            check_env(env.unwrapped)
+        assert [str(w.message) for w in caught] == []
+
+
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_rgb_array_frames_headless(env_id):
+    env = gym.make(env_id, render_mode="rgb_array")
+    env.reset(seed=0)
+    before = env.render()
+    env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+    after = env.render()
+    assert before.dtype == np.uint8 and before.shape == (240, 320, 3)
+    assert not np.array_equal(before, after)  # the pads and the test appear
+
+
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_sb3_check_env(env_id):
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sb3_check_env(gym.make(env_id).unwrapped, warn=True)
+    assert [str(w.message) for w in caught] == []
+
+
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_same_seed_same_rollout_bitwise(env_id):
+    a = _rollout(gym.make(env_id), seed=123, steps=30)
+    b = _rollout(gym.make(env_id), seed=123, steps=30)
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        assert np.array_equal(x, y)
+    c = _rollout(gym.make(env_id), seed=124, steps=30)
+    assert not np.array_equal(a[0], c[0])
+
+
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_environment_pickles_mid_episode(env_id):
+    env = gym.make(env_id)
+    env.reset(seed=5)
+    clone = pickle.loads(pickle.dumps(env))
+    action = np.zeros(env.action_space.shape, dtype=np.float32)
+    assert np.array_equal(env.step(action)[0], clone.step(action)[0])
+
+
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_nan_action_is_a_value_error_and_out_of_bounds_is_clipped(env_id):
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    bad = np.zeros(env.action_space.shape, dtype=np.float32)
+    bad[0] = np.nan
+    with pytest.raises(ValueError, match="action must be finite"):
+        env.step(bad)
+    with pytest.raises(ValueError, match="action must be finite"):
+        env.step(np.full(env.action_space.shape, np.inf))
+    with pytest.raises(ValueError, match="action must have shape"):
+        env.step(np.zeros(7))
+    env.reset(seed=0)
+    big = np.full(env.action_space.shape, 3.0, dtype=np.float32)
+    _, r_big, *_, info_big = env.step(big)
+    assert info_big["action_clipped"] is True
+    env.reset(seed=0)
+    _, r_one, *_, info_one = env.step(np.ones(env.action_space.shape, dtype=np.float32))
+    assert info_one["action_clipped"] is False
+    assert r_big == r_one  # clipped to the bound
+
+
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_info_carries_metrics_survival_ages_and_reward_terms(env_id):
+    env = gym.make(env_id)
+    env.reset(seed=2)
+    *_, info = env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+    for key in (
+        "G1",
+        "G2",
+        "G3",
+        "survived",
+        "t_n",
+        "t_t",
+        "t_m",
+        "time_used",
+        "reward",
+        "action_clipped",
+    ):
+        assert key in info
+    assert np.isfinite([info["G1"], info["G2"], info["G3"]]).all()
+
+
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+@pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
+def test_native_vector_env_equals_single_envs(env_id, mode):
+    n, steps = 5, 12
+    vec = gym.make_vec(
+        env_id, num_envs=n, vectorization_mode="vector_entry_point", autoreset_mode=mode
+    )
+    sync = gym.vector.SyncVectorEnv(
+        [lambda: gym.make(env_id) for _ in range(n)], autoreset_mode=gym.vector.AutoresetMode(mode)
+    )
+    rng = np.random.default_rng(1)
+    obs_v, _ = vec.reset(seed=40)
+    obs_s, _ = sync.reset(seed=40)
+    assert np.array_equal(obs_v, obs_s)
+    for _ in range(steps):
+        actions = rng.uniform(-1.2, 1.2, vec.action_space.shape).astype(np.float32)
+        out_v, out_s = vec.step(actions), sync.step(actions)
+        for a, b in zip(out_v[:4], out_s[:4], strict=True):
+            assert np.allclose(a, b, rtol=1e-12, atol=0), (a, b)
+        for key in ("G1", "survived", "reward"):
+            if f"_{key}" in out_s[4] and mode == "NextStep":
+                mask = out_s[4][f"_{key}"]
+                assert np.array_equal(out_v[4][f"_{key}"], mask)
+                assert np.allclose(out_v[4][key][mask], out_s[4][key][mask], rtol=1e-12)
+
+
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_async_vector_env_and_subproc_vec_env(env_id):
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    # Worker processes import visco_gym through the "module:" prefix of the id.
+    spawnable = f"visco_gym:{env_id}"
+    env = gym.vector.AsyncVectorEnv(
+        [lambda: gym.make(spawnable) for _ in range(2)], context="spawn"
+    )
+    obs, _ = env.reset(seed=0)
+    obs, reward, *_ = env.step(env.action_space.sample())
+    assert obs.shape == (2, *env.single_observation_space.shape) and np.isfinite(reward).all()
+    env.close()
+    sb3 = make_vec_env(spawnable, n_envs=2, seed=0, vec_env_cls=SubprocVecEnv)
+    sb3.reset()
+    obs, reward, _done, _ = sb3.step(np.zeros((2, *sb3.action_space.shape), dtype=np.float32))
+    assert obs.shape[0] == 2 and np.isfinite(reward).all()
+    sb3.close()
+
+
+def test_bad_construction_arguments():
+    with pytest.raises(ValueError, match="unknown config key 'colour'"):
+        gym.make("visco_gym/PreloadAnalytic-v0", colour=1)
+    with pytest.raises(ValueError, match="render_mode must be None or 'rgb_array', got 'human'"):
+        visco_gym.envs.PreloadAnalyticEnv(render_mode="human")
+    with pytest.raises(ValueError, match="num_envs must be a positive integer"):
+        gym.make_vec(
+            "visco_gym/PreloadAnalytic-v0", num_envs=0, vectorization_mode="vector_entry_point"
+        )
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        gym.make_vec(
+            "visco_gym/PreloadAnalytic-v0",
+            num_envs=2,
+            vectorization_mode="vector_entry_point",
+            autoreset_mode="Never",
+        )
+    env = gym.make("visco_gym/PreloadAnalytic-v0")
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before step\(\)"):
+        env.unwrapped.step(np.zeros(3))
+
+
+def test_config_file_reaches_the_environment(tmp_path):
+    path = tmp_path / "heavy.yaml"
+    path.write_text("object:\n  mass: 2.0\n")
+    env = gym.make("visco_gym/PreloadAnalytic-v0", config=str(path), hold_time=1.5)
+    _, info = env.reset(seed=0)
+    assert info["task"]["mass"] == 2.0 and info["task"]["hold_time"] == 1.5

@@ -1,0 +1,88 @@
+"""Headless schematic frames of the analytic environments (``render_mode="rgb_array"``).
+
+numpy only: an object in the grasp plane (a box for Preload, a disc for Regrasp), the pads at
+their contacts, an arrow of the perturbation and bars of G1-G3 relative to the reference grasp.
+Green pads: survived; red: dropped; grey: not yet tested.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+HEIGHT, WIDTH = 240, 320
+SCALE = 2000.0  # pixels per metre
+BACKGROUND = (245, 245, 245)
+OBJECT = (120, 150, 200)
+PAD = {None: (140, 140, 140), True: (60, 170, 80), False: (210, 70, 60)}
+ARROW = (230, 150, 30)
+
+
+class Canvas:
+    """A small RGB raster with the grasp plane's centre of mass at the middle-left."""
+
+    def __init__(self):
+        self.image = np.empty((HEIGHT, WIDTH, 3), dtype=np.uint8)
+        self.image[...] = BACKGROUND
+        self.rows, self.cols = np.mgrid[0:HEIGHT, 0:WIDTH]
+        self.centre = (HEIGHT // 2, WIDTH // 2 - 30)
+
+    def pixel(self, x: float, z: float) -> tuple[float, float]:
+        return self.centre[0] - z * SCALE, self.centre[1] + x * SCALE
+
+    def box(self, x0: float, z0: float, x1: float, z1: float, colour) -> None:
+        r0, c0 = self.pixel(x0, z1)
+        r1, c1 = self.pixel(x1, z0)
+        mask = (self.rows >= r0) & (self.rows <= r1) & (self.cols >= c0) & (self.cols <= c1)
+        self.image[mask] = colour
+
+    def disc(self, x: float, z: float, radius: float, colour) -> None:
+        r, c = self.pixel(x, z)
+        mask = (self.rows - r) ** 2 + (self.cols - c) ** 2 <= (radius * SCALE) ** 2
+        self.image[mask] = colour
+
+    def arrow(self, direction: float, length_px: float = 45.0) -> None:
+        r, c = self.centre
+        for s in np.linspace(0.0, 1.0, 60):
+            rr = round(r - s * length_px * np.sin(direction))
+            cc = round(c + s * length_px * np.cos(direction))
+            if 0 <= rr < HEIGHT and 0 <= cc < WIDTH:
+                self.image[max(rr - 1, 0) : rr + 2, max(cc - 1, 0) : cc + 2] = ARROW
+
+    def bars(self, values) -> None:
+        """G_i / G_i_ref as three bars at the right edge (full height = 2x the reference)."""
+        for i, v in enumerate(values):
+            height = int(np.clip(v / 2.0, 0.0, 1.0) * (HEIGHT - 40))
+            c0 = WIDTH - 60 + 18 * i
+            self.image[HEIGHT - 20 - height : HEIGHT - 20, c0 : c0 + 12] = (80, 80, 80)
+        self.image[HEIGHT // 2 - 10, WIDTH - 64 : WIDTH - 4] = (0, 0, 0)  # the reference level
+
+
+def preload_frame(params: dict, result: dict | None, reference) -> np.ndarray:
+    """Two pads squeezing a box; pads at the chosen offset once the episode is decided."""
+    canvas = Canvas()
+    w = params["half_width"]
+    canvas.box(-w, -0.045, w, 0.045, OBJECT)
+    if result is not None:
+        x = result["offset"]
+        colour = PAD[bool(result["survived"])]
+        for sign in (1.0, -1.0):
+            canvas.box(sign * w, x - 0.008, sign * (w + 0.006), x + 0.008, colour)
+        canvas.arrow(params["direction"])
+        canvas.bars([result[k] / r for k, r in zip(("G1", "G2", "G3"), reference, strict=True)])
+    return canvas.image
+
+
+def regrasp_frame(
+    params: dict, state: dict, result: dict | None, reference, radius: float
+) -> np.ndarray:
+    """Three pads on a disc at angles pi/2 and 3pi/2 -+ theta."""
+    canvas = Canvas()
+    canvas.disc(0.0, 0.0, radius, OBJECT)
+    theta = state["theta"]
+    colour = PAD[None if result is None else bool(result.get("survived"))]
+    for phi in (np.pi / 2, 1.5 * np.pi - theta, 1.5 * np.pi + theta):
+        canvas.disc(radius * np.sin(phi), radius * np.cos(phi), 0.006, colour)
+    if result is not None and "G1" in result:
+        canvas.arrow(params["direction"])
+        canvas.bars([result[k] / r for k, r in zip(("G1", "G2", "G3"), reference, strict=True)])
+    return canvas.image

@@ -50,5 +50,5 @@ def test_planar_solve_matches_linear_algebra(seed):
     entries = grasp.planar_entries(_contacts(rng, 3), SCALAR)
     w = tuple(rng.normal(size=3))
     expected = np.linalg.solve(grasp.planar_matrix(entries), w)
-    assert np.allclose(grasp.planar_solve(entries, w, SCALAR), expected, rtol=1e-9)
-    assert np.allclose(grasp.planar_solve(entries, w, NUMPY), expected, rtol=1e-9)
+    assert np.allclose(grasp.planar_solve(entries, w, xp=SCALAR), expected, rtol=1e-9)
+    assert np.allclose(grasp.planar_solve(entries, w, xp=NUMPY), expected, rtol=1e-9)

@@ -10,6 +10,7 @@ with ``s`` reproduces single environments seeded with ``s, s + 1, ...`` bit for 
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import gymnasium as gym
@@ -26,7 +27,8 @@ from .schematic import preload_frame
 def check_action(action, space: gym.spaces.Box, batch: int | None = None):
     """Validate an action: NaN/inf is a ValueError; out of bounds is clipped and flagged.
 
-    Returns ``(clipped float64 action, clipped flag)`` (per environment for a batch).
+    Returns ``(clipped action, clipped flag)``: a list of floats for one environment, a float64
+    array and a flag per environment for a batch.
     """
     shape = space.shape if batch is None else (batch, *space.shape)
     try:
@@ -38,11 +40,17 @@ def check_action(action, space: gym.spaces.Box, batch: int | None = None):
             a = a.reshape(shape)
         else:
             raise ValueError(f"action must have shape {shape}, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
+    if batch is None:  # one small action: plain floats are faster than numpy here
+        values = a.ravel().tolist()
+        if not all(map(math.isfinite, values)):
+            raise ValueError(f"action must be finite, got {values!r}")
+        low, high = space.low.tolist(), space.high.tolist()
+        clipped = [min(max(v, lo), hi) for v, lo, hi in zip(values, low, high, strict=True)]
+        return clipped, clipped != values
+    if not np.isfinite(a).all():
         raise ValueError(f"action must be finite, got {a.tolist()!r}")
-    clipped = np.clip(a, space.low, space.high)
-    flag = clipped != a
-    return clipped, (flag.any() if batch is None else flag.reshape(batch, -1).any(axis=1))
+    outside = (a < space.low) | (a > space.high)
+    return np.clip(a, space.low, space.high), outside.reshape(batch, -1).any(axis=1)
 
 
 class AnalyticEnv(gym.Env):
@@ -81,8 +89,8 @@ class AnalyticEnv(gym.Env):
         return self.frame(*self._shown)
 
     def _observation(self) -> np.ndarray:
-        obs = np.array(self.task.observe(self._params, self._state, SCALAR), dtype=np.float32)
-        return np.clip(obs, -1.0, 1.0)  # guards float32 rounding at the bounds only
+        # Values lie in [-1, 1] up to float64 rounding, which the float32 cast absorbs.
+        return np.array(self.task.observe(self._params, self._state, SCALAR), dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -96,23 +104,24 @@ class AnalyticEnv(gym.Env):
         self._params = self.task.sample(u)
         self._state = self.task.initial_state(self._params, SCALAR)
         self._shown = (self._params, self._state, None)
-        return self._observation(), {"task": dict(self._params)}
+        self._obs = self._observation()
+        return self._obs, {"task": dict(self._params)}
 
     def step(self, action):
         if self._params is None:
             raise RuntimeError("call reset() before step()")
         unit, clipped = check_action(action, self.action_space)
         state, reward, terminated, truncated, info = self.task.transition(
-            self._params, self._state, unit.tolist(), SCALAR
+            self._params, self._state, unit, SCALAR
         )
         info["action_clipped"] = bool(clipped)
         self._shown = (self._params, state, info)
         if terminated or truncated:
-            obs = self._observation()
             self._params = None  # a finished episode takes no more steps
         else:
             self._state = state
-            obs = self._observation()
+            self._obs = self._observation()
+        obs = self._obs.copy()  # callers may keep and modify what they are given
         return obs, float(reward), bool(terminated), bool(truncated), info
 
 
@@ -121,7 +130,7 @@ def _stack_info(info: dict, num_envs: int, mask: np.ndarray) -> dict:
     out = {}
     for key, value in info.items():
         arr = np.asarray(value)
-        out[key] = np.broadcast_to(arr, (num_envs,)).copy() if arr.ndim == 0 else arr
+        out[key] = np.full(num_envs, arr) if arr.ndim == 0 else arr
         out[f"_{key}"] = mask
     return out
 
@@ -188,8 +197,10 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
 
     def _observation(self) -> np.ndarray:
         columns = self.task.observe(self._params, self._state, NUMPY)
-        obs = np.stack([np.broadcast_to(c, (self.num_envs,)) for c in columns], axis=-1)
-        return np.clip(obs.astype(np.float32), -1.0, 1.0)
+        obs = np.empty((self.num_envs, len(columns)), dtype=np.float32)
+        for i, column in enumerate(columns):
+            obs[:, i] = column  # in [-1, 1] up to float64 rounding, absorbed by the cast
+        return obs
 
     def reset(self, *, seed=None, options: dict | None = None):
         super().reset(seed=seed)

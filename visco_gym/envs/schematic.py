@@ -30,6 +30,8 @@ class Canvas:
         return self.centre[0] - z * SCALE, self.centre[1] + x * SCALE
 
     def box(self, x0: float, z0: float, x1: float, z1: float, colour) -> None:
+        x0, x1 = min(x0, x1), max(x0, x1)
+        z0, z1 = min(z0, z1), max(z0, z1)
         r0, c0 = self.pixel(x0, z1)
         r1, c1 = self.pixel(x1, z0)
         mask = (self.rows >= r0) & (self.rows <= r1) & (self.cols >= c0) & (self.cols <= c1)

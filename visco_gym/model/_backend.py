@@ -49,18 +49,17 @@ class _Scalar:
         return num / den if den > 0 else math.inf
 
     @staticmethod
-    def capacity(a, b):
-        """Largest s >= 0 keeping a + b s >= 0 when b < 0 (inf when b >= 0); a / -b may be < 0."""
-        return a / -b if b < 0 else math.inf
-
-    @staticmethod
-    def interval(a, b):
-        """The interval of s with a + b s >= 0, as (low, high); empty when low > high."""
-        if b > 0:
-            return -a / b, math.inf
-        if b < 0:
-            return -math.inf, a / -b
-        return (-math.inf, math.inf) if a >= 0 else (math.inf, -math.inf)
+    def feasible_interval(constraints):
+        """The s with ``a + b s >= 0`` for every ``(a, b)``: (low, high), empty if low > high."""
+        low, high = -math.inf, math.inf
+        for a, b in constraints:
+            if b > 0:
+                low = max(low, -a / b)
+            elif b < 0:
+                high = min(high, a / -b)
+            elif a < 0:
+                return math.inf, -math.inf
+        return low, high
 
     @staticmethod
     def ones_like(x):
@@ -98,17 +97,17 @@ class _Numpy:
         return np.divide(num, den, out=out, where=den > 0)
 
     @staticmethod
-    def capacity(a, b):
-        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-        out = np.full(np.broadcast_shapes(a.shape, b.shape), np.inf)
-        return np.divide(a, -b, out=out, where=b < 0)
-
-    @staticmethod
-    def interval(a, b):
-        a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
-        low = np.divide(-a, b, out=np.full(a.shape, -np.inf), where=b > 0)
-        high = np.divide(a, -b, out=np.full(a.shape, np.inf), where=b < 0)
-        infeasible = (b == 0) & (a < 0)
+    def feasible_interval(constraints):
+        shape = np.broadcast_shapes(*(np.shape(v) for pair in constraints for v in pair))
+        a = np.empty((len(constraints), *shape))
+        b = np.empty((len(constraints), *shape))
+        for i, (a_i, b_i) in enumerate(constraints):
+            a[i], b[i] = a_i, b_i
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = -a / b
+        low = np.where(b > 0, ratio, -np.inf).max(axis=0)
+        high = np.where(b < 0, ratio, np.inf).min(axis=0)
+        infeasible = ((b == 0) & (a < 0)).any(axis=0)
         return np.where(infeasible, np.inf, low), np.where(infeasible, -np.inf, high)
 
     @staticmethod

@@ -153,9 +153,14 @@ def stiffness_from_g(material: Material, creep: str, f_n, radius, g_n, g_t, g_m,
     No validation: callers pass checked forces, radii and ``g = g(age / gamma)`` values. Works on
     numpy arrays or Python floats (``xp``).
     """
+    a = contact_radius_from_g(material, creep, f_n, radius, g_n, xp)
+    return stiffness_from_contact_radius(material, creep, a, g_n, g_t, g_m)
+
+
+def stiffness_from_contact_radius(material: Material, creep: str, a, g_n, g_t, g_m):
+    """``(K_n, K_t, K_m)`` (Eq. 13 with E(t) = E_0 g(t)) for a contact radius ``a`` (m)."""
     nu = material.nu
     e0 = material.initial_modulus(creep)
-    a = contact_radius_from_g(material, creep, f_n, radius, g_n, xp)
     shear0 = e0 / (2.0 * (1.0 + nu))
     k_n = 2.0 * a * (e0 * g_n) / (1.0 - nu**2)
     k_t = 4.0 * a * (shear0 * g_t) / (2.0 - nu)

@@ -88,6 +88,15 @@ def planar_entries(contacts, xp=NUMPY) -> PlanarEntries:
     """
     k00 = k01 = k02 = k11 = k12 = k22 = 0.0
     for x, z, nx, nz, k_n, k_t, k_m in contacts:
+        if _is_zero(nz):  # a contact normal along +-x (parallel jaws): half the products vanish
+            l_n, l_t = nx * z, -(nx * x)
+            kn_nx, kt_nx = k_n * nx, k_t * nx
+            k00 = k00 + kn_nx * nx
+            k02 = k02 + kn_nx * l_n
+            k11 = k11 + kt_nx * nx
+            k12 = k12 + kt_nx * l_t
+            k22 = k22 + k_n * l_n * l_n + k_t * l_t * l_t + k_m
+            continue
         l_n = nx * z - nz * x
         l_t = -(nz * z + nx * x)
         kn_nx, kn_nz = k_n * nx, k_n * nz
@@ -194,22 +203,34 @@ def planar_metrics(entries: PlanarEntries, pivots=None, xp=NUMPY):
     return g1, g2, xp.divide_or_inf(xp.sqrt(det_ff), k_mm)
 
 
-def planar_solve(entries: PlanarEntries, w, xp=NUMPY):
-    """Displacement ``K^-1 w`` (Cramer's rule) of a non-singular planar K for a wrench w."""
+def _is_zero(value) -> bool:
+    """True for a plain number equal to 0 (a structural zero); arrays are never skipped."""
+    return isinstance(value, int | float) and value == 0
+
+
+def planar_solve(entries: PlanarEntries, *wrenches, xp=NUMPY):
+    """Displacements ``K^-1 w`` (Cramer's rule) of a non-singular planar K, one per wrench.
+
+    Returns a 3-tuple for one wrench, a list of 3-tuples for several.
+    """
     k00, k01, k02, k11, k12, k22 = entries
-    w0, w1, w2 = w
     c00 = k11 * k22 - k12 * k12
     c01 = k02 * k12 - k01 * k22
     c02 = k01 * k12 - k02 * k11
     c11 = k00 * k22 - k02 * k02
     c12 = k01 * k02 - k00 * k12
     c22 = k00 * k11 - k01 * k01
-    det = k00 * c00 + k01 * c01 + k02 * c02
-    return (
-        (c00 * w0 + c01 * w1 + c02 * w2) / det,
-        (c01 * w0 + c11 * w1 + c12 * w2) / det,
-        (c02 * w0 + c12 * w1 + c22 * w2) / det,
-    )
+    inv_det = 1.0 / (k00 * c00 + k01 * c01 + k02 * c02)
+    adjugate = ((c00, c01, c02), (c01, c11, c12), (c02, c12, c22))
+    out = []
+    for w in wrenches:
+        terms = [
+            (col, wi * inv_det)
+            for col, wi in zip(zip(*adjugate, strict=True), w, strict=True)
+            if not _is_zero(wi)
+        ]
+        out.append(tuple(sum(col[r] * s for col, s in terms) for r in range(3)))
+    return out[0] if len(out) == 1 else out
 
 
 def _check_stiffness_matrix(k) -> np.ndarray:

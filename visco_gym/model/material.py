@@ -255,7 +255,7 @@ class Material:
         """True for a material without Maxwell branches."""
         return not self.e_branches
 
-    @property
+    @cached_property
     def e_glassy(self) -> float:
         """Instantaneous (glassy) Young's modulus ``E_g = E_inf + sum E_i``, Pa."""
         return self.e_inf + math.fsum(self.e_branches)
@@ -274,9 +274,15 @@ class Material:
 
     def initial_modulus(self, creep: str = "exact") -> float:
         """``E_0 = E(0)`` of a creep definition: ``E_g`` for ``exact``, ``E_inf`` for ``paper``."""
-        if _checks.creep_definition(creep) == "exact" or self.is_elastic:
-            return self.e_glassy
-        return self.e_inf
+        try:
+            return self._initial_moduli[creep]
+        except (KeyError, TypeError):
+            _checks.creep_definition(creep)  # raises the error naming the bad value
+            raise
+
+    @cached_property
+    def _initial_moduli(self) -> dict[str, float]:
+        return {"exact": self.e_glassy, "paper": self.e_glassy if self.is_elastic else self.e_inf}
 
     # ----------------------------------------------------------------- creep
     @cached_property

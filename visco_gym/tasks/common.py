@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 from ..model._backend import NUMPY
-from ..model.grasp import planar_solve
+from ..model.grasp import _is_zero, planar_solve
 
 GRAVITY = 9.81  # m/s^2
 TORSION_FRICTION_FACTOR = 3.0 * math.pi / 16.0  # max friction torque / (mu F_n a), Hertz pressure
@@ -51,6 +51,8 @@ def _deformation(x, z, nx, nz, displacement):
     dx, dz, dtheta = displacement
     ux = dx + dtheta * z
     uz = dz - dtheta * x
+    if _is_zero(nz):  # normal along +-x
+        return nx * ux, nx * uz, dtheta
     return nx * ux + nz * uz, nx * uz - nz * ux, dtheta
 
 
@@ -78,28 +80,22 @@ def survival_interval(
     ``contacts`` iterates over ``(x, z, n_x, n_z, K_n, K_t, K_m, F_n, mu, a)``. Returns also the
     displacement under gravity ``d_g`` and per unit perturbation ``d_1`` (3-tuples).
     """
-    d_g = planar_solve(entries, gravity_wrench, xp)
-    d_1 = planar_solve(entries, direction, xp)
-    low, high = xp.interval(tol_translation, -xp.hypot(d_1[0], d_1[1]))
-    bounds = [xp.interval(tol_rotation, -xp.abs(d_1[2]))]
+    d_g, d_1 = planar_solve(entries, gravity_wrench, direction, xp=xp)
+    constraints = [(tol_translation, -xp.hypot(d_1[0], d_1[1])), (tol_rotation, -xp.abs(d_1[2]))]
     for x, z, nx, nz, k_n, k_t, k_m, f_n, mu, a in contacts:
         en_g, et_g, em_g = _deformation(x, z, nx, nz, d_g)
         en_1, et_1, em_1 = _deformation(x, z, nx, nz, d_1)
         normal_a, normal_b = f_n - k_n * en_g, -k_n * en_1
         mu_m = TORSION_FRICTION_FACTOR * mu * a
-        bounds.append(xp.interval(normal_a, normal_b))
+        constraints.append((normal_a, normal_b))
         for sign in (1.0, -1.0):
-            bounds.append(
-                xp.interval(mu * normal_a - sign * k_t * et_g, mu * normal_b - sign * k_t * et_1)
+            constraints.append(
+                (mu * normal_a - sign * k_t * et_g, mu * normal_b - sign * k_t * et_1)
             )
-            bounds.append(
-                xp.interval(
-                    mu_m * normal_a - sign * k_m * em_g, mu_m * normal_b - sign * k_m * em_1
-                )
+            constraints.append(
+                (mu_m * normal_a - sign * k_m * em_g, mu_m * normal_b - sign * k_m * em_1)
             )
-    for lo, hi in bounds:
-        low = xp.maximum(low, lo)
-        high = xp.minimum(high, hi)
+    low, high = xp.feasible_interval(constraints)
     return low, high, d_g, d_1
 
 

@@ -29,7 +29,7 @@ from gymnasium import spaces
 from ..model import Material
 from ..model._backend import NUMPY, SCALAR
 from ..model.cases import two_finger
-from ..model.contact import contact_radius_from_g, stiffness_from_g
+from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
 from ..model.grasp import planar_entries, planar_metrics
 from . import common
 from .config import Param, resolve
@@ -225,8 +225,8 @@ class PreloadTask:
         g_n = m._g(t_n / gamma, creep, xp)
         g_t = m._g(hold / gamma, creep, xp)
         radius = 1.0 / (1.0 / cfg["fingertip_radius"] + params["curvature"])
-        k_n, k_t, k_m = stiffness_from_g(m, creep, force, radius, g_n, g_t, 1.0, xp)
         a = contact_radius_from_g(m, creep, force, radius, g_n, xp)
+        k_n, k_t, k_m = stiffness_from_contact_radius(m, creep, a, g_n, g_t, 1.0)
         w, mu = params["half_width"], params["friction"]
         contacts = (
             (w, offset, -1.0, 0.0, k_n, k_t, k_m, force, mu, a),

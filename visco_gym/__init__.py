@@ -18,6 +18,7 @@ __version__ = "0.1.0"
 # id: (single-environment class, native vector class), both in visco_gym.envs
 ENVIRONMENTS = {
     "PreloadAnalytic-v0": ("PreloadAnalyticEnv", "PreloadAnalyticVectorEnv"),
+    "RegraspAnalytic-v0": ("RegraspAnalyticEnv", "RegraspAnalyticVectorEnv"),
 }
 
 for _name, (_single, _vector) in ENVIRONMENTS.items():

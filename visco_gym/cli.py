@@ -142,7 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
     fig.set_defaults(run=_figures)
 
     cfg = sub.add_parser("config", help="print a task's default configuration as commented YAML")
-    cfg.add_argument("task", choices=("preload",))
+    cfg.add_argument("task", choices=("preload", "regrasp"))
     cfg.set_defaults(run=_config)
 
     met = sub.add_parser(

@@ -44,10 +44,14 @@ def test_rgb_array_frames_headless(env_id):
     env = gym.make(env_id, render_mode="rgb_array")
     env.reset(seed=0)
     before = env.render()
-    env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+    lift = np.ones(env.action_space.shape, dtype=np.float32)  # Preload: decide; Regrasp: lift
+    for _ in range(100):
+        *_, terminated, truncated, _ = env.step(lift)
+        if terminated or truncated:
+            break
     after = env.render()
     assert before.dtype == np.uint8 and before.shape == (240, 320, 3)
-    assert not np.array_equal(before, after)  # the pads and the test appear
+    assert not np.array_equal(before, after)  # the test's outcome appears
 
 
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)

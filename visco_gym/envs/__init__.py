@@ -1,5 +1,19 @@
 """Gymnasium environments of the visco-gym tasks (registered by ``import visco_gym``)."""
 
-from .analytic import AnalyticEnv, AnalyticVectorEnv, PreloadAnalyticEnv, PreloadAnalyticVectorEnv
+from .analytic import (
+    AnalyticEnv,
+    AnalyticVectorEnv,
+    PreloadAnalyticEnv,
+    PreloadAnalyticVectorEnv,
+    RegraspAnalyticEnv,
+    RegraspAnalyticVectorEnv,
+)
 
-__all__ = ["AnalyticEnv", "AnalyticVectorEnv", "PreloadAnalyticEnv", "PreloadAnalyticVectorEnv"]
+__all__ = [
+    "AnalyticEnv",
+    "AnalyticVectorEnv",
+    "PreloadAnalyticEnv",
+    "PreloadAnalyticVectorEnv",
+    "RegraspAnalyticEnv",
+    "RegraspAnalyticVectorEnv",
+]

@@ -20,8 +20,9 @@ from gymnasium.vector.utils import batch_space
 
 from ..model._backend import NUMPY, SCALAR
 from ..tasks.preload import PreloadTask
+from ..tasks.regrasp import RegraspTask
 from ..tasks.rng import seed_from_generator, uniforms_array, uniforms_scalar
-from .schematic import preload_frame
+from .schematic import preload_frame, regrasp_frame
 
 
 def check_action(action, space: gym.spaces.Box, batch: int | None = None):
@@ -116,11 +117,11 @@ class AnalyticEnv(gym.Env):
         )
         info["action_clipped"] = bool(clipped)
         self._shown = (self._params, state, info)
+        self._state = state
+        if not self.task.static_observation:
+            self._obs = self._observation()
         if terminated or truncated:
             self._params = None  # a finished episode takes no more steps
-        else:
-            self._state = state
-            self._obs = self._observation()
         obs = self._obs.copy()  # callers may keep and modify what they are given
         return obs, float(reward), bool(terminated), bool(truncated), info
 
@@ -239,8 +240,8 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             self._params, self._state, tuple(unit.T), NUMPY
         )
         reward = np.where(resetting, 0.0, np.broadcast_to(reward, (n,)))
-        terminated = np.broadcast_to(terminated, (n,)) & ~resetting
-        truncated = np.broadcast_to(truncated, (n,)) & ~resetting
+        terminated = np.broadcast_to(np.asarray(terminated, dtype=bool), (n,)) & ~resetting
+        truncated = np.broadcast_to(np.asarray(truncated, dtype=bool), (n,)) & ~resetting
         for key, value in state.items():
             self._state[key] = np.where(resetting, self._state[key], value)
         info = _stack_info(info, n, ~resetting)
@@ -279,3 +280,19 @@ class PreloadAnalyticVectorEnv(AnalyticVectorEnv):
     """Native vector version of :class:`PreloadAnalyticEnv`."""
 
     task_class = PreloadTask
+
+
+class RegraspAnalyticEnv(AnalyticEnv):
+    """``visco_gym/RegraspAnalytic-v0``: keep, move or lift as the best angle drifts."""
+
+    task_class = RegraspTask
+
+    def frame(self, params, state, info):
+        theta = self.task.theta(state["theta_index"], SCALAR)
+        return regrasp_frame(params, theta, info, self.task.reference)
+
+
+class RegraspAnalyticVectorEnv(AnalyticVectorEnv):
+    """Native vector version of :class:`RegraspAnalyticEnv`."""
+
+    task_class = RegraspTask

@@ -74,17 +74,16 @@ def preload_frame(params: dict, result: dict | None, reference) -> np.ndarray:
     return canvas.image
 
 
-def regrasp_frame(
-    params: dict, state: dict, result: dict | None, reference, radius: float
-) -> np.ndarray:
-    """Three pads on a disc at angles pi/2 and 3pi/2 -+ theta."""
+def regrasp_frame(params: dict, theta: float, result: dict | None, reference) -> np.ndarray:
+    """Three pads on a disc at angles pi/2 and 3pi/2 -+ theta; the test result once it came."""
     canvas = Canvas()
+    radius = params["radius"]
     canvas.disc(0.0, 0.0, radius, OBJECT)
-    theta = state["theta"]
-    colour = PAD[None if result is None else bool(result.get("survived"))]
+    tested = result is not None and bool(result.get("perturbed"))
+    colour = PAD[bool(result["survived"])] if tested else PAD[None]
     for phi in (np.pi / 2, 1.5 * np.pi - theta, 1.5 * np.pi + theta):
-        canvas.disc(radius * np.sin(phi), radius * np.cos(phi), 0.006, colour)
-    if result is not None and "G1" in result:
+        canvas.disc((radius + 0.004) * np.sin(phi), (radius + 0.004) * np.cos(phi), 0.006, colour)
+    if tested:
         canvas.arrow(params["direction"])
         canvas.bars([result[k] / r for k, r in zip(("G1", "G2", "G3"), reference, strict=True)])
     return canvas.image

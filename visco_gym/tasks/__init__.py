@@ -2,7 +2,8 @@
 timeline, survival and reward (docs/envs.md)."""
 
 from .preload import PreloadTask
+from .regrasp import RegraspTask
 
-TASKS = {"preload": PreloadTask}
+TASKS = {"preload": PreloadTask, "regrasp": RegraspTask}
 
-__all__ = ["TASKS", "PreloadTask"]
+__all__ = ["TASKS", "PreloadTask", "RegraspTask"]

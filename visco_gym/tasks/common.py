@@ -99,10 +99,18 @@ def survival_interval(
     return low, high, d_g, d_1
 
 
-def survival_probability(low, high, p_max, xp=NUMPY):
-    """P(low <= P <= high) for a magnitude ``P`` uniform on [0, p_max] (``p_max`` > 0)."""
-    covered = xp.minimum(high, p_max) - xp.maximum(low, 0.0)
-    return xp.maximum(covered, 0.0) / p_max
+def survival_probability(low, high, p_max, spread=1.0, xp=NUMPY):
+    """P(low <= P <= high) for a magnitude ``P`` uniform on [(1 - spread) p_max, p_max].
+
+    A degenerate range (``p_max = 0`` or ``spread = 0``) is the point ``P = p_max``.
+    """
+    top = p_max
+    bottom = (1.0 - spread) * p_max
+    width = top - bottom
+    if width == 0:
+        return 1.0 * (low <= top) * (high >= top)
+    covered = xp.minimum(high, top) - xp.maximum(low, bottom)
+    return xp.maximum(covered, 0.0) / width
 
 
 def metric_term(g, reference, weights):

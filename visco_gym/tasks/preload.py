@@ -148,6 +148,7 @@ class PreloadTask:
     name = "preload"
     schema = SCHEMA
     random_slots = RANDOM_SLOTS
+    static_observation = True  # the observation shows the episode, not its progress
 
     def __init__(self, config=None, **overrides):
         self.config = resolve(SCHEMA, config, **overrides)
@@ -305,10 +306,8 @@ class PreloadTask:
             np.asarray(v, dtype=float)[..., None] for v in (preload, offset, force)
         )
         state = self.evaluate(params, preload, offset, force, NUMPY, direction=psi)
-        p_max = params["max_force"]
-        if p_max > 0:
-            prob = common.survival_probability(state["survival_low"], state["survival_high"], p_max)
-        else:
-            prob = 1.0 * ((state["survival_low"] <= 0) & (state["survival_high"] >= 0))
+        prob = common.survival_probability(
+            state["survival_low"], state["survival_high"], params["max_force"]
+        )
         terms = self.reward_terms(params, state, preload, force, prob.mean(axis=-1, keepdims=True))
         return terms["reward"][..., 0]

@@ -1,0 +1,125 @@
+"""Dynamic programming for Regrasp: exact against brute force, against Monte Carlo, and a
+task where regrasping pays."""
+
+from __future__ import annotations
+
+import itertools
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from visco_gym.model._backend import SCALAR
+from visco_gym.optimum import OptimalRegraspPolicy, solve_regrasp
+from visco_gym.tasks.regrasp import RegraspTask
+from visco_gym.tasks.rng import uniforms_scalar
+
+SMALL = {
+    "theta": {"range": [0.8, 1.2], "grid": 3, "initial": 1.0},
+    "timing": {"max_preload": 0.5},
+    "regrasp": {"duration": 0.25},
+    "perturbation": {"delay": [0.25, 0.5], "spread": 0.0, "directions": 1},
+}
+
+
+def _actions(task: RegraspTask, regrasp: bool):
+    n = len(task.thetas) - 1
+    out = [(-1.0, 0.0), (1.0, 0.0)]
+    if regrasp:
+        out += [(0.0, 2.0 * j / n - 1.0) for j in range(n + 1)]
+    return out
+
+
+def _expected_return(task, params, sequence) -> float:
+    """Mean over the perturbation delays of the return of an open-loop action sequence."""
+    d_lo, d_hi = task.delay_steps
+    total = 0.0
+    for delay in range(d_lo, d_hi + 1):
+        p = dict(params, delay=float(delay))
+        state, ret = task.initial_state(p, SCALAR), 0.0
+        for action in sequence:
+            state, reward, terminated, _, _ = task.transition(p, state, action, SCALAR)
+            ret += reward
+            if terminated:
+                break
+        else:
+            raise AssertionError("the sequence ended before the perturbation")
+        total += ret
+    return total / (d_hi - d_lo + 1)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_dp_equals_brute_force_over_all_action_sequences(seed):
+    """With one perturbation direction and magnitude the delay is the only randomness, which
+    ends the episode, so closed-loop policies are open-loop sequences: enumerate them all."""
+    task = RegraspTask(**SMALL)
+    params = task.sample(uniforms_scalar(seed, 0, task.random_slots))
+    solution = solve_regrasp(task, params)
+    length = task.max_preload_steps + task.move_steps + task.delay_steps[1]
+    best = max(
+        _expected_return(task, params, s)
+        for s in itertools.product(_actions(task, True), repeat=length)
+    )
+    best_nr = max(
+        _expected_return(task, params, s)
+        for s in itertools.product(_actions(task, False), repeat=length)
+    )
+    assert solution.value == pytest.approx(best, rel=1e-12, abs=1e-12)
+    assert solution.value_without_regrasp == pytest.approx(best_nr, rel=1e-12, abs=1e-12)
+
+
+def test_dp_value_matches_monte_carlo_of_its_policy_in_the_environment():
+    fixed = {
+        "gamma": 0.5,
+        "force": 5.0,
+        "object": {"radius": 0.04, "mass": 0.15, "friction": 0.7},
+        "perturbation": {"max_force": 4.0},
+    }
+    env = gym.make("visco_gym/RegraspAnalytic-v0", **fixed)
+    task = env.unwrapped.task
+    policy = OptimalRegraspPolicy(task)
+    returns = []
+    obs, info = env.reset(seed=0)
+    value = solve_regrasp(task, info["task"]).value
+    for _ in range(1500):
+        done, ret = False, 0.0
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(policy(obs))
+            ret += reward
+            done = terminated or truncated
+        returns.append(ret)
+        obs, _ = env.reset()
+    returns = np.array(returns)
+    assert returns.mean() == pytest.approx(
+        value, abs=4 * returns.std() / np.sqrt(len(returns)) + 1e-9
+    )
+    assert len(policy.cache) == 1  # every episode has the same observed quantities
+
+
+def test_regrasping_pays_on_the_default_distribution():
+    """The best never-regrasp policy is >= 5 % below the DP optimum's expected return."""
+    task = RegraspTask()
+    values = np.array(
+        [
+            (s.value, s.value_without_regrasp)
+            for s in (
+                solve_regrasp(task, task.sample(uniforms_scalar(i, 0, task.random_slots)))
+                for i in range(60)
+            )
+        ]
+    )
+    optimum, never = values.mean(axis=0)
+    assert (optimum - never) / abs(optimum) >= 0.05
+    assert np.all(values[:, 0] >= values[:, 1] - 1e-12)
+
+
+def test_policy_decodes_the_state_from_observations():
+    task = RegraspTask()
+    env = gym.make("visco_gym/RegraspAnalytic-v0")
+    obs, info = env.reset(seed=3)
+    solution = solve_regrasp(task, info["task"])
+    from visco_gym.optimum.regrasp import decode_state
+
+    assert decode_state(task, obs) == (0, False, 0, task.initial_index, False)
+    command, target = solution.decide(0, False, 0, task.initial_index)
+    assert np.array_equal(solution(obs), solution.unit_action(command, target))

@@ -1,0 +1,463 @@
+"""The Regrasp task: keep, move or lift while the best grasp angle drifts (paper §III-C, Fig. 10).
+
+Three fingertips hold a sphere of radius r in the vertical x-z plane. Fingertip 1 is at
+``phi = pi/2`` (contact ``(r, 0)``) and is viscoelastic (the configured material, viscosity
+coefficient gamma drawn per episode); fingertips 2 and 3, at ``phi = 3 pi/2 -+ theta``, are
+elastic. Fingertips 2-3 press with the grasp force ``F``; fingertip 1 balances them with
+``F_1 = 2 F cos(theta)`` (equilibrium; ``F_1 = F`` at the symmetric grasp theta = pi/3). As
+fingertip 1 creeps, the angle that maximizes the grasp quality drifts away from pi/3.
+
+Timeline, one decision every ``timing.decision_interval`` (Δ) seconds:
+
+- the grasp starts closed at ``theta.initial`` with the object supported (normal load only);
+- each decision is **keep**, **regrasp** (move fingertips 2-3 to a new theta on the grid
+  ``theta.range`` x ``theta.grid``: takes ``regrasp.duration``, during which fingertips 2-3
+  slide at ``regrasp.hold_fraction`` of the force at the old angle, so the grasp is weaker;
+  decisions are ignored until the move ends) or **lift** (ends the preload; the weight loads the
+  contacts tangentially). The lift is forced at the first free decision after
+  ``timing.max_preload``. A regrasp after the lift that the weakened grasp cannot sustain
+  against the weight drops the object at once;
+- the perturbation comes ``D`` decisions after the lift, D uniform on the decision steps in
+  ``perturbation.delay``; it is the quasi-static test of the Preload task (random direction,
+  magnitude uniform on [0, P_max]) applied to the grasp of that moment; the episode ends.
+
+Action ``(command, angle)`` in [-1, 1]^2: command < -1/3 keep, in [-1/3, 1/3] regrasp to the
+grid angle nearest to ``angle`` (mapped linearly onto ``theta.range``), > 1/3 lift.
+
+Rewards: ``-c_t Δ`` per preload interval, ``-c_r`` per regrasp, and at the perturbation
+``sum_i w_i G_i / G_i_ref + w_s * survived``. Fingertip 1's ages at time t: ``t_n = t``,
+``t_t = t_m = t - t_lift`` after the lift (0 before); elastic fingertips have no ages to track.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from gymnasium import spaces
+
+from ..model import Material
+from ..model._backend import NUMPY, SCALAR
+from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
+from ..model.grasp import planar_entries, planar_metrics
+from . import common
+from .config import Param, resolve
+
+KEEP, REGRASP, LIFT = 0, 1, 2
+
+SCHEMA = {
+    "material": Param(
+        "material", {"preset": "VHB 4910"}, "fingertip 1 material (preset or moduli)"
+    ),
+    "others_modulus": Param(
+        "float",
+        359344.0,
+        "Young's modulus of the elastic fingertips 2-3 (default E(0) of VHB 4910)",
+        "Pa",
+        1.0,
+        1e12,
+    ),
+    "creep": Param("str", "exact", "creep-modulus definition", choices=("exact", "paper")),
+    "fingertip_radius": Param(
+        "float", 0.1, "radius of curvature of the pads, R_f", "m", 1e-3, 10.0
+    ),
+    "gamma": Param(
+        "range",
+        [0.25, 4.0],
+        "viscosity coefficient of fingertip 1 (Eq. 11)",
+        "",
+        1e-3,
+        1e3,
+        log=True,
+    ),
+    "force": Param("range", [3.0, 8.0], "grasp force F of fingertips 2-3", "N", 1e-3, 1e4),
+    "object": {
+        "radius": Param(
+            "range", [0.03, 0.05], "sphere radius (also the contacts' R_b)", "m", 1e-3, 1.0
+        ),
+        "mass": Param("range", [0.05, 0.3], "sphere mass", "kg", 1e-3, 100.0),
+        "friction": Param("range", [0.5, 1.0], "pad-object friction coefficient", "", 0.01, 5.0),
+    },
+    "theta": {
+        "initial": Param(
+            "float", math.pi / 3, "theta of the first grasp (snapped to the grid)", "rad", 0.01, 3.1
+        ),
+        "range": Param("range", [0.6, 1.3], "theta reachable by a regrasp", "rad", 0.01, 3.1),
+        "grid": Param(
+            "int", 15, "number of reachable angles, evenly spaced over the range", "", 2, 1000
+        ),
+    },
+    "regrasp": {
+        "duration": Param(
+            "float", 0.5, "time a regrasp takes (a whole number of decisions)", "s", 0.0, 100.0
+        ),
+        "hold_fraction": Param(
+            "float", 0.3, "force fraction of fingertips 2-3 while they move", "", 0.0, 1.0
+        ),
+    },
+    "perturbation": {
+        "max_force": Param(
+            "range",
+            [2.0, 6.0],
+            "P_max: the magnitude is uniform on [(1 - spread) P_max, P_max]",
+            "N",
+            0.0,
+            1e4,
+        ),
+        "spread": Param(
+            "float", 0.1, "relative width of the magnitude's range below P_max", "", 0.0, 1.0
+        ),
+        "directions": Param("int", 8, "number of equally spaced force directions", "", 1, 360),
+        "delay": Param(
+            "range",
+            [0.5, 4.0],
+            "time from the lift to the perturbation (uniform on decisions)",
+            "s",
+            0.0,
+            1e4,
+        ),
+        "duration": Param(
+            "float", 0.2, "how long the force acts (simulated environments)", "s", 1e-3, 10.0
+        ),
+    },
+    "tolerance": {
+        "translation": Param(
+            "float", 2e-4, "largest perturbation displacement survived", "m", 1e-6, 1.0
+        ),
+        "rotation": Param(
+            "float", 0.05, "largest perturbation rotation survived", "rad", 1e-6, 3.0
+        ),
+    },
+    "timing": {
+        "decision_interval": Param("float", 0.25, "time between decisions, Δ", "s", 1e-3, 100.0),
+        "max_preload": Param("float", 5.0, "the lift is forced after this time", "s", 0.0, 1e4),
+        "physics_dt": Param(
+            "float", 1e-3, "physics time step (simulated environments)", "s", 1e-5, 0.1
+        ),
+        "fast_forward": Param("bool", True, "advance holds analytically (simulated environments)"),
+    },
+    "reward": {
+        "metric_weights": Param(
+            "floats", [0.3, 0.3, 0.05], "w_1..w_3 of G1..G3 / reference", "", 0.0, 1e3, length=3
+        ),
+        "survival": Param("float", 1.0, "w_s, reward for surviving the perturbation", "", 0.0, 1e3),
+        "time_cost": Param("float", 0.015, "c_t, cost per second of preload", "1/s", 0.0, 1e3),
+        "regrasp_cost": Param("float", 0.02, "c_r, cost per regrasp", "", 0.0, 1e3),
+        "reference": {
+            "force": Param("float", 5.0, "reference grasp: force", "N", 1e-3, 1e4),
+            "radius": Param("float", 0.04, "reference grasp: sphere radius", "m", 1e-3, 1.0),
+        },
+    },
+}
+
+OBSERVED = (
+    ("gamma", ("gamma",), True),
+    ("force", ("force",), False),
+    ("radius", ("object", "radius"), False),
+    ("mass", ("object", "mass"), False),
+    ("friction", ("object", "friction"), False),
+    ("max_force", ("perturbation", "max_force"), False),
+)
+RANDOM_SLOTS = len(OBSERVED) + 3  # observed quantities, perturbation delay, direction, magnitude
+
+
+def _lookup(config: dict, path: tuple[str, ...]):
+    for key in path:
+        config = config[key]
+    return config
+
+
+def _steps(seconds: float, interval: float, key: str) -> int:
+    steps = seconds / interval
+    if abs(steps - round(steps)) > 1e-9:
+        raise ValueError(
+            f"config key {key!r}: must be a whole number of decision intervals ({interval!r} s), "
+            f"got {seconds!r}"
+        )
+    return round(steps)
+
+
+class RegraspTask:
+    """Definition of the Regrasp task, shared by its analytic and simulated environments."""
+
+    name = "regrasp"
+    schema = SCHEMA
+    random_slots = RANDOM_SLOTS
+    static_observation = False
+
+    def __init__(self, config=None, **overrides):
+        self.config = cfg = resolve(SCHEMA, config, **overrides)
+        self.material = Material.from_dict(cfg["material"])
+        self.others = Material.elastic(cfg["others_modulus"], self.material.nu, "fingertips 2-3")
+        self.creep = cfg["creep"]
+        self.dt = cfg["timing"]["decision_interval"]
+        self.max_preload_steps = _steps(cfg["timing"]["max_preload"], self.dt, "timing.max_preload")
+        self.move_steps = _steps(cfg["regrasp"]["duration"], self.dt, "regrasp.duration")
+        delay = cfg["perturbation"]["delay"]
+        self.delay_steps = (
+            max(1, math.ceil(delay[0] / self.dt - 1e-9)),
+            max(1, math.floor(delay[1] / self.dt + 1e-9)),
+        )
+        if self.delay_steps[0] > self.delay_steps[1]:
+            raise ValueError(
+                "config key 'perturbation.delay': holds no decision step of "
+                f"{self.dt!r} s, got {list(delay)!r}"
+            )
+        low, high = cfg["theta"]["range"]
+        self.thetas = np.linspace(low, high, cfg["theta"]["grid"])
+        initial = cfg["theta"]["initial"]
+        if not low <= initial <= high:
+            raise ValueError(
+                "config key 'theta.initial': must lie in theta.range "
+                f"{[low, high]!r}, got {initial!r}"
+            )
+        if high >= math.pi / 2:
+            raise ValueError(
+                "config key 'theta.range': fingertip 1 balances 2 F cos(theta), "
+                f"so theta < pi/2; got {high!r}"
+            )
+        self.initial_index = int(np.argmin(np.abs(self.thetas - initial)))
+        self.observed = [(name, _lookup(cfg, path), log) for name, path, log in OBSERVED]
+        self.horizon = self.max_preload_steps + self.move_steps + self.delay_steps[1]
+        self.observation_space = spaces.Box(-1.0, 1.0, (len(OBSERVED) + 6,), np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        ref = cfg["reward"]["reference"]
+        ref_params = {
+            "gamma": 1.0,
+            "force": ref["force"],
+            "radius": ref["radius"],
+            "friction": 1.0,
+            "mass": 0.0,
+        }
+        state = self.grasp(ref_params, 0.0, 0.0, math.pi / 3, 1.0, SCALAR, direction=0.0)
+        self.reference = (state["G1"], state["G2"], state["G3"])
+
+    # --- episodes -------------------------------------------------------------------------------
+    def sample(self, u) -> dict:
+        params = {
+            name: common.draw(u[i], bounds, log)
+            for i, (name, bounds, log) in enumerate(self.observed)
+        }
+        n_obs = len(OBSERVED)
+        d_lo, d_hi = self.delay_steps
+        floor = math.floor if isinstance(u[n_obs], float) else np.floor
+        params["delay"] = d_lo + floor(u[n_obs] * (d_hi - d_lo + 1))
+        n_dir = self.config["perturbation"]["directions"]
+        params["direction"] = (2.0 * math.pi / n_dir) * floor(u[n_obs + 1] * n_dir)
+        spread = self.config["perturbation"]["spread"]
+        params["magnitude"] = (1.0 - spread * u[n_obs + 2]) * params["max_force"]
+        return params
+
+    def initial_state(self, params: dict, xp=NUMPY) -> dict:
+        zero = 0.0 * params["gamma"]
+        return {
+            "step": zero,
+            "lifted": zero,
+            "lift_step": zero,
+            "theta_index": zero + self.initial_index,
+            "move_left": zero,
+            "target_index": zero + self.initial_index,
+        }
+
+    def observe(self, params: dict, state: dict, xp=NUMPY) -> list:
+        n_theta = len(self.thetas) - 1
+        since_lift = (state["step"] - state["lift_step"]) * state["lifted"]
+        return [
+            2.0 * state["step"] / self.horizon - 1.0,
+            2.0 * state["lifted"] - 1.0,
+            2.0 * since_lift / self.delay_steps[1] - 1.0,
+            2.0 * state["theta_index"] / n_theta - 1.0,
+            2.0 * state["move_left"] / max(self.move_steps, 1) - 1.0,
+            2.0 * state["target_index"] / n_theta - 1.0,
+            *(common.to_unit(params[name], bounds, log, xp) for name, bounds, log in self.observed),
+        ]
+
+    def theta_index_of(self, unit_angle):
+        """The grid index nearest to a normalized angle in [-1, 1]."""
+        n = len(self.thetas) - 1
+        position = 0.5 * (unit_angle + 1.0) * n
+        return (
+            math.floor(position + 0.5) if isinstance(position, float) else np.floor(position + 0.5)
+        ) * 1.0
+
+    def command_of(self, unit_command):
+        """KEEP, REGRASP or LIFT for a normalized command."""
+        return 1.0 * (unit_command >= -1.0 / 3.0) + 1.0 * (unit_command > 1.0 / 3.0)
+
+    # --- physics --------------------------------------------------------------------------------
+    def theta(self, index, xp=NUMPY):
+        low, high = self.config["theta"]["range"]
+        return low + index * (high - low) / (len(self.thetas) - 1)
+
+    def contacts(self, params: dict, t, t_lifted, theta, force_fraction, xp=NUMPY):
+        """Planar K entries and contacts ``(x, z, n_x, n_z, K_n, K_t, K_m, F_n, mu, a)``."""
+        cfg = self.config
+        r, gamma, mu = params["radius"], params["gamma"], params["friction"]
+        m, creep = self.material, self.creep
+        force = params["force"] * force_fraction
+        cos, sin = xp.cos(theta), xp.sin(theta)
+        force_1 = 2.0 * force * cos
+        radius = 1.0 / (1.0 / cfg["fingertip_radius"] + 1.0 / r)
+        g_n = m._g(t / gamma, creep, xp)
+        g_t = m._g(t_lifted / gamma, creep, xp)
+        a_1 = contact_radius_from_g(m, creep, force_1, radius, g_n, xp)
+        k1 = stiffness_from_contact_radius(m, creep, a_1, g_n, g_t, g_t)
+        a_2 = contact_radius_from_g(self.others, creep, force, radius, 1.0, xp)
+        k2 = stiffness_from_contact_radius(self.others, creep, a_2, 1.0, 1.0, 1.0)
+        contacts = (
+            (r, 0.0, -1.0, 0.0, *k1, force_1, mu, a_1),
+            (-r * cos, -r * sin, cos, sin, *k2, force, mu, a_2),
+            (-r * cos, r * sin, cos, -sin, *k2, force, mu, a_2),
+        )
+        return planar_entries((c[:7] for c in contacts), xp), contacts
+
+    def survival(self, params: dict, entries, contacts, xp=NUMPY, direction=None) -> dict:
+        """Survival interval of the perturbation magnitude, and the sag under the weight."""
+        psi = params["direction"] if direction is None else direction
+        tol = self.config["tolerance"]
+        low, high, d_g, _ = common.survival_interval(
+            entries,
+            contacts,
+            (0.0, -params["mass"] * common.GRAVITY, 0.0),
+            (xp.cos(psi), xp.sin(psi), 0.0),
+            tol["translation"],
+            tol["rotation"],
+            xp,
+        )
+        return {
+            "survival_low": low,
+            "survival_high": high,
+            "creep_displacement": xp.hypot(d_g[0], d_g[1]),
+        }
+
+    def grasp(
+        self, params: dict, t, t_lifted, theta, force_fraction, xp=NUMPY, direction=None
+    ) -> dict:
+        """Metrics and survival interval of the grasp at ``t`` (``t_lifted`` s after the lift)."""
+        entries, contacts = self.contacts(params, t, t_lifted, theta, force_fraction, xp)
+        g1, g2, g3 = planar_metrics(entries, xp=xp)
+        return {
+            "G1": g1,
+            "G2": g2,
+            "G3": g3,
+            **self.survival(params, entries, contacts, xp, direction),
+        }
+
+    def holds_weight(self, state: dict):
+        """Whether a grasp survives the weight alone (P = 0 in its survival interval)."""
+        return 1.0 * (state["survival_low"] <= 0.0) * (state["survival_high"] >= 0.0)
+
+    def test_reward(self, grasp: dict, survived):
+        weights = self.config["reward"]["metric_weights"]
+        metric = common.metric_term(
+            (grasp["G1"], grasp["G2"], grasp["G3"]), self.reference, weights
+        )
+        return metric, self.config["reward"]["survival"] * survived
+
+    # --- one decision ---------------------------------------------------------------------------
+    def transition(self, params: dict, state: dict, unit_action, xp=NUMPY):
+        """Apply one decision and advance Δ: ``(state, reward, terminated, truncated, info)``."""
+        cfg_r = self.config["reward"]
+        scalar = xp is SCALAR
+        k, lifted, lift_step = state["step"], state["lifted"], state["lift_step"]
+        index, move_left, target = state["theta_index"], state["move_left"], state["target_index"]
+        free = 1.0 * (move_left <= 0)
+        command = self.command_of(unit_action[0])
+        wanted = self.theta_index_of(unit_action[1])
+
+        forced = (1.0 - lifted) * (k >= self.max_preload_steps)
+        lift = free * (1.0 - lifted) * xp.maximum(1.0 * (command == LIFT), forced)
+        regrasp = (
+            free * (1.0 - lift) * (command == REGRASP) * (wanted != index) * (self.move_steps > 0)
+        )
+        info = {"regrasp_cost": cfg_r["regrasp_cost"] * regrasp}
+        reward = -info["regrasp_cost"]
+
+        # A regrasp after the lift must keep the weight in the weakened grasp.
+        hold_fraction = self.config["regrasp"]["hold_fraction"]
+        drop = 0.0 * k
+        if not scalar or (regrasp and lifted):
+            weak = self.grasp(
+                params,
+                k * self.dt,
+                (k - lift_step) * self.dt,
+                self.theta(index, xp),
+                hold_fraction,
+                xp,
+            )
+            drop = regrasp * lifted * (1.0 - self.holds_weight(weak))
+            reward = reward + drop * self.test_reward(weak, 0.0)[0]
+
+        lifted_next = lifted + lift
+        lift_next = xp.where(lift > 0, k, lift_step)
+        move_next = xp.where(regrasp > 0, 1.0 * self.move_steps, move_left)
+        target_next = xp.where(regrasp > 0, wanted, target)
+        info["time_cost"] = cfg_r["time_cost"] * self.dt * (1.0 - lifted_next)
+        reward = reward - info["time_cost"]
+
+        k_next = k + 1.0
+        move_next = xp.maximum(move_next - 1.0, 0.0)
+        arrived = 1.0 * (move_next <= 0)
+        index_next = xp.where(arrived > 0, target_next, index)
+        fraction = 1.0 + (1.0 - arrived) * (hold_fraction - 1.0)  # weakened while moving
+        since_lift = (k_next - lift_next) * lifted_next
+
+        # The grasp of this moment, and the perturbation test if it comes now.
+        entries, contacts = self.contacts(
+            params, k_next * self.dt, since_lift * self.dt, self.theta(index_next, xp), fraction, xp
+        )
+        g1, g2, g3 = planar_metrics(entries, xp=xp)
+        event = (1.0 - drop) * lifted_next * (k_next - lift_next == params["delay"])
+        survived = metric = survival = 0.0 * k
+        if not scalar or event:
+            test = self.survival(params, entries, contacts, xp)
+            p = params["magnitude"]
+            survived = event * (p >= test["survival_low"]) * (p <= test["survival_high"])
+            metric, survival = self.test_reward({"G1": g1, "G2": g2, "G3": g3}, survived)
+            metric = event * metric
+            reward = reward + metric + survival
+        info.update(
+            {
+                "G1": g1,
+                "G2": g2,
+                "G3": g3,
+                "survived": survived,
+                "metric": metric,
+                "survival": survival,
+            }
+        )
+        info["reward"] = reward
+        terminated = 1.0 * ((event + drop) > 0)
+        new_state = {
+            "step": k_next,
+            "lifted": lifted_next,
+            "lift_step": lift_next,
+            "theta_index": index_next,
+            "move_left": move_next,
+            "target_index": target_next,
+        }
+        t = k_next * self.dt
+        info.update(
+            {
+                "t_n": t,
+                "t_t": (k_next - lift_next) * self.dt * lifted_next,
+                "t_m": (k_next - lift_next) * self.dt * lifted_next,
+                "time_used": t,
+                "theta": self.theta(index_next, xp),
+                "lifted": lifted_next,
+                "regrasped": regrasp,
+                "dropped": drop,
+                "perturbed": event,
+            }
+        )
+        if scalar:
+            terminated = bool(terminated)
+            info = {
+                k: (
+                    bool(v)
+                    if k in ("survived", "lifted", "regrasped", "dropped", "perturbed")
+                    else v
+                )
+                for k, v in info.items()
+            }
+        return new_state, reward, terminated, False, info

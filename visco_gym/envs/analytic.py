@@ -106,7 +106,7 @@ class AnalyticEnv(gym.Env):
         self._state = self.task.initial_state(self._params, SCALAR)
         self._shown = (self._params, self._state, None)
         self._obs = self._observation()
-        return self._obs, {"task": dict(self._params)}
+        return self._obs, {"task": _public(self._params)}
 
     def step(self, action):
         if self._params is None:
@@ -124,6 +124,11 @@ class AnalyticEnv(gym.Env):
             self._params = None  # a finished episode takes no more steps
         obs = self._obs.copy()  # callers may keep and modify what they are given
         return obs, float(reward), bool(terminated), bool(truncated), info
+
+
+def _public(params: dict) -> dict:
+    """An episode's quantities without the task's private cached values."""
+    return {k: v for k, v in params.items() if not k.startswith("_")}
 
 
 def _stack_info(info: dict, num_envs: int, mask: np.ndarray) -> dict:
@@ -196,9 +201,16 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             for key, value in new.items():
                 store[key][index] = value
 
-    def _observation(self) -> np.ndarray:
-        columns = self.task.observe(self._params, self._state, NUMPY)
-        obs = np.empty((self.num_envs, len(columns)), dtype=np.float32)
+    def _observation(self, index: np.ndarray | None = None) -> np.ndarray:
+        """Observations of all environments, or of those in ``index``."""
+        params, state = self._params, self._state
+        if index is not None:
+            params = {k: v[index] for k, v in params.items()}
+            state = {k: v[index] for k, v in state.items()}
+        columns = self.task.observe(params, state, NUMPY)
+        obs = np.empty(
+            (self.num_envs if index is None else len(index), len(columns)), dtype=np.float32
+        )
         for i, column in enumerate(columns):
             obs[:, i] = column  # in [-1, 1] up to float64 rounding, absorbed by the cast
         return obs
@@ -224,7 +236,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         }
         self._state = {k: np.broadcast_to(v, (self.num_envs,)).copy() for k, v in state.items()}
         self._autoreset[:] = False
-        return self._observation(), {"task": dict(self._params)}
+        return self._observation(), {"task": _public(self._params)}
 
     def step(self, actions):
         if self._params is None:
@@ -237,31 +249,32 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             self._episodes[index] += np.uint64(1)
             self._restart(index)
         state, reward, terminated, truncated, info = self.task.transition(
-            self._params, self._state, tuple(unit.T), NUMPY
+            self._params, self._state, tuple(np.ascontiguousarray(unit.T)), NUMPY
         )
-        reward = np.where(resetting, 0.0, np.broadcast_to(reward, (n,)))
-        terminated = np.broadcast_to(np.asarray(terminated, dtype=bool), (n,)) & ~resetting
-        truncated = np.broadcast_to(np.asarray(truncated, dtype=bool), (n,)) & ~resetting
-        for key, value in state.items():
-            self._state[key] = np.where(resetting, self._state[key], value)
+        reward = np.broadcast_to(reward, (n,))
+        terminated = np.broadcast_to(np.asarray(terminated, dtype=bool), (n,))
+        truncated = np.broadcast_to(np.asarray(truncated, dtype=bool), (n,))
+        if resetting.any():  # their step was a reset: no reward, state as restarted
+            reward = np.where(resetting, 0.0, reward)
+            terminated, truncated = terminated & ~resetting, truncated & ~resetting
+            state = {
+                key: np.where(resetting, self._state[key], value) for key, value in state.items()
+            }
+        self._state.update(state)
         info = _stack_info(info, n, ~resetting)
         info["action_clipped"], info["_action_clipped"] = clipped & ~resetting, ~resetting
         done = terminated | truncated
+        obs = self._observation()
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
-            info["final_obs"], info["_final_obs"] = self._observation(), done
+            info["final_obs"], info["_final_obs"] = obs.copy(), done
             index = np.flatnonzero(done)
             self._episodes[index] += np.uint64(1)
             self._restart(index)
+            obs[index] = self._observation(None if index.size == self.num_envs else index)
             self._autoreset[:] = False
         else:
             self._autoreset = done
-        return (
-            self._observation(),
-            reward.astype(np.float64),
-            terminated.copy(),
-            truncated.copy(),
-            info,
-        )
+        return obs, reward.astype(np.float64), terminated.copy(), truncated.copy(), info
 
     def close(self, **kwargs: Any) -> None:
         self._params = None

@@ -99,7 +99,6 @@ def _test_tables(task: RegraspTask, params: dict, k_max: int, l_max: int):
         )
         metric, survival = task.test_reward(grasp, prob.mean(axis=-1))
         tables[name] = metric[..., 0] + survival
-        tables[f"{name}_metric"] = metric[..., 0]
         tables[f"{name}_holds"] = task.holds_weight(grasp)[..., 0] > 0
     return tables
 
@@ -149,8 +148,7 @@ def solve_regrasp(task: RegraspTask, params: dict) -> RegraspSolution:
                 if j + n_move < d_max and survive > 0:
                     value = value + survive * lifted_value[k + n_move, lift][None, :]
                 holds = tables["weak_holds"][k, lift][:, None]
-                dropped = tables["weak_metric"][k, lift][:, None]
-                regrasp = np.where(holds, value, dropped) - c_r
+                regrasp = np.where(holds, value, 0.0) - c_r  # a drop ends the episode
                 np.fill_diagonal(regrasp, -np.inf)  # the same angle is a keep
                 target = np.argmax(regrasp, axis=1)
                 better = regrasp[np.arange(n_theta), target] > best

@@ -87,16 +87,36 @@ def survival_interval(
         en_1, et_1, em_1 = _deformation(x, z, nx, nz, d_1)
         normal_a, normal_b = f_n - k_n * en_g, -k_n * en_1
         mu_m = TORSION_FRICTION_FACTOR * mu * a
-        constraints.append((normal_a, normal_b))
+        per_contact = [(normal_a, normal_b)]
         for sign in (1.0, -1.0):
-            constraints.append(
+            per_contact.append(
                 (mu * normal_a - sign * k_t * et_g, mu * normal_b - sign * k_t * et_1)
             )
-            constraints.append(
+            per_contact.append(
                 (mu_m * normal_a - sign * k_m * em_g, mu_m * normal_b - sign * k_m * em_1)
             )
+        constraints.extend(per_contact)
     low, high = xp.feasible_interval(constraints)
     return low, high, d_g, d_1
+
+
+def holds_load(entries, contacts, wrench, xp=NUMPY):
+    """1.0 where the grasp carries ``wrench`` (e.g. the weight) without separating or slipping.
+
+    The conditions of :func:`survival_interval` at ``P = 0``, without the perturbation's
+    solve: a cheaper test for whether the object is dropped.
+    """
+    displacement = planar_solve(entries, wrench, xp=xp)
+    margin = None
+    for x, z, nx, nz, k_n, k_t, k_m, f_n, mu, a in contacts:
+        e_n, e_t, e_m = _deformation(x, z, nx, nz, displacement)
+        normal = f_n - k_n * e_n
+        slack = xp.minimum(
+            xp.minimum(normal, mu * normal - xp.abs(k_t * e_t)),
+            TORSION_FRICTION_FACTOR * mu * a * normal - xp.abs(k_m * e_m),
+        )
+        margin = slack if margin is None else xp.minimum(margin, slack)
+    return 1.0 * (margin >= 0)
 
 
 def survival_probability(low, high, p_max, spread=1.0, xp=NUMPY):

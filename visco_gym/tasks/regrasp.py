@@ -16,7 +16,7 @@ Timeline, one decision every ``timing.decision_interval`` (Δ) seconds:
   decisions are ignored until the move ends) or **lift** (ends the preload; the weight loads the
   contacts tangentially). The lift is forced at the first free decision after
   ``timing.max_preload``. A regrasp after the lift that the weakened grasp cannot sustain
-  against the weight drops the object at once;
+  against the weight drops the object at once (the episode ends, no test reward);
 - the perturbation comes ``D`` decisions after the lift, D uniform on the decision steps in
   ``perturbation.delay``; it is the quasi-static test of the Preload task (random direction,
   magnitude uniform on [0, P_max]) applied to the grasp of that moment; the episode ends.
@@ -39,7 +39,7 @@ from gymnasium import spaces
 from ..model import Material
 from ..model._backend import NUMPY, SCALAR
 from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
-from ..model.grasp import planar_entries, planar_metrics
+from ..model.grasp import _is_zero, planar_entries, planar_metrics
 from . import common
 from .config import Param, resolve
 
@@ -177,6 +177,38 @@ def _steps(seconds: float, interval: float, key: str) -> int:
     return round(steps)
 
 
+def _is_one(value) -> bool:
+    return _is_zero(value - 1.0) if isinstance(value, int | float) else False
+
+
+def _where_needed(mask, compute, fill: dict, xp) -> dict:
+    """``compute`` only where ``mask`` holds; ``fill`` elsewhere.
+
+    ``compute(pick)`` receives ``pick``, which restricts any value (array, dict or tuple of them)
+    to the selected environments: a batch evaluates the expensive tests for the few
+    environments that need them, a single environment skips them when not needed.
+    """
+    if xp is SCALAR:
+        return compute(lambda value: value) if mask else dict(fill)
+    index = np.flatnonzero(mask)
+    out = {key: np.full(np.shape(mask), value, dtype=float) for key, value in fill.items()}
+    if index.size:
+
+        def pick(value):
+            kind = type(value)
+            if kind is np.ndarray:
+                return value[index] if value.ndim else value
+            if kind is tuple:
+                return tuple([pick(v) for v in value])
+            if kind is dict:
+                return {k: pick(v) for k, v in value.items()}
+            return value
+
+        for key, value in compute(pick).items():
+            out[key][index] = value
+    return out
+
+
 class RegraspTask:
     """Definition of the Regrasp task, shared by its analytic and simulated environments."""
 
@@ -217,6 +249,8 @@ class RegraspTask:
                 f"so theta < pi/2; got {high!r}"
             )
         self.initial_index = int(np.argmin(np.abs(self.thetas - initial)))
+        self._cos_grid, self._sin_grid = np.cos(self.thetas), np.sin(self.thetas)
+        self._cos_list, self._sin_list = self._cos_grid.tolist(), self._sin_grid.tolist()
         self.observed = [(name, _lookup(cfg, path), log) for name, path, log in OBSERVED]
         self.horizon = self.max_preload_steps + self.move_steps + self.delay_steps[1]
         self.observation_space = spaces.Box(-1.0, 1.0, (len(OBSERVED) + 6,), np.float32)
@@ -246,6 +280,9 @@ class RegraspTask:
         params["direction"] = (2.0 * math.pi / n_dir) * floor(u[n_obs + 1] * n_dir)
         spread = self.config["perturbation"]["spread"]
         params["magnitude"] = (1.0 - spread * u[n_obs + 2]) * params["max_force"]
+        xp = SCALAR if isinstance(u[0], float) else NUMPY
+        radius, a_2, (k_n, k_t, k_m) = self._elastic_contacts(params, xp)
+        params.update({"_radius": radius, "_a_2": a_2, "_k_2n": k_n, "_k_2t": k_t, "_k_2m": k_m})
         return params
 
     def initial_state(self, params: dict, xp=NUMPY) -> dict:
@@ -285,31 +322,61 @@ class RegraspTask:
         return 1.0 * (unit_command >= -1.0 / 3.0) + 1.0 * (unit_command > 1.0 / 3.0)
 
     # --- physics --------------------------------------------------------------------------------
+    def _trig(self, index, xp):
+        """``(cos, sin)`` of grid angles by lookup."""
+        if xp is SCALAR:
+            i = int(index)
+            return self._cos_list[i], self._sin_list[i]
+        i = index.astype(np.intp)
+        return self._cos_grid[i], self._sin_grid[i]
+
     def theta(self, index, xp=NUMPY):
         low, high = self.config["theta"]["range"]
         return low + index * (high - low) / (len(self.thetas) - 1)
 
-    def contacts(self, params: dict, t, t_lifted, theta, force_fraction, xp=NUMPY):
-        """Planar K entries and contacts ``(x, z, n_x, n_z, K_n, K_t, K_m, F_n, mu, a)``."""
-        cfg = self.config
+    def contacts(self, params: dict, t, t_lifted, theta, force_fraction, xp=NUMPY, cos_sin=None):
+        """Planar K entries and contacts ``(x, z, n_x, n_z, K_n, K_t, K_m, F_n, mu, a)``.
+
+        ``cos_sin`` may pass ``(cos theta, sin theta)`` already known (a grid lookup).
+        """
         r, gamma, mu = params["radius"], params["gamma"], params["friction"]
         m, creep = self.material, self.creep
+        cos, sin = (xp.cos(theta), xp.sin(theta)) if cos_sin is None else cos_sin
+        radius, a_2, k2 = self._elastic_contacts(params, xp)
+        if not _is_one(force_fraction):  # a ~ F^(1/3): K_n, K_t ~ a, K_m ~ a^3
+            scale = xp.cbrt(force_fraction)
+            a_2, k2 = a_2 * scale, (k2[0] * scale, k2[1] * scale, k2[2] * scale**3)
         force = params["force"] * force_fraction
-        cos, sin = xp.cos(theta), xp.sin(theta)
         force_1 = 2.0 * force * cos
-        radius = 1.0 / (1.0 / cfg["fingertip_radius"] + 1.0 / r)
         g_n = m._g(t / gamma, creep, xp)
         g_t = m._g(t_lifted / gamma, creep, xp)
         a_1 = contact_radius_from_g(m, creep, force_1, radius, g_n, xp)
         k1 = stiffness_from_contact_radius(m, creep, a_1, g_n, g_t, g_t)
-        a_2 = contact_radius_from_g(self.others, creep, force, radius, 1.0, xp)
-        k2 = stiffness_from_contact_radius(self.others, creep, a_2, 1.0, 1.0, 1.0)
         contacts = (
             (r, 0.0, -1.0, 0.0, *k1, force_1, mu, a_1),
             (-r * cos, -r * sin, cos, sin, *k2, force, mu, a_2),
             (-r * cos, r * sin, cos, -sin, *k2, force, mu, a_2),
         )
         return planar_entries((c[:7] for c in contacts), xp), contacts
+
+    def _elastic_contacts(self, params: dict, xp):
+        """Effective radius, contact radius and stiffness of fingertips 2-3 at the full force.
+
+        Constant over an episode; cached in ``params`` under private keys by :meth:`sample`.
+        """
+        if "_radius" in params:
+            return (
+                params["_radius"],
+                params["_a_2"],
+                (params["_k_2n"], params["_k_2t"], params["_k_2m"]),
+            )
+        radius = 1.0 / (1.0 / self.config["fingertip_radius"] + 1.0 / params["radius"])
+        a_2 = contact_radius_from_g(self.others, self.creep, params["force"], radius, 1.0, xp)
+        return (
+            radius,
+            a_2,
+            stiffness_from_contact_radius(self.others, self.creep, a_2, 1.0, 1.0, 1.0),
+        )
 
     def survival(self, params: dict, entries, contacts, xp=NUMPY, direction=None) -> dict:
         """Survival interval of the perturbation magnitude, and the sag under the weight."""
@@ -375,18 +442,22 @@ class RegraspTask:
 
         # A regrasp after the lift must keep the weight in the weakened grasp.
         hold_fraction = self.config["regrasp"]["hold_fraction"]
-        drop = 0.0 * k
-        if not scalar or (regrasp and lifted):
-            weak = self.grasp(
-                params,
-                k * self.dt,
-                (k - lift_step) * self.dt,
-                self.theta(index, xp),
+
+        def weak_check(pick):
+            entries, contacts = self.contacts(
+                pick(params),
+                pick(k) * self.dt,
+                pick(k - lift_step) * self.dt,
+                None,
                 hold_fraction,
                 xp,
+                cos_sin=self._trig(pick(index), xp),
             )
-            drop = regrasp * lifted * (1.0 - self.holds_weight(weak))
-            reward = reward + drop * self.test_reward(weak, 0.0)[0]
+            weight = (0.0, -pick(params["mass"]) * common.GRAVITY, 0.0)
+            return {"holds": common.holds_load(entries, contacts, weight, xp)}
+
+        weak = _where_needed(regrasp * lifted, weak_check, {"holds": 1.0}, xp)
+        drop = regrasp * lifted * (1.0 - weak["holds"])  # a dropped object scores nothing more
 
         lifted_next = lifted + lift
         lift_next = xp.where(lift > 0, k, lift_step)
@@ -402,20 +473,30 @@ class RegraspTask:
         fraction = 1.0 + (1.0 - arrived) * (hold_fraction - 1.0)  # weakened while moving
         since_lift = (k_next - lift_next) * lifted_next
 
-        # The grasp of this moment, and the perturbation test if it comes now.
+        # The grasp of this moment, and the perturbation test where it comes now.
         entries, contacts = self.contacts(
-            params, k_next * self.dt, since_lift * self.dt, self.theta(index_next, xp), fraction, xp
+            params,
+            k_next * self.dt,
+            since_lift * self.dt,
+            None,
+            fraction,
+            xp,
+            cos_sin=self._trig(index_next, xp),
         )
         g1, g2, g3 = planar_metrics(entries, xp=xp)
         event = (1.0 - drop) * lifted_next * (k_next - lift_next == params["delay"])
-        survived = metric = survival = 0.0 * k
-        if not scalar or event:
-            test = self.survival(params, entries, contacts, xp)
-            p = params["magnitude"]
-            survived = event * (p >= test["survival_low"]) * (p <= test["survival_high"])
-            metric, survival = self.test_reward({"G1": g1, "G2": g2, "G3": g3}, survived)
-            metric = event * metric
-            reward = reward + metric + survival
+
+        def test(pick):
+            interval = self.survival(pick(params), pick(entries), pick(contacts), xp)
+            p = pick(params["magnitude"])
+            return {
+                "survived": 1.0 * (p >= interval["survival_low"]) * (p <= interval["survival_high"])
+            }
+
+        survived = event * _where_needed(event, test, {"survived": 0.0}, xp)["survived"]
+        metric, survival = self.test_reward({"G1": g1, "G2": g2, "G3": g3}, survived)
+        metric = event * metric
+        reward = reward + metric + survival
         info.update(
             {
                 "G1": g1,

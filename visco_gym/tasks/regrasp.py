@@ -348,8 +348,10 @@ class RegraspTask:
             a_2, k2 = a_2 * scale, (k2[0] * scale, k2[1] * scale, k2[2] * scale**3)
         force = params["force"] * force_fraction
         force_1 = 2.0 * force * cos
-        g_n = m._g(t / gamma, creep, xp)
-        g_t = m._g(t_lifted / gamma, creep, xp)
+        if xp is SCALAR:
+            g_n, g_t = m._g(t / gamma, creep, xp), m._g(t_lifted / gamma, creep, xp)
+        else:  # both ages in one pass
+            g_n, g_t = m._g(np.stack(np.broadcast_arrays(t, t_lifted)) / gamma, creep, xp)
         a_1 = contact_radius_from_g(m, creep, force_1, radius, g_n, xp)
         k1 = stiffness_from_contact_radius(m, creep, a_1, g_n, g_t, g_t)
         contacts = (

@@ -92,3 +92,17 @@ def test_defaults_are_valid_and_documented():
     assert cfg.keys() == defaults(SCHEMA).keys()
     text = to_yaml(SCHEMA, "t", "preload")
     assert yaml.safe_load(text) == defaults(SCHEMA) | {}
+
+
+def test_counter_based_uniforms_agree_between_scalar_and_array():
+    import numpy as np
+
+    from visco_gym.tasks.rng import uniforms_array, uniforms_scalar
+
+    seeds = np.array([0, 1, 12345, 2**62 + 7], dtype=np.uint64)
+    episodes = np.array([0, 3, 99, 2**40], dtype=np.uint64)
+    batch = uniforms_array(seeds, episodes, 9)
+    for row, seed, episode in zip(batch, seeds, episodes, strict=True):
+        assert row.tolist() == uniforms_scalar(int(seed), int(episode), 9)
+    assert np.all((batch >= 0) & (batch < 1))
+    assert len(np.unique(batch)) == batch.size

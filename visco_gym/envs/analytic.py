@@ -91,7 +91,8 @@ class AnalyticEnv(gym.Env):
 
     def _observation(self) -> np.ndarray:
         # Values lie in [-1, 1] up to float64 rounding, which the float32 cast absorbs.
-        return np.array(self.task.observe(self._params, self._state, SCALAR), dtype=np.float32)
+        progress = self.task.observe_state(self._state, SCALAR)
+        return np.array(progress + self._episode_obs, dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -104,6 +105,7 @@ class AnalyticEnv(gym.Env):
         u = uniforms_scalar(self._key, self._episode, self.task.random_slots)
         self._params = self.task.sample(u)
         self._state = self.task.initial_state(self._params, SCALAR)
+        self._episode_obs = self.task.observe_episode(self._params, SCALAR)
         self._shown = (self._params, self._state, None)
         self._obs = self._observation()
         return self._obs, {"task": _public(self._params)}
@@ -118,7 +120,7 @@ class AnalyticEnv(gym.Env):
         info["action_clipped"] = bool(clipped)
         self._shown = (self._params, state, info)
         self._state = state
-        if not self.task.static_observation:
+        if len(self._obs) > len(self._episode_obs):  # the observation shows progress
             self._obs = self._observation()
         if terminated or truncated:
             self._params = None  # a finished episode takes no more steps
@@ -200,19 +202,24 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         for store, new in ((self._params, params), (self._state, state)):
             for key, value in new.items():
                 store[key][index] = value
+        self._episode_obs[index] = self._episode_observation(params)
 
-    def _observation(self, index: np.ndarray | None = None) -> np.ndarray:
-        """Observations of all environments, or of those in ``index``."""
-        params, state = self._params, self._state
-        if index is not None:
-            params = {k: v[index] for k, v in params.items()}
-            state = {k: v[index] for k, v in state.items()}
-        columns = self.task.observe(params, state, NUMPY)
-        obs = np.empty(
-            (self.num_envs if index is None else len(index), len(columns)), dtype=np.float32
-        )
+    def _episode_observation(self, params: dict) -> np.ndarray:
+        columns = self.task.observe_episode(params, NUMPY)
+        n = len(next(iter(params.values())))
+        obs = np.empty((n, len(columns)), dtype=np.float32)
         for i, column in enumerate(columns):
             obs[:, i] = column  # in [-1, 1] up to float64 rounding, absorbed by the cast
+        return obs
+
+    def _observation(self) -> np.ndarray:
+        """Progress entries (computed) and episode entries (cached at each episode's start)."""
+        progress = self.task.observe_state(self._state, NUMPY)
+        n_state = len(progress)
+        obs = np.empty((self.num_envs, n_state + self._episode_obs.shape[1]), dtype=np.float32)
+        for i, column in enumerate(progress):
+            obs[:, i] = column
+        obs[:, n_state:] = self._episode_obs
         return obs
 
     def reset(self, *, seed=None, options: dict | None = None):
@@ -235,6 +242,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             k: np.broadcast_to(v, (self.num_envs,)).astype(float) for k, v in params.items()
         }
         self._state = {k: np.broadcast_to(v, (self.num_envs,)).copy() for k, v in state.items()}
+        self._episode_obs = self._episode_observation(self._params)
         self._autoreset[:] = False
         return self._observation(), {"task": _public(self._params)}
 
@@ -270,7 +278,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             index = np.flatnonzero(done)
             self._episodes[index] += np.uint64(1)
             self._restart(index)
-            obs[index] = self._observation(None if index.size == self.num_envs else index)
+            obs = self._observation()
             self._autoreset[:] = False
         else:
             self._autoreset = done

@@ -148,7 +148,6 @@ class PreloadTask:
     name = "preload"
     schema = SCHEMA
     random_slots = RANDOM_SLOTS
-    static_observation = True  # the observation shows the episode, not its progress
 
     def __init__(self, config=None, **overrides):
         self.config = resolve(SCHEMA, config, **overrides)
@@ -199,11 +198,18 @@ class PreloadTask:
         """Nothing evolves before the single decision."""
         return {}
 
-    def observe(self, params: dict, state: dict | None = None, xp=NUMPY) -> list:
+    def observe_state(self, state: dict, xp=NUMPY) -> list:
+        """Nothing of the observation changes within an episode."""
+        return []
+
+    def observe_episode(self, params: dict, xp=NUMPY) -> list:
         """Normalized observation entries (each in [-1, 1]) of the observed quantities."""
         return [
             common.to_unit(params[name], bounds, log, xp) for name, bounds, log in self.observed
         ]
+
+    def observe(self, params: dict, state: dict | None = None, xp=NUMPY) -> list:
+        return self.observe_episode(params, xp)
 
     def transition(self, params: dict, state: dict, unit_action, xp=NUMPY):
         """The whole episode for one decision: ``(state, reward, terminated, truncated, info)``."""

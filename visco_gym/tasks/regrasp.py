@@ -215,7 +215,6 @@ class RegraspTask:
     name = "regrasp"
     schema = SCHEMA
     random_slots = RANDOM_SLOTS
-    static_observation = False
 
     def __init__(self, config=None, **overrides):
         self.config = cfg = resolve(SCHEMA, config, **overrides)
@@ -296,7 +295,8 @@ class RegraspTask:
             "target_index": zero + self.initial_index,
         }
 
-    def observe(self, params: dict, state: dict, xp=NUMPY) -> list:
+    def observe_state(self, state: dict, xp=NUMPY) -> list:
+        """The progress entries of the observation (normalized to [-1, 1])."""
         n_theta = len(self.thetas) - 1
         since_lift = (state["step"] - state["lift_step"]) * state["lifted"]
         return [
@@ -306,8 +306,17 @@ class RegraspTask:
             2.0 * state["theta_index"] / n_theta - 1.0,
             2.0 * state["move_left"] / max(self.move_steps, 1) - 1.0,
             2.0 * state["target_index"] / n_theta - 1.0,
-            *(common.to_unit(params[name], bounds, log, xp) for name, bounds, log in self.observed),
         ]
+
+    def observe_episode(self, params: dict, xp=NUMPY) -> list:
+        """The entries describing the episode, constant over it (normalized to [-1, 1])."""
+        return [
+            common.to_unit(params[name], bounds, log, xp) for name, bounds, log in self.observed
+        ]
+
+    def observe(self, params: dict, state: dict, xp=NUMPY) -> list:
+        """The whole observation: progress entries, then episode entries."""
+        return self.observe_state(state, xp) + self.observe_episode(params, xp)
 
     def theta_index_of(self, unit_angle):
         """The grid index nearest to a normalized angle in [-1, 1]."""

@@ -38,7 +38,13 @@ def _splitmix64_array(x: np.ndarray) -> np.ndarray:
 def uniforms_scalar(seed: int, episode: int, count: int) -> list[float]:
     """``count`` uniforms in [0, 1) for one episode of one environment."""
     base = _splitmix64_int((_splitmix64_int(seed & _MASK) + episode) & _MASK)
-    return [(_splitmix64_int((base + slot) & _MASK) >> 11) * _TO_UNIT for slot in range(count)]
+    out = []
+    for slot in range(count):  # _splitmix64_int inlined: this runs at every reset
+        x = (base + slot + _GOLDEN) & _MASK
+        x = ((x ^ (x >> 30)) * _M1) & _MASK
+        x = ((x ^ (x >> 27)) * _M2) & _MASK
+        out.append(((x ^ (x >> 31)) >> 11) * _TO_UNIT)
+    return out
 
 
 def uniforms_array(seeds: np.ndarray, episodes: np.ndarray, count: int) -> np.ndarray:

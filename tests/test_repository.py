@@ -24,11 +24,14 @@ def _code_blocks(path: Path, language: str) -> list[str]:
     return re.findall(rf"```{language}\n(.*?)```", path.read_text(), re.S)
 
 
-def test_readme_python_examples_run():
-    blocks = _code_blocks(ROOT / "README.md", "python")
+@pytest.mark.parametrize("document", ["README.md", "docs/envs.md"])
+def test_documented_python_examples_run(document, monkeypatch):
+    monkeypatch.chdir(ROOT)  # examples name files relative to the repository
+    blocks = _code_blocks(ROOT / document, "python")
     assert blocks
-    for block in blocks:
-        exec(compile(block, "README.md", "exec"), {})
+    namespace: dict = {}
+    for block in blocks:  # later blocks of a page may use names of earlier ones
+        exec(compile(block, document, "exec"), namespace)
 
 
 def test_readme_has_exactly_two_setup_commands_and_ci_runs_the_test_one():

@@ -23,8 +23,10 @@ object:
   # grasp force beyond which the object is damaged [N]; number or [low, high], uniform; admissible 0.01 .. 10000
   crush_force: [6.0, 15.0]
 perturbation:
-  # P_max: the magnitude is uniform on [0, P_max] [N]; number or [low, high], uniform; admissible 0 .. 10000
+  # P_max, the largest magnitude, drawn per episode [N]; number or [low, high], uniform; admissible 0 .. 10000
   max_force: [1.0, 5.0]
+  # the magnitude is uniform on [(1 - spread) P_max, P_max]; admissible 0 .. 1
+  spread: 1.0
   # number of equally spaced force directions; admissible 1 .. 360
   directions: 8
   # how long the force acts (simulated environments) [s]; admissible 0.001 .. 10

@@ -33,9 +33,9 @@ regrasp:
   # force fraction of fingertips 2-3 while they move; admissible 0 .. 1
   hold_fraction: 0.3
 perturbation:
-  # P_max: the magnitude is uniform on [(1 - spread) P_max, P_max] [N]; number or [low, high], uniform; admissible 0 .. 10000
+  # P_max, the largest magnitude, drawn per episode [N]; number or [low, high], uniform; admissible 0 .. 10000
   max_force: [2.0, 6.0]
-  # relative width of the magnitude's range below P_max; admissible 0 .. 1
+  # the magnitude is uniform on [(1 - spread) P_max, P_max]; admissible 0 .. 1
   spread: 0.1
   # number of equally spaced force directions; admissible 1 .. 360
   directions: 8

@@ -9,11 +9,109 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ..model._backend import NUMPY
 from ..model.grasp import _is_zero, planar_solve
+from .config import Param
 
 GRAVITY = 9.81  # m/s^2
 TORSION_FRICTION_FACTOR = 3.0 * math.pi / 16.0  # max friction torque / (mu F_n a), Hertz pressure
+
+
+# --- schema pieces both tasks share ------------------------------------------------------------
+
+CREEP = Param("str", "exact", "creep-modulus definition", choices=("exact", "paper"))
+FINGERTIP_RADIUS = Param("float", 0.1, "radius of curvature of the pads, R_f", "m", 1e-3, 10.0)
+FRICTION = Param("range", [0.5, 1.0], "pad-object friction coefficient", "", 0.01, 5.0)
+
+
+def material_param(doc: str) -> Param:
+    return Param("material", {"preset": "VHB 4910"}, doc)
+
+
+def gamma_param(doc: str) -> Param:
+    return Param("range", [0.25, 4.0], doc, "", 1e-3, 1e3, log=True)
+
+
+def perturbation_schema(max_force: list, spread: float, **extra) -> dict:
+    """Magnitude uniform on [(1 - spread) P_max, P_max], P_max drawn per episode; directions."""
+    return {
+        "max_force": Param(
+            "range", max_force, "P_max, the largest magnitude, drawn per episode", "N", 0.0, 1e4
+        ),
+        "spread": Param(
+            "float", spread, "the magnitude is uniform on [(1 - spread) P_max, P_max]", "", 0.0, 1.0
+        ),
+        "directions": Param("int", 8, "number of equally spaced force directions", "", 1, 360),
+        **extra,
+        "duration": Param(
+            "float", 0.2, "how long the force acts (simulated environments)", "s", 1e-3, 10.0
+        ),
+    }
+
+
+def tolerance_schema() -> dict:
+    return {
+        "translation": Param(
+            "float", 2e-4, "largest perturbation displacement survived", "m", 1e-6, 1.0
+        ),
+        "rotation": Param(
+            "float", 0.05, "largest perturbation rotation survived", "rad", 1e-6, 3.0
+        ),
+    }
+
+
+def simulation_timing_schema() -> dict:
+    return {
+        "physics_dt": Param(
+            "float", 1e-3, "physics time step (simulated environments)", "s", 1e-5, 0.1
+        ),
+        "fast_forward": Param("bool", True, "advance holds analytically (simulated environments)"),
+    }
+
+
+def reward_schema(**extra) -> dict:
+    return {
+        "metric_weights": Param(
+            "floats", [0.3, 0.3, 0.05], "w_1..w_3 of G1..G3 / reference", "", 0.0, 1e3, length=3
+        ),
+        "survival": Param("float", 1.0, "w_s, reward for surviving the perturbation", "", 0.0, 1e3),
+        "time_cost": Param("float", 0.015, "c_t, cost per second of preload", "1/s", 0.0, 1e3),
+        **extra,
+    }
+
+
+# --- observed episode quantities ---------------------------------------------------------------
+
+
+def resolve_observed(config: dict, observed) -> list:
+    """``[(name, bounds, log)]`` of ``(name, config path, log)`` declarations."""
+    out = []
+    for name, path, log in observed:
+        value = config
+        for key in path:
+            value = value[key]
+        out.append((name, value, log))
+    return out
+
+
+def draw_observed(observed: list, u) -> dict:
+    """The observed quantities of an episode from the first uniforms of ``u``."""
+    return {name: draw(u[i], bounds, log) for i, (name, bounds, log) in enumerate(observed)}
+
+
+def draw_perturbation(u_direction, u_magnitude, max_force, config: dict):
+    """Direction (rad, one of ``config["directions"]``) and magnitude (N) of a perturbation."""
+    n_dir = config["directions"]
+    k = u_direction * n_dir
+    k = math.floor(k) if isinstance(k, float) else np.floor(k)
+    return (2.0 * math.pi / n_dir) * k, (1.0 - config["spread"] * u_magnitude) * max_force
+
+
+def observe_quantities(observed: list, params: dict, xp=NUMPY) -> list:
+    """Normalized observation entries (each in [-1, 1]) of the observed quantities."""
+    return [to_unit(params[name], bounds, log, xp) for name, bounds, log in observed]
 
 
 # --- scaling between physical values and the normalized spaces ---------------------------------

@@ -21,8 +21,6 @@ G3 and the moment a perturbation causes about the contacts.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from gymnasium import spaces
 
@@ -35,20 +33,10 @@ from . import common
 from .config import Param, resolve
 
 SCHEMA = {
-    "material": Param("material", {"preset": "VHB 4910"}, "fingertip material (preset or moduli)"),
-    "creep": Param("str", "exact", "creep-modulus definition", choices=("exact", "paper")),
-    "fingertip_radius": Param(
-        "float", 0.1, "radius of curvature of the pads, R_f", "m", 1e-3, 10.0
-    ),
-    "gamma": Param(
-        "range",
-        [0.25, 4.0],
-        "viscosity coefficient of the pads per episode (Eq. 11)",
-        "",
-        1e-3,
-        1e3,
-        log=True,
-    ),
+    "material": common.material_param("fingertip material (preset or moduli)"),
+    "creep": common.CREEP,
+    "fingertip_radius": common.FINGERTIP_RADIUS,
+    "gamma": common.gamma_param("viscosity coefficient of the pads per episode (Eq. 11)"),
     "hold_time": Param(
         "range", [0.5, 3.0], "hold after the lift, before the perturbation", "s", 0.0, 1e4
     ),
@@ -57,7 +45,7 @@ SCHEMA = {
             "range", [0.02, 0.04], "half the object's width between the pads", "m", 1e-3, 1.0
         ),
         "mass": Param("range", [0.1, 0.5], "object mass", "kg", 1e-3, 100.0),
-        "friction": Param("range", [0.5, 1.0], "pad-object friction coefficient", "", 0.01, 5.0),
+        "friction": common.FRICTION,
         "curvature": Param(
             "range",
             [0.0, 10.0],
@@ -70,23 +58,8 @@ SCHEMA = {
             "range", [6.0, 15.0], "grasp force beyond which the object is damaged", "N", 0.01, 1e4
         ),
     },
-    "perturbation": {
-        "max_force": Param(
-            "range", [1.0, 5.0], "P_max: the magnitude is uniform on [0, P_max]", "N", 0.0, 1e4
-        ),
-        "directions": Param("int", 8, "number of equally spaced force directions", "", 1, 360),
-        "duration": Param(
-            "float", 0.2, "how long the force acts (simulated environments)", "s", 1e-3, 10.0
-        ),
-    },
-    "tolerance": {
-        "translation": Param(
-            "float", 2e-4, "largest perturbation displacement survived", "m", 1e-6, 1.0
-        ),
-        "rotation": Param(
-            "float", 0.05, "largest perturbation rotation survived", "rad", 1e-6, 3.0
-        ),
-    },
+    "perturbation": common.perturbation_schema([1.0, 5.0], 1.0),
+    "tolerance": common.tolerance_schema(),
     "action": {
         "preload": Param("range", [0.0, 10.0], "preload duration t_p", "s", 0.0, 1e4),
         "offset": Param(
@@ -94,27 +67,17 @@ SCHEMA = {
         ),
         "force": Param("range", [1.0, 15.0], "grasp force F_n per finger", "N", 1e-3, 1e4),
     },
-    "reward": {
-        "metric_weights": Param(
-            "floats", [0.3, 0.3, 0.05], "w_1..w_3 of G1..G3 / reference", "", 0.0, 1e3, length=3
-        ),
-        "survival": Param("float", 1.0, "w_s, reward for surviving the perturbation", "", 0.0, 1e3),
-        "time_cost": Param("float", 0.015, "c_t, cost per second of preload", "1/s", 0.0, 1e3),
-        "crush_cost": Param(
+    "reward": common.reward_schema(
+        crush_cost=Param(
             "float", 2.0, "c_c, cost of (F_n / F_crush - 1)^2 beyond the limit", "", 0.0, 1e6
         ),
-        "reference": {
+        reference={
             "force": Param("float", 5.0, "reference grasp: force", "N", 1e-3, 1e4),
             "offset": Param("float", 0.01, "reference grasp: offset", "m", -1.0, 1.0),
             "half_width": Param("float", 0.03, "reference grasp: half width", "m", 1e-3, 1.0),
         },
-    },
-    "timing": {
-        "physics_dt": Param(
-            "float", 1e-3, "physics time step (simulated environments)", "s", 1e-5, 0.1
-        ),
-        "fast_forward": Param("bool", True, "advance holds analytically (simulated environments)"),
-    },
+    ),
+    "timing": common.simulation_timing_schema(),
 }
 
 # Observed episode quantities, in observation order: (name, config path, log-scaled).
@@ -130,12 +93,6 @@ OBSERVED = (
 )
 ACTIONS = ("preload", "offset", "force")
 RANDOM_SLOTS = len(OBSERVED) + 2  # observed quantities, then perturbation direction and magnitude
-
-
-def _lookup(config: dict, path: tuple[str, ...]):
-    for key in path:
-        config = config[key]
-    return config
 
 
 class PreloadTask:
@@ -154,7 +111,7 @@ class PreloadTask:
         cfg = self.config
         self.material = Material.from_dict(cfg["material"])
         self.creep = cfg["creep"]
-        self.observed = [(name, _lookup(cfg, path), log) for name, path, log in OBSERVED]
+        self.observed = common.resolve_observed(cfg, OBSERVED)
         self.action_bounds = [cfg["action"][name] for name in ACTIONS]
         self.observation_space = spaces.Box(-1.0, 1.0, (len(OBSERVED),), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (len(ACTIONS),), np.float32)
@@ -183,15 +140,11 @@ class PreloadTask:
     # --- episodes -------------------------------------------------------------------------------
     def sample(self, u) -> dict:
         """Episode parameters from ``RANDOM_SLOTS`` uniforms (floats, or arrays for a batch)."""
-        params = {
-            name: common.draw(u[i], bounds, log)
-            for i, (name, bounds, log) in enumerate(self.observed)
-        }
-        n_dir = self.config["perturbation"]["directions"]
-        k = u[len(OBSERVED)] * n_dir
-        k = math.floor(k) if isinstance(k, float) else np.floor(k)
-        params["direction"] = (2.0 * math.pi / n_dir) * k
-        params["magnitude"] = u[len(OBSERVED) + 1] * params["max_force"]
+        params = common.draw_observed(self.observed, u)
+        n = len(OBSERVED)
+        params["direction"], params["magnitude"] = common.draw_perturbation(
+            u[n], u[n + 1], params["max_force"], self.config["perturbation"]
+        )
         return params
 
     def initial_state(self, params: dict, xp=NUMPY) -> dict:
@@ -204,9 +157,7 @@ class PreloadTask:
 
     def observe_episode(self, params: dict, xp=NUMPY) -> list:
         """Normalized observation entries (each in [-1, 1]) of the observed quantities."""
-        return [
-            common.to_unit(params[name], bounds, log, xp) for name, bounds, log in self.observed
-        ]
+        return common.observe_quantities(self.observed, params, xp)
 
     def observe(self, params: dict, state: dict | None = None, xp=NUMPY) -> list:
         return self.observe_episode(params, xp)
@@ -313,7 +264,10 @@ class PreloadTask:
         )
         state = self.evaluate(params, preload, offset, force, NUMPY, direction=psi)
         prob = common.survival_probability(
-            state["survival_low"], state["survival_high"], params["max_force"]
+            state["survival_low"],
+            state["survival_high"],
+            params["max_force"],
+            self.config["perturbation"]["spread"],
         )
         terms = self.reward_terms(params, state, preload, force, prob.mean(axis=-1, keepdims=True))
         return terms["reward"][..., 0]

@@ -46,9 +46,7 @@ from .config import Param, resolve
 KEEP, REGRASP, LIFT = 0, 1, 2
 
 SCHEMA = {
-    "material": Param(
-        "material", {"preset": "VHB 4910"}, "fingertip 1 material (preset or moduli)"
-    ),
+    "material": common.material_param("fingertip 1 material (preset or moduli)"),
     "others_modulus": Param(
         "float",
         359344.0,
@@ -57,26 +55,16 @@ SCHEMA = {
         1.0,
         1e12,
     ),
-    "creep": Param("str", "exact", "creep-modulus definition", choices=("exact", "paper")),
-    "fingertip_radius": Param(
-        "float", 0.1, "radius of curvature of the pads, R_f", "m", 1e-3, 10.0
-    ),
-    "gamma": Param(
-        "range",
-        [0.25, 4.0],
-        "viscosity coefficient of fingertip 1 (Eq. 11)",
-        "",
-        1e-3,
-        1e3,
-        log=True,
-    ),
+    "creep": common.CREEP,
+    "fingertip_radius": common.FINGERTIP_RADIUS,
+    "gamma": common.gamma_param("viscosity coefficient of fingertip 1 (Eq. 11)"),
     "force": Param("range", [3.0, 8.0], "grasp force F of fingertips 2-3", "N", 1e-3, 1e4),
     "object": {
         "radius": Param(
             "range", [0.03, 0.05], "sphere radius (also the contacts' R_b)", "m", 1e-3, 1.0
         ),
         "mass": Param("range", [0.05, 0.3], "sphere mass", "kg", 1e-3, 100.0),
-        "friction": Param("range", [0.5, 1.0], "pad-object friction coefficient", "", 0.01, 5.0),
+        "friction": common.FRICTION,
     },
     "theta": {
         "initial": Param(
@@ -95,20 +83,10 @@ SCHEMA = {
             "float", 0.3, "force fraction of fingertips 2-3 while they move", "", 0.0, 1.0
         ),
     },
-    "perturbation": {
-        "max_force": Param(
-            "range",
-            [2.0, 6.0],
-            "P_max: the magnitude is uniform on [(1 - spread) P_max, P_max]",
-            "N",
-            0.0,
-            1e4,
-        ),
-        "spread": Param(
-            "float", 0.1, "relative width of the magnitude's range below P_max", "", 0.0, 1.0
-        ),
-        "directions": Param("int", 8, "number of equally spaced force directions", "", 1, 360),
-        "delay": Param(
+    "perturbation": common.perturbation_schema(
+        [2.0, 6.0],
+        0.1,
+        delay=Param(
             "range",
             [0.5, 4.0],
             "time from the lift to the perturbation (uniform on decisions)",
@@ -116,38 +94,20 @@ SCHEMA = {
             0.0,
             1e4,
         ),
-        "duration": Param(
-            "float", 0.2, "how long the force acts (simulated environments)", "s", 1e-3, 10.0
-        ),
-    },
-    "tolerance": {
-        "translation": Param(
-            "float", 2e-4, "largest perturbation displacement survived", "m", 1e-6, 1.0
-        ),
-        "rotation": Param(
-            "float", 0.05, "largest perturbation rotation survived", "rad", 1e-6, 3.0
-        ),
-    },
+    ),
+    "tolerance": common.tolerance_schema(),
     "timing": {
         "decision_interval": Param("float", 0.25, "time between decisions, Δ", "s", 1e-3, 100.0),
         "max_preload": Param("float", 5.0, "the lift is forced after this time", "s", 0.0, 1e4),
-        "physics_dt": Param(
-            "float", 1e-3, "physics time step (simulated environments)", "s", 1e-5, 0.1
-        ),
-        "fast_forward": Param("bool", True, "advance holds analytically (simulated environments)"),
+        **common.simulation_timing_schema(),
     },
-    "reward": {
-        "metric_weights": Param(
-            "floats", [0.3, 0.3, 0.05], "w_1..w_3 of G1..G3 / reference", "", 0.0, 1e3, length=3
-        ),
-        "survival": Param("float", 1.0, "w_s, reward for surviving the perturbation", "", 0.0, 1e3),
-        "time_cost": Param("float", 0.015, "c_t, cost per second of preload", "1/s", 0.0, 1e3),
-        "regrasp_cost": Param("float", 0.02, "c_r, cost per regrasp", "", 0.0, 1e3),
-        "reference": {
+    "reward": common.reward_schema(
+        regrasp_cost=Param("float", 0.02, "c_r, cost per regrasp", "", 0.0, 1e3),
+        reference={
             "force": Param("float", 5.0, "reference grasp: force", "N", 1e-3, 1e4),
             "radius": Param("float", 0.04, "reference grasp: sphere radius", "m", 1e-3, 1.0),
         },
-    },
+    ),
 }
 
 OBSERVED = (
@@ -159,12 +119,6 @@ OBSERVED = (
     ("max_force", ("perturbation", "max_force"), False),
 )
 RANDOM_SLOTS = len(OBSERVED) + 3  # observed quantities, perturbation delay, direction, magnitude
-
-
-def _lookup(config: dict, path: tuple[str, ...]):
-    for key in path:
-        config = config[key]
-    return config
 
 
 def _steps(seconds: float, interval: float, key: str) -> int:
@@ -250,7 +204,7 @@ class RegraspTask:
         self.initial_index = int(np.argmin(np.abs(self.thetas - initial)))
         self._cos_grid, self._sin_grid = np.cos(self.thetas), np.sin(self.thetas)
         self._cos_list, self._sin_list = self._cos_grid.tolist(), self._sin_grid.tolist()
-        self.observed = [(name, _lookup(cfg, path), log) for name, path, log in OBSERVED]
+        self.observed = common.resolve_observed(cfg, OBSERVED)
         self.horizon = self.max_preload_steps + self.move_steps + self.delay_steps[1]
         self.observation_space = spaces.Box(-1.0, 1.0, (len(OBSERVED) + 6,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
@@ -267,18 +221,14 @@ class RegraspTask:
 
     # --- episodes -------------------------------------------------------------------------------
     def sample(self, u) -> dict:
-        params = {
-            name: common.draw(u[i], bounds, log)
-            for i, (name, bounds, log) in enumerate(self.observed)
-        }
+        params = common.draw_observed(self.observed, u)
         n_obs = len(OBSERVED)
         d_lo, d_hi = self.delay_steps
         floor = math.floor if isinstance(u[n_obs], float) else np.floor
         params["delay"] = d_lo + floor(u[n_obs] * (d_hi - d_lo + 1))
-        n_dir = self.config["perturbation"]["directions"]
-        params["direction"] = (2.0 * math.pi / n_dir) * floor(u[n_obs + 1] * n_dir)
-        spread = self.config["perturbation"]["spread"]
-        params["magnitude"] = (1.0 - spread * u[n_obs + 2]) * params["max_force"]
+        params["direction"], params["magnitude"] = common.draw_perturbation(
+            u[n_obs + 1], u[n_obs + 2], params["max_force"], self.config["perturbation"]
+        )
         xp = SCALAR if isinstance(u[0], float) else NUMPY
         radius, a_2, (k_n, k_t, k_m) = self._elastic_contacts(params, xp)
         params.update({"_radius": radius, "_a_2": a_2, "_k_2n": k_n, "_k_2t": k_t, "_k_2m": k_m})
@@ -310,9 +260,7 @@ class RegraspTask:
 
     def observe_episode(self, params: dict, xp=NUMPY) -> list:
         """The entries describing the episode, constant over it (normalized to [-1, 1])."""
-        return [
-            common.to_unit(params[name], bounds, log, xp) for name, bounds, log in self.observed
-        ]
+        return common.observe_quantities(self.observed, params, xp)
 
     def observe(self, params: dict, state: dict, xp=NUMPY) -> list:
         """The whole observation: progress entries, then episode entries."""

@@ -198,6 +198,31 @@ def survival_interval(
     return low, high, d_g, d_1
 
 
+def perturbation_test(entries, contacts, params: dict, tolerance: dict, xp=NUMPY, direction=None):
+    """:func:`survival_interval` of an episode's test: its weight, its (or a given) direction.
+
+    Returns ``{"survival_low", "survival_high", "creep_displacement", "unit_displacement"}``:
+    the survived magnitudes, the sag under the weight and the displacement per newton of the
+    perturbation (m).
+    """
+    psi = params["direction"] if direction is None else direction
+    low, high, d_g, d_1 = survival_interval(
+        entries,
+        contacts,
+        (0.0, -params["mass"] * GRAVITY, 0.0),
+        (xp.cos(psi), xp.sin(psi), 0.0),
+        tolerance["translation"],
+        tolerance["rotation"],
+        xp,
+    )
+    return {
+        "survival_low": low,
+        "survival_high": high,
+        "creep_displacement": xp.hypot(d_g[0], d_g[1]),
+        "unit_displacement": xp.hypot(d_1[0], d_1[1]),
+    }
+
+
 def holds_load(entries, contacts, wrench, xp=NUMPY):
     """1.0 where the grasp carries ``wrench`` (e.g. the weight) without separating or slipping.
 

@@ -192,17 +192,7 @@ class PreloadTask:
         )
         entries = planar_entries((c[:7] for c in contacts), xp)
         g1, g2, g3 = planar_metrics(entries, xp=xp)
-        psi = params["direction"] if direction is None else direction
-        tol = cfg["tolerance"]
-        low, high, d_g, d_1 = common.survival_interval(
-            entries,
-            contacts,
-            (0.0, -params["mass"] * common.GRAVITY, 0.0),
-            (xp.cos(psi), xp.sin(psi), 0.0),
-            tol["translation"],
-            tol["rotation"],
-            xp,
-        )
+        test = common.perturbation_test(entries, contacts, params, cfg["tolerance"], xp, direction)
         return {
             "G1": g1,
             "G2": g2,
@@ -213,10 +203,7 @@ class PreloadTask:
             "t_n": t_n,
             "t_t": hold,
             "t_m": 0.0 * hold,
-            "survival_low": low,
-            "survival_high": high,
-            "creep_displacement": xp.hypot(d_g[0], d_g[1]),
-            "unit_displacement": xp.hypot(d_1[0], d_1[1]),
+            **test,
         }
 
     def reward_terms(self, params: dict, state: dict, preload, force, survived) -> dict:

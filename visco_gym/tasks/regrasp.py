@@ -339,22 +339,9 @@ class RegraspTask:
 
     def survival(self, params: dict, entries, contacts, xp=NUMPY, direction=None) -> dict:
         """Survival interval of the perturbation magnitude, and the sag under the weight."""
-        psi = params["direction"] if direction is None else direction
-        tol = self.config["tolerance"]
-        low, high, d_g, _ = common.survival_interval(
-            entries,
-            contacts,
-            (0.0, -params["mass"] * common.GRAVITY, 0.0),
-            (xp.cos(psi), xp.sin(psi), 0.0),
-            tol["translation"],
-            tol["rotation"],
-            xp,
+        return common.perturbation_test(
+            entries, contacts, params, self.config["tolerance"], xp, direction
         )
-        return {
-            "survival_low": low,
-            "survival_high": high,
-            "creep_displacement": xp.hypot(d_g[0], d_g[1]),
-        }
 
     def grasp(
         self, params: dict, t, t_lifted, theta, force_fraction, xp=NUMPY, direction=None

@@ -20,6 +20,13 @@ SMALL = {
     "regrasp": {"duration": 0.25},
     "perturbation": {"delay": [0.25, 0.5], "spread": 0.0, "directions": 1},
 }
+# Two-step moves, during which a weak grasp of a heavy sphere may drop it.
+SMALL_SLOW_MOVES = {
+    **SMALL,
+    "regrasp": {"duration": 0.5, "hold_fraction": 0.1},
+    "object": {"mass": [0.2, 0.3], "friction": [0.3, 0.6]},
+    "perturbation": {"delay": [0.25, 0.75], "spread": 0.0, "directions": 1},
+}
 
 
 def _actions(task: RegraspTask, regrasp: bool):
@@ -48,11 +55,14 @@ def _expected_return(task, params, sequence) -> float:
     return total / (d_hi - d_lo + 1)
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_dp_equals_brute_force_over_all_action_sequences(seed):
+@pytest.mark.parametrize(
+    ("config", "seed"),
+    [(SMALL, 0), (SMALL, 1), (SMALL, 2), (SMALL_SLOW_MOVES, 0), (SMALL_SLOW_MOVES, 3)],
+)
+def test_dp_equals_brute_force_over_all_action_sequences(config, seed):
     """With one perturbation direction and magnitude the delay is the only randomness, which
     ends the episode, so closed-loop policies are open-loop sequences: enumerate them all."""
-    task = RegraspTask(**SMALL)
+    task = RegraspTask(**config)
     params = task.sample(uniforms_scalar(seed, 0, task.random_slots))
     solution = solve_regrasp(task, params)
     length = task.max_preload_steps + task.move_steps + task.delay_steps[1]

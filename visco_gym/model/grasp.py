@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _checks
-from ._backend import NUMPY
+from ._backend import NUMPY, SCALAR
 
 
 def _unit_normals(normals: np.ndarray, dim: int) -> np.ndarray:
@@ -221,6 +221,16 @@ def planar_solve(entries: PlanarEntries, *wrenches, xp=NUMPY):
     c12 = k01 * k02 - k00 * k12
     c22 = k00 * k11 - k01 * k01
     inv_det = 1.0 / (k00 * c00 + k01 * c01 + k02 * c02)
+    if xp is SCALAR:  # plain floats: the explicit products are cheaper than skipping zeros
+        out = [
+            (
+                (c00 * w0 + c01 * w1 + c02 * w2) * inv_det,
+                (c01 * w0 + c11 * w1 + c12 * w2) * inv_det,
+                (c02 * w0 + c12 * w1 + c22 * w2) * inv_det,
+            )
+            for w0, w1, w2 in wrenches
+        ]
+        return out[0] if len(out) == 1 else out
     adjugate = ((c00, c01, c02), (c01, c11, c12), (c02, c12, c22))
     out = []
     for w in wrenches:

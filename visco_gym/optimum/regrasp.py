@@ -10,7 +10,7 @@ induction over k gives the exact optimal expected return and policy for the task
 - lifted, ``j = k - L`` steps after the lift, no perturbation yet: the perturbation comes at
   the next step with hazard ``h(j + 1) = 1 / (d_max - j)`` once ``j + 1 >= d_min``; keeping
   yields ``h R(k+1) + (1 - h) V(k+1)``; a regrasp to ``i'`` crosses its move steps with the
-  weakened grasp (or drops the object at once if that cannot hold the weight);
+  weakened grasp, which drops the object where it cannot hold the weight;
 - before the lift: keep (``-c_t Δ``), lift, or regrasp (``-c_r`` and the time of the move);
   the lift is forced at the first free decision at or after ``max_preload``.
 
@@ -139,16 +139,17 @@ def solve_regrasp(task: RegraspTask, params: dict) -> RegraspSolution:
                 # regrasp from angle i to i' (rows i, columns i')
                 survive, value = 1.0, np.zeros((n_theta, n_theta))
                 for q in range(1, n_move + 1):
+                    if q < n_move:  # in transit at the old angle, weakened: it may drop
+                        survive = survive * tables["weak_holds"][k + q, lift][:, None]
                     hq = hazard(j + q)
                     reward_q = (
                         weak[k + q, lift][:, None] if q < n_move else full[k + q, lift][None, :]
                     )
                     value = value + survive * hq * reward_q
-                    survive *= 1.0 - hq
-                if j + n_move < d_max and survive > 0:
+                    survive = survive * (1.0 - hq)
+                if j + n_move < d_max:
                     value = value + survive * lifted_value[k + n_move, lift][None, :]
-                holds = tables["weak_holds"][k, lift][:, None]
-                regrasp = np.where(holds, value, 0.0) - c_r  # a drop ends the episode
+                regrasp = value - c_r
                 np.fill_diagonal(regrasp, -np.inf)  # the same angle is a keep
                 target = np.argmax(regrasp, axis=1)
                 better = regrasp[np.arange(n_theta), target] > best

@@ -15,8 +15,8 @@ Timeline, one decision every ``timing.decision_interval`` (Δ) seconds:
   slide at ``regrasp.hold_fraction`` of the force at the old angle, so the grasp is weaker;
   decisions are ignored until the move ends) or **lift** (ends the preload; the weight loads the
   contacts tangentially). The lift is forced at the first free decision after
-  ``timing.max_preload``. A regrasp after the lift that the weakened grasp cannot sustain
-  against the weight drops the object at once (the episode ends, no test reward);
+  ``timing.max_preload``. After the lift, at every decision step inside a move the weakened
+  grasp must carry the weight, or the object drops (the episode ends, no test reward);
 - the perturbation comes ``D`` decisions after the lift, D uniform on the decision steps in
   ``perturbation.delay``; it is the quasi-static test of the Preload task (random direction,
   magnitude uniform on [0, P_max]) applied to the grasp of that moment; the episode ends.
@@ -386,24 +386,7 @@ class RegraspTask:
         info = {"regrasp_cost": cfg_r["regrasp_cost"] * regrasp}
         reward = -info["regrasp_cost"]
 
-        # A regrasp after the lift must keep the weight in the weakened grasp.
         hold_fraction = self.config["regrasp"]["hold_fraction"]
-
-        def weak_check(pick):
-            entries, contacts = self.contacts(
-                pick(params),
-                pick(k) * self.dt,
-                pick(k - lift_step) * self.dt,
-                None,
-                hold_fraction,
-                xp,
-                cos_sin=self._trig(pick(index), xp),
-            )
-            weight = (0.0, -pick(params["mass"]) * common.GRAVITY, 0.0)
-            return {"holds": common.holds_load(entries, contacts, weight, xp)}
-
-        weak = _where_needed(regrasp * lifted, weak_check, {"holds": 1.0}, xp)
-        drop = regrasp * lifted * (1.0 - weak["holds"])  # a dropped object scores nothing more
 
         lifted_next = lifted + lift
         lift_next = xp.where(lift > 0, k, lift_step)
@@ -430,6 +413,13 @@ class RegraspTask:
             cos_sin=self._trig(index_next, xp),
         )
         g1, g2, g3 = planar_metrics(entries, xp=xp)
+
+        # While fingertips 2-3 move after the lift, the weakened grasp must carry the weight.
+        in_transit = lifted_next * (1.0 - arrived)
+        drop = 0.0 * k
+        if not scalar or in_transit:
+            weight = (0.0, -params["mass"] * common.GRAVITY, 0.0)
+            drop = in_transit * (1.0 - common.holds_load(entries, contacts, weight, xp))
         event = (1.0 - drop) * lifted_next * (k_next - lift_next == params["delay"])
 
         def test(pick):

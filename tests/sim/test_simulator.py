@@ -1,0 +1,90 @@
+"""The PyBullet layer: client ownership, the pad spring law, headless frames."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet
+import pytest
+
+from visco_gym.sim import FingerSpec, PadController, Simulator, build_gripper
+from visco_gym.sim.simulator import GRAVITY
+
+
+def test_simulators_own_independent_clients():
+    a, b = Simulator(), Simulator()
+    try:
+        assert a.client._client != b.client._client
+        a.add_box("box", (0.02, 0.02, 0.02), 0.1, (0, 0, 0.02), 0.5)
+        assert a.client.getNumBodies() == 1 and b.client.getNumBodies() == 0
+        a.close()
+        assert not a.connected and b.connected
+        with pytest.raises(RuntimeError, match="the simulator is closed"):
+            a.step()
+        a.close()  # idempotent
+    finally:
+        b.close()
+
+
+def test_close_disconnects_and_context_manager():
+    with Simulator() as sim:
+        client_id = sim.client._client
+        assert pybullet.getConnectionInfo(client_id)["isConnected"] == 1
+    assert pybullet.getConnectionInfo(client_id)["isConnected"] == 0
+
+
+def test_bad_settings_are_value_errors():
+    with pytest.raises(ValueError, match="dt must be a time step in"):
+        Simulator(dt=0.0)
+    with pytest.raises(ValueError, match="solver_iterations must be a positive integer, got 0"):
+        Simulator(solver_iterations=0)
+
+
+def _hold(k_n, k_t, k_m, force=6.0, mass=0.2, steps=2500):
+    """Grasp a box with two pads of constant stiffness, lift it and hold it."""
+    w = 0.03
+    with Simulator(dt=1e-3) as sim:
+        sim.add_ground()
+        sim.add_box("object", (w, 0.03, 0.05), mass, (0, 0, 0.05), 0.8)
+        gripper = build_gripper(
+            sim,
+            (0, 0, 0.05),
+            [FingerSpec((w + 0.01, 0, 0), (-1, 0, 0)), FingerSpec((-w - 0.01, 0, 0), (1, 0, 0))],
+        )
+        control = PadController(sim.client, gripper, damping_ratio=0.7)
+        stiffness = np.array([[k_n, k_t, k_m]] * 2)
+        for step in range(steps):
+            target = 0.0 if step < 800 else min(0.03, (step - 800) * 5e-5)
+            q_lift, v_lift = sim.client.getJointState(gripper.body, gripper.lift)[:2]
+            lift = (
+                3000 * (target - q_lift)
+                - 150 * v_lift
+                + GRAVITY * (gripper.moving_mass + mass * (step >= 800))
+            )
+            q, _ = control.apply(stiffness, lift, [force, force])
+            sim.step()
+        return q, sim.pose("object")[0]
+
+
+def test_pad_springs_carry_the_weight_with_the_model_stiffness():
+    """Held object: each pad deflects tangentially by (m g / 2) / K_t and normally by F / K_n."""
+    k_n, k_t, k_m, force, mass = 8000.0, 3000.0, 0.5, 6.0, 0.2
+    q, position = _hold(k_n, k_t, k_m, force, mass)
+    assert position[2] > 0.07  # lifted
+    tangential = np.hypot(q[:, 1], q[:, 2])
+    assert np.allclose(tangential, mass * GRAVITY / 2 / k_t, rtol=0.05)
+    assert np.allclose(np.abs(q[:, 0]), force / k_n, rtol=0.05)
+
+
+def test_softer_pads_let_the_object_sink_more():
+    _, stiff = _hold(8000.0, 3000.0, 0.5)
+    _, soft = _hold(8000.0, 1500.0, 0.5)
+    assert soft[2] < stiff[2] - 2e-4  # the extra sag is about m g / 2 (1/1500 - 1/3000) = 0.33 mm
+
+
+def test_rgb_frames_headless():
+    with Simulator() as sim:
+        sim.add_ground()
+        sim.add_box("object", (0.03, 0.03, 0.05), 0.2, (0, 0, 0.05), 0.8)
+        frame = sim.render(160, 120)
+    assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8
+    assert frame.std() > 5  # not a blank image

@@ -1,0 +1,153 @@
+"""Grippers built in code: a lifting palm, force-controlled fingers and viscoelastic pads.
+
+Every finger is a prismatic joint along its inward axis. Its pad hangs from it through four
+joints in the pad's compliant directions, the normal (prismatic along the finger), two
+tangential (prismatic, orthogonal) and the torsion (revolute about the normal), and the last
+link carries the pad's collision box. :class:`~visco_gym.sim.pads.PadController` drives those
+joints with the creep model's stiffness. The palm rides on a vertical prismatic joint (the lift).
+All link frames keep the world orientation, so joint axes are world directions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pybullet
+
+from .simulator import Simulator
+
+
+@dataclass
+class FingerSpec:
+    """Where a finger starts (relative to the palm, m) and the unit axis it closes along."""
+
+    origin: tuple[float, float, float]
+    axis: tuple[float, float, float]
+
+
+@dataclass
+class Gripper:
+    """Joint indices of a built gripper (one entry per finger, in the order of the specs)."""
+
+    body: int
+    lift: int
+    fingers: list[int]
+    pad_normal: list[int]
+    pad_tangent: list[tuple[int, int]]
+    pad_torsion: list[int]
+    pad_links: list[int]
+    tangents: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    moving_mass: float = 0.0  # everything the lift carries, kg
+    pad_mass: float = 0.0  # mass of each link of a pad chain, kg
+
+    @property
+    def pad_joints(self) -> list[int]:
+        """All pad joints, pad by pad: normal, tangent 1, tangent 2, torsion."""
+        out = []
+        for n, (t1, t2), m in zip(self.pad_normal, self.pad_tangent, self.pad_torsion, strict=True):
+            out += [n, t1, t2, m]
+        return out
+
+    @property
+    def joints(self) -> list[int]:
+        return [self.lift, *self.fingers, *self.pad_joints]
+
+
+def tangent_pair(axis) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors completing ``axis`` to an orthonormal basis."""
+    n = np.asarray(axis, dtype=float)
+    n = n / np.linalg.norm(n)
+    helper = np.array([0.0, 0.0, 1.0]) if abs(n[2]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    t1 = np.cross(helper, n)
+    t1 /= np.linalg.norm(t1)
+    return t1, np.cross(n, t1)
+
+
+def build_gripper(
+    sim: Simulator,
+    palm_position,
+    fingers: list[FingerSpec],
+    pad_half_extents=(0.003, 0.015, 0.015),
+    pad_friction: float = 1.0,
+    finger_mass: float = 0.05,
+    pad_mass: float = 0.01,
+    palm_mass: float = 0.2,
+) -> Gripper:
+    """Build a gripper in ``sim`` (registered as ``"gripper"``), every joint torque controlled."""
+    c = sim.client
+    masses, shapes, positions, parents, types, axes = [], [], [], [], [], []
+
+    def link(mass, shape, position, parent, joint_type, axis) -> int:
+        masses.append(mass)
+        shapes.append(shape)
+        positions.append(list(position))
+        parents.append(parent)
+        types.append(joint_type)
+        axes.append(list(axis))
+        return len(masses)  # link numbers start at 1; joint index = link number - 1
+
+    lift = link(palm_mass, -1, (0, 0, 0), 0, pybullet.JOINT_PRISMATIC, (0, 0, 1))
+    finger_links, normal_links, tangent_links, torsion_links, tangents = [], [], [], [], []
+    half = list(pad_half_extents)
+    for spec in fingers:
+        n = np.asarray(spec.axis, dtype=float) / np.linalg.norm(spec.axis)
+        t1, t2 = tangent_pair(n)
+        # The pad box is thin along the finger axis: rotate the box's x onto it.
+        finger = link(finger_mass, -1, spec.origin, lift, pybullet.JOINT_PRISMATIC, n)
+        normal = link(pad_mass, -1, (0, 0, 0), finger, pybullet.JOINT_PRISMATIC, n)
+        tan_1 = link(pad_mass, -1, (0, 0, 0), normal, pybullet.JOINT_PRISMATIC, t1)
+        tan_2 = link(pad_mass, -1, (0, 0, 0), tan_1, pybullet.JOINT_PRISMATIC, t2)
+        extents = np.abs(np.column_stack([n, t1, t2]) @ np.array(half))
+        shape = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=list(extents))
+        torsion = link(pad_mass, shape, (0, 0, 0), tan_2, pybullet.JOINT_REVOLUTE, n)
+        finger_links.append(finger)
+        normal_links.append(normal)
+        tangent_links.append((tan_1, tan_2))
+        torsion_links.append(torsion)
+        tangents.append((t1, t2))
+    count = len(masses)
+    body = c.createMultiBody(
+        0.0,
+        -1,
+        -1,
+        list(palm_position),
+        [0, 0, 0, 1],
+        linkMasses=masses,
+        linkCollisionShapeIndices=shapes,
+        linkVisualShapeIndices=[-1] * count,
+        linkPositions=positions,
+        linkOrientations=[[0, 0, 0, 1]] * count,
+        linkInertialFramePositions=[[0, 0, 0]] * count,
+        linkInertialFrameOrientations=[[0, 0, 0, 1]] * count,
+        linkParentIndices=parents,
+        linkJointTypes=types,
+        linkJointAxis=axes,
+    )
+    sim.add("gripper", body)
+    for j in range(count):
+        c.changeDynamics(
+            body,
+            j,
+            lateralFriction=pad_friction,
+            linearDamping=0.0,
+            angularDamping=0.0,
+            jointDamping=0.0,
+        )
+    # Free every joint of PyBullet's default velocity motors: all are torque controlled.
+    c.setJointMotorControlArray(
+        body, list(range(count)), pybullet.VELOCITY_CONTROL, forces=[0.0] * count
+    )
+    joint = lambda link_number: link_number - 1  # noqa: E731
+    return Gripper(
+        body=body,
+        lift=joint(lift),
+        fingers=[joint(x) for x in finger_links],
+        pad_normal=[joint(x) for x in normal_links],
+        pad_tangent=[(joint(a), joint(b)) for a, b in tangent_links],
+        pad_torsion=[joint(x) for x in torsion_links],
+        pad_links=[joint(x) for x in torsion_links],
+        tangents=tangents,
+        moving_mass=float(sum(masses)),
+        pad_mass=float(pad_mass),
+    )

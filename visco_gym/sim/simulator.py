@@ -1,0 +1,168 @@
+"""A PyBullet world that owns its own physics client (no global state).
+
+Each :class:`Simulator` connects its own client (``DIRECT`` headless, ``GUI`` for
+``render_mode="human"``), keeps a name -> body id map of what it built, steps at a fixed time step
+with the configured solver settings, renders headless with TinyRenderer and disconnects on
+:meth:`close` (also as a context manager). Rebuilding the world on every episode
+(:meth:`reset_world`) keeps episodes independent: PyBullet's solver warm starts and body
+sleeping otherwise carry state from one episode into the next.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet
+from pybullet_utils import bullet_client
+
+GRAVITY = 9.81
+
+
+class Simulator:
+    """One PyBullet world.
+
+    Parameters
+    ----------
+    dt : float
+        Physics time step, s (default 1 ms).
+    solver_iterations : int
+        Constraint solver iterations per step.
+    gui : bool
+        Open a window (``render_mode="human"``) instead of the headless ``DIRECT`` mode.
+    """
+
+    def __init__(self, dt: float = 1e-3, solver_iterations: int = 50, gui: bool = False):
+        if not (isinstance(dt, float | int) and 1e-5 <= dt <= 0.1):
+            raise ValueError(f"dt must be a time step in [1e-5, 0.1] s, got {dt!r}")
+        if not (isinstance(solver_iterations, int) and solver_iterations >= 1):
+            raise ValueError(
+                f"solver_iterations must be a positive integer, got {solver_iterations!r}"
+            )
+        self.dt = float(dt)
+        self.solver_iterations = solver_iterations
+        mode = pybullet.GUI if gui else pybullet.DIRECT
+        self.client = bullet_client.BulletClient(connection_mode=mode)
+        self.bodies: dict[str, int] = {}
+        self.reset_world()
+
+    # --- lifecycle ------------------------------------------------------------------------------
+    @property
+    def connected(self) -> bool:
+        return self.client is not None and self.client.isConnected()
+
+    def _require(self):
+        if not self.connected:
+            raise RuntimeError("the simulator is closed")
+        return self.client
+
+    def reset_world(self) -> None:
+        """Remove every body and restore gravity, time step and solver settings."""
+        c = self._require()
+        c.resetSimulation()
+        c.setGravity(0.0, 0.0, -GRAVITY)
+        c.setPhysicsEngineParameter(
+            fixedTimeStep=self.dt,
+            numSolverIterations=self.solver_iterations,
+            numSubSteps=0,
+            deterministicOverlappingPairs=1,
+        )
+        self.bodies = {}
+        self.time = 0.0
+
+    def close(self) -> None:
+        """Disconnect the client (idempotent)."""
+        if self.client is not None:
+            if self.client.isConnected():
+                self.client.disconnect()
+            self.client = None
+
+    def __enter__(self) -> Simulator:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):  # a forgotten simulator must not leak its physics server
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    # --- world ----------------------------------------------------------------------------------
+    def add(self, name: str, body_id: int) -> int:
+        """Register a body under a name (unique) and return its id."""
+        if name in self.bodies:
+            raise ValueError(f"a body named {name!r} already exists")
+        self.bodies[name] = body_id
+        self._require().changeDynamics(
+            body_id, -1, activationState=pybullet.ACTIVATION_STATE_DISABLE_SLEEPING
+        )
+        return body_id
+
+    def add_ground(self, friction: float = 0.5) -> int:
+        c = self._require()
+        ground = c.createMultiBody(0.0, c.createCollisionShape(pybullet.GEOM_PLANE))
+        c.changeDynamics(ground, -1, lateralFriction=friction)
+        return self.add("ground", ground)
+
+    def add_box(self, name: str, half_extents, mass: float, position, friction: float) -> int:
+        """A box (``half_extents`` m, ``mass`` kg) at ``position`` with a friction coefficient."""
+        c = self._require()
+        shape = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=list(half_extents))
+        visual = c.createVisualShape(
+            pybullet.GEOM_BOX, halfExtents=list(half_extents), rgbaColor=[0.47, 0.59, 0.78, 1]
+        )
+        body = c.createMultiBody(mass, shape, visual, list(position))
+        c.changeDynamics(
+            body, -1, lateralFriction=friction, spinningFriction=0.0, rollingFriction=0.0
+        )
+        return self.add(name, body)
+
+    def add_sphere(self, name: str, radius: float, mass: float, position, friction: float) -> int:
+        c = self._require()
+        shape = c.createCollisionShape(pybullet.GEOM_SPHERE, radius=radius)
+        visual = c.createVisualShape(
+            pybullet.GEOM_SPHERE, radius=radius, rgbaColor=[0.47, 0.59, 0.78, 1]
+        )
+        body = c.createMultiBody(mass, shape, visual, list(position))
+        c.changeDynamics(
+            body, -1, lateralFriction=friction, spinningFriction=0.0, rollingFriction=0.0
+        )
+        return self.add(name, body)
+
+    def pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """Position (m) and orientation quaternion (x, y, z, w) of a body's base."""
+        position, orientation = self._require().getBasePositionAndOrientation(self.bodies[name])
+        return np.array(position), np.array(orientation)
+
+    def push(self, name: str, force) -> None:
+        """Apply a world-frame force (N) at a body's centre of mass for the next step."""
+        c = self._require()
+        body = self.bodies[name]
+        position, _ = c.getBasePositionAndOrientation(body)
+        c.applyExternalForce(body, -1, list(force), position, pybullet.WORLD_FRAME)
+
+    # --- time -----------------------------------------------------------------------------------
+    def step(self, n: int = 1) -> None:
+        c = self._require()
+        for _ in range(n):
+            c.stepSimulation()
+        self.time += n * self.dt
+
+    # --- pictures -------------------------------------------------------------------------------
+    def render(
+        self,
+        width: int = 320,
+        height: int = 240,
+        target=(0.0, 0.0, 0.05),
+        distance: float = 0.35,
+        yaw: float = 30.0,
+        pitch: float = -20.0,
+    ) -> np.ndarray:
+        """An RGB frame (height, width, 3) from TinyRenderer: works without a display."""
+        c = self._require()
+        view = c.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0.0, 2)
+        projection = c.computeProjectionMatrixFOV(50.0, width / height, 0.01, 5.0)
+        _, _, rgba, _, _ = c.getCameraImage(
+            width, height, view, projection, renderer=pybullet.ER_TINY_RENDERER
+        )
+        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3].copy()

@@ -21,6 +21,9 @@ ENVIRONMENTS = {
     "RegraspAnalytic-v0": ("RegraspAnalyticEnv", "RegraspAnalyticVectorEnv"),
 }
 
+# PyBullet ids: single environments (vectorize them with make_vec's "sync"/"async" modes).
+SIMULATED = {"Preload-v0": "PreloadEnv"}
+
 for _name, (_single, _vector) in ENVIRONMENTS.items():
     if f"visco_gym/{_name}" not in registry:
         register(
@@ -28,3 +31,6 @@ for _name, (_single, _vector) in ENVIRONMENTS.items():
             entry_point=f"visco_gym.envs:{_single}",
             vector_entry_point=f"visco_gym.envs:{_vector}",
         )
+for _name, _single in SIMULATED.items():
+    if f"visco_gym/{_name}" not in registry:
+        register(id=f"visco_gym/{_name}", entry_point=f"visco_gym.envs:{_single}")

@@ -8,12 +8,14 @@ from .analytic import (
     RegraspAnalyticEnv,
     RegraspAnalyticVectorEnv,
 )
+from .pybullet_envs import PreloadEnv
 
 __all__ = [
     "AnalyticEnv",
     "AnalyticVectorEnv",
     "PreloadAnalyticEnv",
     "PreloadAnalyticVectorEnv",
+    "PreloadEnv",
     "RegraspAnalyticEnv",
     "RegraspAnalyticVectorEnv",
 ]

@@ -69,12 +69,19 @@ def build_gripper(
     palm_position,
     fingers: list[FingerSpec],
     pad_half_extents=(0.003, 0.015, 0.015),
+    pad_radius: float | None = None,
     pad_friction: float = 1.0,
     finger_mass: float = 0.05,
     pad_mass: float = 0.01,
     palm_mass: float = 0.2,
 ) -> Gripper:
-    """Build a gripper in ``sim`` (registered as ``"gripper"``), every joint torque controlled."""
+    """Build a gripper in ``sim`` (registered as ``"gripper"``), every joint torque controlled.
+
+    ``pad_radius`` (m) makes each pad the cap of a sphere of that radius (the fingertip's R_f):
+    one contact point at the Hertz contact's centre. Without it the pad is a flat box, which
+    touches at its corners. A sphere pad reaches far behind its cap: keep it from touching
+    anything but the object (:meth:`Simulator.only_touch`).
+    """
     c = sim.client
     masses, shapes, positions, parents, types, axes = [], [], [], [], [], []
 
@@ -98,8 +105,14 @@ def build_gripper(
         normal = link(pad_mass, -1, (0, 0, 0), finger, pybullet.JOINT_PRISMATIC, n)
         tan_1 = link(pad_mass, -1, (0, 0, 0), normal, pybullet.JOINT_PRISMATIC, t1)
         tan_2 = link(pad_mass, -1, (0, 0, 0), tan_1, pybullet.JOINT_PRISMATIC, t2)
-        extents = np.abs(np.column_stack([n, t1, t2]) @ np.array(half))
-        shape = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=list(extents))
+        if pad_radius is None:  # a flat pad: a box thin along the finger axis
+            extents = np.abs(np.column_stack([n, t1, t2]) @ np.array(half))
+            shape = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=list(extents))
+        else:  # a curved fingertip: a sphere of radius R_f, its tip where the box face was
+            centre = n * (half[0] - pad_radius)
+            shape = c.createCollisionShape(
+                pybullet.GEOM_SPHERE, radius=pad_radius, collisionFramePosition=list(centre)
+            )
         torsion = link(pad_mass, shape, (0, 0, 0), tan_2, pybullet.JOINT_REVOLUTE, n)
         finger_links.append(finger)
         normal_links.append(normal)

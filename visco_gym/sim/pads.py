@@ -66,19 +66,42 @@ class PadController:
         c = 2.0 * self.damping_ratio * np.sqrt(k * self.moved.reshape(self.n_pads, 4))
         return -k * q - c * v + self.weight_support.reshape(self.n_pads, 4)
 
-    def apply(self, stiffness, lift_force: float, finger_forces) -> tuple[np.ndarray, np.ndarray]:
-        """Command the lift force (N, up), inward finger forces (N) and the pad springs.
+    def apply(
+        self,
+        stiffness,
+        lift_force: float,
+        finger_forces=None,
+        finger_targets=None,
+        finger_max_force: float = 100.0,
+    ):
+        """Command the lift force (N, up), the fingers and the pad springs for the next step.
 
+        Fingers are either force controlled (``finger_forces``, N inward) or held at
+        ``finger_targets`` (joint positions, m) by PyBullet's implicit position motor, which
+        stays stable at stiffnesses far above what an explicit force law allows at 1 kHz.
         Returns the pad state read for this step (positions, velocities).
         """
         stiffness = np.asarray(stiffness, dtype=float).reshape(self.n_pads, 3)
         q, v = self.pad_state()
-        forces = [
-            float(lift_force),
-            *map(float, finger_forces),
-            *self.pad_forces(stiffness, q, v).ravel().tolist(),
-        ]
-        self.client.setJointMotorControlArray(
-            self.gripper.body, self.joints, pybullet.TORQUE_CONTROL, forces=forces
-        )
+        pads = self.pad_forces(stiffness, q, v).ravel().tolist()
+        body = self.gripper.body
+        if finger_targets is None:
+            forces = [float(lift_force), *map(float, finger_forces), *pads]
+            self.client.setJointMotorControlArray(
+                body, self.joints, pybullet.TORQUE_CONTROL, forces=forces
+            )
+        else:
+            self.client.setJointMotorControlArray(
+                body,
+                self.gripper.fingers,
+                pybullet.POSITION_CONTROL,
+                targetPositions=list(map(float, finger_targets)),
+                forces=[finger_max_force] * self.n_pads,
+            )
+            self.client.setJointMotorControlArray(
+                body,
+                [self.gripper.lift, *self.pad_joints],
+                pybullet.TORQUE_CONTROL,
+                forces=[float(lift_force), *pads],
+            )
         return q, v

@@ -10,6 +10,9 @@ sleeping otherwise carry state from one episode into the next.
 
 from __future__ import annotations
 
+import os
+import sys
+
 import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
@@ -39,6 +42,11 @@ class Simulator:
             )
         self.dt = float(dt)
         self.solver_iterations = solver_iterations
+        if gui and not os.environ.get("DISPLAY") and sys.platform.startswith("linux"):
+            # PyBullet's GUI would abort the whole process without a display.
+            raise ValueError(
+                "render_mode='human' needs a display (DISPLAY is not set); use 'rgb_array'"
+            )
         mode = pybullet.GUI if gui else pybullet.DIRECT
         self.client = bullet_client.BulletClient(connection_mode=mode)
         self.bodies: dict[str, int] = {}
@@ -128,6 +136,14 @@ class Simulator:
             body, -1, lateralFriction=friction, spinningFriction=0.0, rollingFriction=0.0
         )
         return self.add(name, body)
+
+    def only_touch(self, body: int, links, other: str) -> None:
+        """Let the given links of ``body`` collide with body ``other`` only."""
+        c = self._require()
+        for name, other_id in self.bodies.items():
+            if name != other and other_id != body:
+                for link in links:
+                    c.setCollisionFilterPair(other_id, body, -1, link, 0)
 
     def pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """Position (m) and orientation quaternion (x, y, z, w) of a body's base."""

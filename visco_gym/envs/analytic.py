@@ -54,6 +54,21 @@ def check_action(action, space: gym.spaces.Box, batch: int | None = None):
     return np.clip(a, space.low, space.high), outside.reshape(batch, -1).any(axis=1)
 
 
+def next_episode(env: gym.Env, seed: int | None) -> dict:
+    """Advance a single environment's episode counter and draw the episode's quantities.
+
+    A seed restarts the sequence; the first unseeded reset draws a key from ``np_random``.
+    Used by every single environment, so all of them sample episodes identically.
+    """
+    if seed is not None:
+        env._key, env._episode = int(seed), 0
+    elif env._key is None:
+        env._key, env._episode = seed_from_generator(env.np_random), 0
+    else:
+        env._episode += 1
+    return env.task.sample(uniforms_scalar(env._key, env._episode, env.task.random_slots))
+
+
 class AnalyticEnv(gym.Env):
     """A task as a Gymnasium environment, computed analytically (one episode, Python floats).
 
@@ -96,14 +111,7 @@ class AnalyticEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        if seed is not None:
-            self._key, self._episode = int(seed), 0
-        elif self._key is None:
-            self._key, self._episode = seed_from_generator(self.np_random), 0
-        else:
-            self._episode += 1
-        u = uniforms_scalar(self._key, self._episode, self.task.random_slots)
-        self._params = self.task.sample(u)
+        self._params = next_episode(self, seed)
         self._state = self.task.initial_state(self._params, SCALAR)
         self._episode_obs = self.task.observe_episode(self._params, SCALAR)
         self._shown = (self._params, self._state, None)

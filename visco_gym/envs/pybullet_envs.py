@@ -13,8 +13,7 @@ import numpy as np
 from ..model._backend import SCALAR
 from ..sim.preload_scene import PreloadScene
 from ..tasks.preload import PreloadTask
-from ..tasks.rng import seed_from_generator, uniforms_scalar
-from .analytic import _public, check_action
+from .analytic import _public, check_action, next_episode
 
 
 class PreloadEnv(gym.Env):
@@ -57,15 +56,7 @@ class PreloadEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        if seed is not None:
-            self._key, self._episode = int(seed), 0
-        elif self._key is None:
-            self._key, self._episode = seed_from_generator(self.np_random), 0
-        else:
-            self._episode += 1
-        self._params = self.task.sample(
-            uniforms_scalar(self._key, self._episode, self.task.random_slots)
-        )
+        self._params = next_episode(self, seed)
         self._obs = np.array(self.task.observe_episode(self._params, SCALAR), dtype=np.float32)
         if self.render_mode is not None:
             self.scene.build(self._params)

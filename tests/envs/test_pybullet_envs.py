@@ -80,14 +80,17 @@ def test_bad_actions_and_render_modes():
         PreloadEnv(render_mode="video")
 
 
-def test_grasp_agrees_with_the_analytic_twin_on_a_firm_grasp():
-    """Same task and action: G1-G3 within 10 % and the same survival (a few seeded tasks)."""
+def test_agrees_with_the_analytic_twin_on_200_seeded_tasks():
+    """Issue 4: G1-G3 within 10 % and the same survival on >= 90 % of 200 seeded tasks."""
     sim, twin = gym.make("visco_gym/Preload-v0"), gym.make("visco_gym/PreloadAnalytic-v0")
-    for seed in range(4):
+    rng = np.random.default_rng(0)
+    agree = []
+    for seed in range(200):
+        action = rng.uniform(-1, 1, 3).astype(np.float32)
         sim.reset(seed=seed)
         twin.reset(seed=seed)
-        s, t = sim.step(ACTION)[4], twin.step(ACTION)[4]
-        for key in ("G1", "G2", "G3"):
-            assert s[key] == pytest.approx(t[key], rel=0.10), (seed, key)
-        assert s["survived"] == t["survived"], seed
+        s, t = sim.step(action)[4], twin.step(action)[4]
+        close = all(abs(s[k] - t[k]) <= 0.10 * abs(t[k]) for k in ("G1", "G2", "G3"))
+        agree.append(close and s["survived"] == t["survived"])
     sim.close()
+    assert np.mean(agree) >= 0.90, np.mean(agree)

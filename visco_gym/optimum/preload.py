@@ -9,7 +9,9 @@ its global maximum in two stages:
    differences on it bound the error: within a grid cell the reward exceeds the best corner by
    at most ``sum_d L_d h_d / 2`` if it is Lipschitz there with constants ``L_d``, estimated as
    twice the steepest difference along axis d on the cell's edges (spacing ``h_d``); the
-   largest such ceiling over the cells bounds the true maximum;
+   largest such ceiling over the cells bounds the true maximum. The reward jumps down where a
+   weaker grasp drops the object, so the ceiling is taken over its smooth upper envelope
+   (dropped grasps scored as if held);
 2. a bounded local refinement (``scipy.optimize.minimize``, L-BFGS-B) from the best grid nodes.
 
 The result carries the action, its expected reward and that bound on the remaining gap.
@@ -36,9 +38,9 @@ class PreloadOptimum:
     grid_value: float  # best expected reward on the grid
 
 
-def _expected(task: PreloadTask, params: dict, unit: np.ndarray) -> np.ndarray:
+def _expected(task: PreloadTask, params: dict, unit: np.ndarray, score_dropped=False) -> np.ndarray:
     physical = task.decode(tuple(np.moveaxis(unit, -1, 0)))
-    return task.expected_reward(params, *physical)
+    return task.expected_reward(params, *physical, score_dropped=score_dropped)
 
 
 def _grid_ceiling(values: np.ndarray, spacing: np.ndarray) -> float:
@@ -94,7 +96,10 @@ def optimal_preload(
     axes = [np.linspace(-1.0, 1.0, int(n)) for n in grid]
     mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
     values = _expected(task, params, mesh)
-    ceiling = _grid_ceiling(values, np.array([ax[1] - ax[0] for ax in axes]))
+    # The reward jumps where a weaker grasp drops the object (no metric left). Scoring dropped
+    # grasps too gives an upper envelope that is smooth in the action: its ceiling bounds both.
+    envelope = _expected(task, params, mesh, score_dropped=True)
+    ceiling = _grid_ceiling(envelope, np.array([ax[1] - ax[0] for ax in axes]))
     grid_max = float(values.max())
 
     best_action, best_value = mesh[np.unravel_index(np.argmax(values), values.shape)], grid_max

@@ -166,14 +166,17 @@ class PreloadScene:
         kept = relative_position()[2] - taken[2] > -DROP_DISTANCE
         displacement = float(np.hypot(moved[0], moved[2]))
         tolerance = self.task.config["tolerance"]["translation"]
+        dropped = not (lifted and kept and state["held"])
+        if dropped:  # as in the twin: a dropped object has no grasp left to score
+            state.update({"G1": 0.0, "G2": 0.0, "G3": 0.0})
         state.update(
             {
                 "t_n": t_n,
                 "t_t": t_t,
                 "t_m": 0.0,
                 "displacement": displacement,
-                "dropped": not (lifted and kept and state["held"]),
-                "survived": bool(lifted and kept and state["held"] and displacement <= tolerance),
+                "dropped": dropped,
+                "survived": bool(not dropped and displacement <= tolerance),
                 "physics_steps": self.steps,
             }
         )

@@ -174,8 +174,14 @@ class PreloadTask:
         return tuple(common.from_unit(unit_action[i], b) for i, b in enumerate(self.action_bounds))
 
     # --- physics --------------------------------------------------------------------------------
-    def evaluate(self, params: dict, preload, offset, force, xp=NUMPY, direction=None) -> dict:
-        """Contact state, metrics and survival at the perturbation (quasi-static, analytic)."""
+    def evaluate(
+        self, params: dict, preload, offset, force, xp=NUMPY, direction=None, score_dropped=False
+    ) -> dict:
+        """Contact state, metrics and survival at the perturbation (quasi-static, analytic).
+
+        ``score_dropped`` keeps the metrics of a grasp that drops the object (an upper bound of
+        the reward that is smooth in the action, for the optimum's error bound).
+        """
         cfg = self.config
         m, creep = self.material, self.creep
         hold, gamma = params["hold_time"], params["gamma"]
@@ -192,6 +198,13 @@ class PreloadTask:
         )
         entries = planar_entries((c[:7] for c in contacts), xp)
         g1, g2, g3 = planar_metrics(entries, xp=xp)
+        # A grasp that cannot carry the weight drops the object at the lift: no grasp is left
+        # to score at the test.
+        holds = common.holds_load(
+            entries, contacts, (0.0, -params["mass"] * common.GRAVITY, 0.0), xp
+        )
+        if not score_dropped:
+            g1, g2, g3 = g1 * holds, g2 * holds, g3 * holds
         test = common.perturbation_test(entries, contacts, params, cfg["tolerance"], xp, direction)
         return {
             "G1": g1,
@@ -203,6 +216,7 @@ class PreloadTask:
             "t_n": t_n,
             "t_t": hold,
             "t_m": 0.0 * hold,
+            "dropped": 1.0 - holds,
             **test,
         }
 
@@ -239,7 +253,9 @@ class PreloadTask:
         state["time_used"] = preload + params["hold_time"]
         return state
 
-    def expected_reward(self, params: dict, preload, offset, force) -> np.ndarray:
+    def expected_reward(
+        self, params: dict, preload, offset, force, score_dropped=False
+    ) -> np.ndarray:
         """Expected reward over the perturbation (direction and magnitude) for given actions.
 
         ``params`` holds one episode's observed quantities (scalars); the actions broadcast.
@@ -249,7 +265,7 @@ class PreloadTask:
         preload, offset, force = (
             np.asarray(v, dtype=float)[..., None] for v in (preload, offset, force)
         )
-        state = self.evaluate(params, preload, offset, force, NUMPY, direction=psi)
+        state = self.evaluate(params, preload, offset, force, NUMPY, psi, score_dropped)
         prob = common.survival_probability(
             state["survival_low"],
             state["survival_high"],

@@ -198,14 +198,12 @@ class PreloadTask:
         )
         entries = planar_entries((c[:7] for c in contacts), xp)
         g1, g2, g3 = planar_metrics(entries, xp=xp)
-        # A grasp that cannot carry the weight drops the object at the lift: no grasp is left
-        # to score at the test.
-        holds = common.holds_load(
-            entries, contacts, (0.0, -params["mass"] * common.GRAVITY, 0.0), xp
-        )
+        test = common.perturbation_test(entries, contacts, params, cfg["tolerance"], xp, direction)
+        # A grasp that cannot carry the weight (P = 0 outside the survived interval) drops the
+        # object at the lift: no grasp is left to score at the test.
+        holds = 1.0 * (test["survival_low"] <= 0.0) * (test["survival_high"] >= 0.0)
         if not score_dropped:
             g1, g2, g3 = g1 * holds, g2 * holds, g3 * holds
-        test = common.perturbation_test(entries, contacts, params, cfg["tolerance"], xp, direction)
         return {
             "G1": g1,
             "G2": g2,

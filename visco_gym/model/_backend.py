@@ -31,7 +31,6 @@ class _Scalar:
     cos = staticmethod(math.cos)
     sin = staticmethod(math.sin)
     log = staticmethod(math.log)
-    floor = staticmethod(math.floor)
     inf = math.inf
 
     @staticmethod
@@ -80,7 +79,6 @@ class _Numpy:
     cos = staticmethod(np.cos)
     sin = staticmethod(np.sin)
     log = staticmethod(np.log)
-    floor = staticmethod(np.floor)
     where = staticmethod(np.where)
     inf = np.inf
 

@@ -36,10 +36,14 @@ class Gripper:
     pad_normal: list[int]
     pad_tangent: list[tuple[int, int]]
     pad_torsion: list[int]
-    pad_links: list[int]
     tangents: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
     moving_mass: float = 0.0  # everything the lift carries, kg
     pad_mass: float = 0.0  # mass of each link of a pad chain, kg
+
+    @property
+    def pad_links(self) -> list[int]:
+        """The links that carry the pads' collision shapes (those of the torsion joints)."""
+        return self.pad_torsion
 
     @property
     def pad_joints(self) -> list[int]:
@@ -159,7 +163,6 @@ def build_gripper(
         pad_normal=[joint(x) for x in normal_links],
         pad_tangent=[(joint(a), joint(b)) for a, b in tangent_links],
         pad_torsion=[joint(x) for x in torsion_links],
-        pad_links=[joint(x) for x in torsion_links],
         tangents=tangents,
         moving_mass=float(sum(masses)),
         pad_mass=float(pad_mass),

@@ -16,7 +16,6 @@ import math
 import numpy as np
 
 from ..model._backend import SCALAR
-from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
 from ..model.grasp import planar_entries, planar_metrics
 from ..tasks.common import TORSION_FRICTION_FACTOR
 from ..tasks.preload import PreloadTask
@@ -51,17 +50,9 @@ class PreloadScene:
         self.sim.close()
 
     # --- the model's pads -----------------------------------------------------------------------
-    def _stiffness(
-        self, params: dict, force: float, t_n: float, t_t: float
-    ) -> tuple[float, float, float, float]:
-        """(K_n, K_t, K_m, a) of each pad at ages t_n, t_t (no torsional load: t_m = 0)."""
-        m, creep = self.task.material, self.task.creep
-        gamma = params["gamma"]
-        radius = 1.0 / (1.0 / self.task.config["fingertip_radius"] + params["curvature"])
-        g_n = m._g(t_n / gamma, creep, SCALAR)
-        g_t = m._g(t_t / gamma, creep, SCALAR)
-        a = contact_radius_from_g(m, creep, max(force, 1e-9), radius, g_n, SCALAR)
-        return (*stiffness_from_contact_radius(m, creep, a, g_n, g_t, 1.0), a)
+    def _stiffness(self, params: dict, force: float, t_n: float, t_t: float):
+        """(K_n, K_t, K_m, a) of each pad: the task's contact law (a force of 0 while closing)."""
+        return self.task.pad_stiffness(params, max(force, 1e-9), t_n, t_t, SCALAR)
 
     # --- an episode -----------------------------------------------------------------------------
     def build(self, params: dict, offset: float = 0.0, force: float = 5.0):

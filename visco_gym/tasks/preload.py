@@ -174,6 +174,19 @@ class PreloadTask:
         return tuple(common.from_unit(unit_action[i], b) for i, b in enumerate(self.action_bounds))
 
     # --- physics --------------------------------------------------------------------------------
+    def pad_stiffness(self, params: dict, force, t_n, t_t, xp=NUMPY):
+        """``(K_n, K_t, K_m, a)`` of each pad at ages ``t_n``, ``t_t`` (no torsional load, t_m = 0).
+
+        The task's one contact law, used by the analytic twin and by the simulated pads alike.
+        """
+        m, creep = self.material, self.creep
+        gamma = params["gamma"]
+        radius = 1.0 / (1.0 / self.config["fingertip_radius"] + params["curvature"])
+        g_n = m._g(t_n / gamma, creep, xp)
+        g_t = m._g(t_t / gamma, creep, xp)
+        a = contact_radius_from_g(m, creep, force, radius, g_n, xp)
+        return (*stiffness_from_contact_radius(m, creep, a, g_n, g_t, 1.0), a)
+
     def evaluate(
         self, params: dict, preload, offset, force, xp=NUMPY, direction=None, score_dropped=False
     ) -> dict:
@@ -183,14 +196,9 @@ class PreloadTask:
         the reward that is smooth in the action, for the optimum's error bound).
         """
         cfg = self.config
-        m, creep = self.material, self.creep
-        hold, gamma = params["hold_time"], params["gamma"]
+        hold = params["hold_time"]
         t_n = preload + hold
-        g_n = m._g(t_n / gamma, creep, xp)
-        g_t = m._g(hold / gamma, creep, xp)
-        radius = 1.0 / (1.0 / cfg["fingertip_radius"] + params["curvature"])
-        a = contact_radius_from_g(m, creep, force, radius, g_n, xp)
-        k_n, k_t, k_m = stiffness_from_contact_radius(m, creep, a, g_n, g_t, 1.0)
+        k_n, k_t, k_m, a = self.pad_stiffness(params, force, t_n, hold, xp)
         w, mu = params["half_width"], params["friction"]
         contacts = (
             (w, offset, -1.0, 0.0, k_n, k_t, k_m, force, mu, a),

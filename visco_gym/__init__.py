@@ -22,7 +22,7 @@ ENVIRONMENTS = {
 }
 
 # PyBullet ids: single environments (vectorize them with make_vec's "sync"/"async" modes).
-SIMULATED = {"Preload-v0": "PreloadEnv"}
+SIMULATED = {"Preload-v0": "PreloadEnv", "Regrasp-v0": "RegraspEnv"}
 
 for _name, (_single, _vector) in ENVIRONMENTS.items():
     if f"visco_gym/{_name}" not in registry:

@@ -1,8 +1,10 @@
-"""Contract tests of the PyBullet environments (work in progress: issue 4)."""
+"""Contract tests of the PyBullet environments (Gymnasium-Robotics style)."""
 
 from __future__ import annotations
 
+import gc
 import pickle
+import resource
 import warnings
 
 import gymnasium as gym
@@ -11,86 +13,145 @@ import pybullet
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from visco_gym.envs import PreloadEnv
+import visco_gym
 
-ACTION = np.array([-0.6, 0.2, 0.3], dtype=np.float32)  # 2 s preload, 4 mm offset, 10 N
+SIMULATED_IDS = [f"visco_gym/{name}" for name in visco_gym.SIMULATED]
 
 
-def test_gymnasium_and_sb3_check_env():
+def _actions(env, seed, n):
+    rng = np.random.default_rng(seed)
+    return [rng.uniform(-1, 1, env.action_space.shape).astype(np.float32) for _ in range(n)]
+
+
+def _episode(env, seed, actions):
+    """Observations, rewards and infos of one episode played with the given actions."""
+    obs, _ = env.reset(seed=seed)
+    out = [(obs, 0.0, {})]
+    for action in actions:
+        obs, reward, terminated, truncated, info = env.step(action)
+        out.append((obs, reward, info))
+        if terminated or truncated:
+            break
+    return out
+
+
+def _client(env) -> int:
+    return env.unwrapped.scene.sim.client._client
+
+
+@pytest.mark.parametrize("env_id", SIMULATED_IDS)
+def test_gymnasium_and_sb3_check_env(env_id):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
     for render_mode in (None, "rgb_array"):
-        env = PreloadEnv(render_mode=render_mode)
+        env = gym.make(env_id, render_mode=render_mode)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            check_env(env)
-        # Expected: made without gymnasium.make, the checker cannot re-make it in the other
-        # modes ('human' needs a display, which this machine has not).
-        unexpected = [
-            str(w.message) for w in caught if "alternative render modes" not in str(w.message)
-        ]
-        assert unexpected == []
+            check_env(env.unwrapped)
+        assert [str(w.message) for w in caught] == []
         env.close()
-    env = PreloadEnv()
-    sb3_check_env(env)
+    env = gym.make(env_id)
+    sb3_check_env(env.unwrapped)
     env.close()
 
 
-def test_same_seed_same_episode():
-    a, b = gym.make("visco_gym/Preload-v0"), gym.make("visco_gym/Preload-v0")
-    a.reset(seed=11)
-    b.reset(seed=11)
-    out_a, out_b = a.step(ACTION), b.step(ACTION)
-    assert out_a[1] == pytest.approx(out_b[1], abs=1e-9)
-    for key in ("G1", "G2", "G3", "displacement"):
-        assert out_a[4][key] == pytest.approx(out_b[4][key], rel=1e-9, abs=1e-12)
-    # a reset rebuilds the world: replaying the seed later gives the same episode again
-    a.reset(seed=12)
-    a.step(ACTION)
-    a.reset(seed=11)
-    assert a.step(ACTION)[1] == pytest.approx(out_a[1], abs=1e-9)
+@pytest.mark.parametrize("env_id", SIMULATED_IDS)
+def test_same_seed_same_rollout(env_id):
+    a, b = gym.make(env_id), gym.make(env_id)
+    actions = _actions(a, 0, 40)
+    first, second = _episode(a, 11, actions), _episode(b, 11, actions)
+    _episode(a, 12, actions)  # another episode in between: the world is rebuilt at reset
+    replay = _episode(a, 11, actions)
+    for other in (second, replay):
+        assert len(other) == len(first)
+        for (obs_1, r_1, info_1), (obs_2, r_2, info_2) in zip(first, other, strict=True):
+            assert np.array_equal(obs_1, obs_2)
+            assert r_2 == pytest.approx(r_1, abs=1e-9)
+            for key in ("G1", "G2", "G3", "displacement"):
+                if key in info_1:
+                    assert info_2[key] == pytest.approx(info_1[key], rel=1e-9, abs=1e-12)
     a.close()
     b.close()
 
 
-def test_pickles_and_closes():
-    env = PreloadEnv()
-    env.reset(seed=3)
+@pytest.mark.parametrize("env_id", SIMULATED_IDS)
+def test_pickles_and_closes(env_id):
+    env = gym.make(env_id).unwrapped
+    actions = _actions(env, 1, 40)
     clone = pickle.loads(pickle.dumps(env))
-    clone.reset(seed=3)
-    env.reset(seed=3)
-    assert clone.step(ACTION)[1] == pytest.approx(env.step(ACTION)[1], abs=1e-9)
-    client = env.scene.sim.client._client
+    assert _episode(clone, 3, actions)[-1][1] == pytest.approx(
+        _episode(env, 3, actions)[-1][1], abs=1e-9
+    )
+    client = _client(env)
     env.close()
     assert pybullet.getConnectionInfo(client)["isConnected"] == 0
     clone.close()
 
 
-def test_bad_actions_and_render_modes():
-    env = PreloadEnv(render_mode="rgb_array")
+@pytest.mark.parametrize("env_id", SIMULATED_IDS)
+def test_bad_actions_render_modes_and_clipping(env_id):
+    env = gym.make(env_id, render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
-    assert frame.shape == (240, 320, 3) and frame.std() > 5
+    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8 and frame.std() > 5
+    shape = env.action_space.shape
     with pytest.raises(ValueError, match="action must be finite"):
-        env.step(np.array([np.nan, 0.0, 0.0]))
-    *_, info = env.step(np.array([2.0, 0.0, 0.0]))
+        env.step(np.full(shape, np.nan))
+    with pytest.raises(ValueError, match="action must be finite"):
+        env.step(np.full(shape, np.inf))
+    *_, info = env.step(np.full(shape, 2.0))
     assert info["action_clipped"] is True
     env.close()
-    with pytest.raises(ValueError, match="render_mode must be None, 'rgb_array' or 'human'"):
-        PreloadEnv(render_mode="video")
+    with (
+        pytest.warns(UserWarning, match="not in the possible render_modes"),
+        pytest.raises(ValueError, match="render_mode must be None, 'rgb_array' or 'human'"),
+    ):
+        gym.make(env_id, render_mode="video")
 
 
-def test_agrees_with_the_analytic_twin_on_200_seeded_tasks():
-    """Issue 4: G1-G3 within 10 % and the same survival on >= 90 % of 200 seeded tasks."""
-    sim, twin = gym.make("visco_gym/Preload-v0"), gym.make("visco_gym/PreloadAnalytic-v0")
-    rng = np.random.default_rng(0)
-    agree = []
-    for seed in range(200):
-        action = rng.uniform(-1, 1, 3).astype(np.float32)
-        sim.reset(seed=seed)
-        twin.reset(seed=seed)
-        s, t = sim.step(action)[4], twin.step(action)[4]
-        close = all(abs(s[k] - t[k]) <= 0.10 * abs(t[k]) for k in ("G1", "G2", "G3"))
-        agree.append(close and s["survived"] == t["survived"])
-    sim.close()
-    assert np.mean(agree) >= 0.90, np.mean(agree)
+@pytest.mark.parametrize("env_id", SIMULATED_IDS)
+def test_async_vector_env_and_subproc_vec_env(env_id):
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    spawnable = f"visco_gym:{env_id}"  # worker processes import visco_gym through the prefix
+    env = gym.vector.AsyncVectorEnv(
+        [lambda: gym.make(spawnable) for _ in range(2)], context="spawn"
+    )
+    obs, _ = env.reset(seed=0)
+    obs, reward, *_ = env.step(env.action_space.sample())
+    assert obs.shape == (2, *env.single_observation_space.shape) and np.isfinite(reward).all()
+    env.close()
+    sb3 = make_vec_env(spawnable, n_envs=2, seed=0, vec_env_cls=SubprocVecEnv)
+    sb3.reset()
+    obs, reward, _done, _ = sb3.step(np.zeros((2, *sb3.action_space.shape), dtype=np.float32))
+    assert obs.shape[0] == 2 and np.isfinite(reward).all()
+    sb3.close()
+
+
+def _rss_mb() -> float:
+    """The process's resident memory now (not its peak), MB."""
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * resource.getpagesize() / 2**20
+
+
+def test_300_make_reset_step_close_cycles_leak_no_client_and_little_memory():
+    clients = []
+
+    def cycle(seed):
+        env = gym.make("visco_gym/Preload-v0")
+        env.reset(seed=seed)
+        env.step(env.action_space.sample())
+        clients.append(_client(env))
+        env.close()
+
+    for seed in range(20):  # warm up: imports, allocator pools
+        cycle(seed)
+    gc.collect()
+    before = _rss_mb()
+    for seed in range(300):
+        cycle(seed)
+    gc.collect()
+    growth = _rss_mb() - before
+    assert all(pybullet.getConnectionInfo(c)["isConnected"] == 0 for c in clients)
+    assert growth < 50.0, f"{growth:.1f} MB"

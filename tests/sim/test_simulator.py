@@ -49,18 +49,14 @@ def _hold(k_n, k_t, k_m, force=6.0, mass=0.2, steps=2500):
             sim,
             (0, 0, 0.05),
             [FingerSpec((w + 0.01, 0, 0), (-1, 0, 0)), FingerSpec((-w - 0.01, 0, 0), (1, 0, 0))],
+            pad_radius=0.1,  # sphere caps: one contact point each, a determinate load split
         )
+        sim.only_touch(gripper.body, gripper.pad_links, "object")
         control = PadController(sim.client, gripper, damping_ratio=0.7)
         stiffness = np.array([[k_n, k_t, k_m]] * 2)
         for step in range(steps):
-            target = 0.0 if step < 800 else min(0.03, (step - 800) * 5e-5)
-            q_lift, v_lift = sim.client.getJointState(gripper.body, gripper.lift)[:2]
-            lift = (
-                3000 * (target - q_lift)
-                - 150 * v_lift
-                + GRAVITY * (gripper.moving_mass + mass * (step >= 800))
-            )
-            q, _ = control.apply(stiffness, lift, [force, force])
+            control.hold_lift(0.0 if step < 800 else min(0.03, (step - 800) * 5e-5))
+            q, _ = control.apply(stiffness, [force, force])
             sim.step()
         return q, sim.pose("object")[0]
 

@@ -8,7 +8,7 @@ from .analytic import (
     RegraspAnalyticEnv,
     RegraspAnalyticVectorEnv,
 )
-from .pybullet_envs import PreloadEnv
+from .pybullet_envs import PreloadEnv, RegraspEnv, SimulatedEnv
 
 __all__ = [
     "AnalyticEnv",
@@ -18,4 +18,6 @@ __all__ = [
     "PreloadEnv",
     "RegraspAnalyticEnv",
     "RegraspAnalyticVectorEnv",
+    "RegraspEnv",
+    "SimulatedEnv",
 ]

@@ -20,10 +20,27 @@ from .simulator import Simulator
 
 @dataclass
 class FingerSpec:
-    """Where a finger starts (relative to the palm, m) and the unit axis it closes along."""
+    """Where a finger starts (relative to the palm, m) and the unit axis it closes along.
+
+    ``pivot`` (relative to the palm, m) mounts the finger on an arm that turns about the
+    world's ``-y`` axis through that point: a positive arm angle turns the finger
+    counter-clockwise in the x-z plane (from +x towards +z), moving its contact around an
+    object centred on the pivot.
+    """
 
     origin: tuple[float, float, float]
     axis: tuple[float, float, float]
+    pivot: tuple[float, float, float] | None = None
+
+
+ARM_AXIS = (0.0, -1.0, 0.0)
+
+
+def rotate_xz(vector, angle: float) -> np.ndarray:
+    """``vector`` turned by ``angle`` (rad) counter-clockwise in the x-z plane (about -y)."""
+    x, y, z = vector
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([c * x - s * z, y, s * x + c * z])
 
 
 @dataclass
@@ -37,8 +54,11 @@ class Gripper:
     pad_tangent: list[tuple[int, int]]
     pad_torsion: list[int]
     tangents: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    arms: list[int | None] = field(default_factory=list)  # arm joint of each finger, if any
     moving_mass: float = 0.0  # everything the lift carries, kg
     pad_mass: float = 0.0  # mass of each link of a pad chain, kg
+    finger_mass: float = 0.0  # mass of each finger link, kg
+    pad_tip: float = 0.0  # m from a pad link's origin to its tip, along the closing axis
 
     @property
     def pad_links(self) -> list[int]:
@@ -56,6 +76,15 @@ class Gripper:
     @property
     def joints(self) -> list[int]:
         return [self.lift, *self.fingers, *self.pad_joints]
+
+    def pad_axes(self, arm_angles=None) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """World ``(normal, t1, t2)`` of each pad, its arm at ``arm_angles`` (rad, default 0)."""
+        out = []
+        for i, (t1, t2) in enumerate(self.tangents):
+            angle = 0.0 if arm_angles is None or self.arms[i] is None else arm_angles[i]
+            axes = (np.cross(t1, t2), t1, t2)
+            out.append(tuple(rotate_xz(a, angle) for a in axes))
+        return out
 
 
 def tangent_pair(axis) -> tuple[np.ndarray, np.ndarray]:
@@ -100,12 +129,20 @@ def build_gripper(
 
     lift = link(palm_mass, -1, (0, 0, 0), 0, pybullet.JOINT_PRISMATIC, (0, 0, 1))
     finger_links, normal_links, tangent_links, torsion_links, tangents = [], [], [], [], []
+    arm_links: list[int | None] = []
     half = list(pad_half_extents)
     for spec in fingers:
         n = np.asarray(spec.axis, dtype=float) / np.linalg.norm(spec.axis)
         t1, t2 = tangent_pair(n)
         # The pad box is thin along the finger axis: rotate the box's x onto it.
-        finger = link(finger_mass, -1, spec.origin, lift, pybullet.JOINT_PRISMATIC, n)
+        if spec.pivot is None:
+            arm_links.append(None)
+            finger = link(finger_mass, -1, spec.origin, lift, pybullet.JOINT_PRISMATIC, n)
+        else:
+            arm = link(finger_mass, -1, spec.pivot, lift, pybullet.JOINT_REVOLUTE, ARM_AXIS)
+            arm_links.append(arm)
+            offset = np.subtract(spec.origin, spec.pivot)
+            finger = link(finger_mass, -1, offset, arm, pybullet.JOINT_PRISMATIC, n)
         normal = link(pad_mass, -1, (0, 0, 0), finger, pybullet.JOINT_PRISMATIC, n)
         tan_1 = link(pad_mass, -1, (0, 0, 0), normal, pybullet.JOINT_PRISMATIC, t1)
         tan_2 = link(pad_mass, -1, (0, 0, 0), tan_1, pybullet.JOINT_PRISMATIC, t2)
@@ -164,6 +201,9 @@ def build_gripper(
         pad_tangent=[(joint(a), joint(b)) for a, b in tangent_links],
         pad_torsion=[joint(x) for x in torsion_links],
         tangents=tangents,
+        arms=[None if x is None else joint(x) for x in arm_links],
         moving_mass=float(sum(masses)),
         pad_mass=float(pad_mass),
+        finger_mass=float(finger_mass),
+        pad_tip=float(half[0]),
     )

@@ -7,6 +7,10 @@ velocities in one call and applies, in one call with the other joint commands,
 (:func:`visco_gym.model.contact_stiffness`) and ``c = 2 zeta sqrt(K m)`` for a damping ratio
 ``zeta`` and the mass ``m`` the joint moves. Because the stiffness falls as the contact creeps,
 a held load deflects the pad more and more: creep in the simulation is the model's.
+
+The stiffness of a phase is known in advance (the ages are clocks), so an episode computes the
+gains of all its steps in one vectorized call (:meth:`PadController.gains`) and the per-step
+work is two PyBullet calls and a few multiplications: the simulation's own cost dominates.
 """
 
 from __future__ import annotations
@@ -19,89 +23,176 @@ from .simulator import GRAVITY
 
 
 class PadController:
-    """Torque control of the lift, the fingers and the pads of a :class:`Gripper`."""
+    """Control of a :class:`Gripper`: pad springs and fingers torqued, lift and arms held."""
 
     def __init__(
         self,
         client,
         gripper: Gripper,
         damping_ratio: float = 0.7,
-        pad_mass: float = 0.01,
         pad_inertia: float = 1e-7,
     ):
         if not damping_ratio >= 0:
             raise ValueError(f"damping_ratio must be >= 0, got {damping_ratio!r}")
         self.client = client
+        self.client_id = client._client
         self.gripper = gripper
-        self.joints = gripper.joints
-        self.pad_joints = gripper.pad_joints
+        self.body = gripper.body
         self.damping_ratio = float(damping_ratio)
-        n_pads = len(gripper.fingers)
-        # Mass moved by each joint of a pad chain (links beyond it) and the torsion's inertia.
-        pad_mass = gripper.pad_mass
-        self.moved = np.tile([4 * pad_mass, 3 * pad_mass, 2 * pad_mass, pad_inertia], n_pads)
-        self.n_pads = n_pads
-        # The model's pad is massless: carry the pad links' own weight so that the springs
-        # deflect under contact loads only (prismatic joints; the torsion axis is the normal).
-        up = []
-        for spec_normal, (t1, t2) in zip(self._normals(gripper), gripper.tangents, strict=True):
-            up += [spec_normal[2], t1[2], t2[2], 0.0]
-        self.weight_support = self.moved * np.array(up) * GRAVITY
-        self.weight_support[3::4] = 0.0
+        self.n_pads = len(gripper.fingers)
+        # Mass moved by each joint of a pad chain (the links beyond it) and the torsion's inertia.
+        m = gripper.pad_mass
+        self.moved = np.array([4 * m, 3 * m, 2 * m, pad_inertia])
+        self.set_axes(gripper.pad_axes())
+        # One read per step covers what the control laws need: the pads.
+        self.read_joints = gripper.pad_joints
+        self.pad_offset = 0  # where the pads start in a read
+        self._torque_joints: dict[tuple, list[int]] = {}
 
-    @staticmethod
-    def _normals(gripper: Gripper) -> list[np.ndarray]:
-        return [np.cross(t1, t2) for t1, t2 in gripper.tangents]
+    def set_axes(self, axes) -> None:
+        """The pads' world ``(normal, t1, t2)`` now (they turn with their arms).
 
-    def pad_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """Pad joint positions and velocities, shape (n_pads, 4): normal, t1, t2, torsion."""
-        states = self.client.getJointStates(self.gripper.body, self.pad_joints)
-        q = np.array([s[0] for s in states]).reshape(self.n_pads, 4)
-        v = np.array([s[1] for s in states]).reshape(self.n_pads, 4)
-        return q, v
-
-    def pad_forces(self, stiffness: np.ndarray, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """``-K q - c v`` for ``stiffness`` of shape (n_pads, 3) = (K_n, K_t, K_m) per pad."""
-        k = np.column_stack([stiffness[:, 0], stiffness[:, 1], stiffness[:, 1], stiffness[:, 2]])
-        c = 2.0 * self.damping_ratio * np.sqrt(k * self.moved.reshape(self.n_pads, 4))
-        return -k * q - c * v + self.weight_support.reshape(self.n_pads, 4)
-
-    def apply(
-        self,
-        stiffness,
-        lift_force: float,
-        finger_forces=None,
-        finger_targets=None,
-        finger_max_force: float = 100.0,
-    ):
-        """Command the lift force (N, up), the fingers and the pad springs for the next step.
-
-        Fingers are either force controlled (``finger_forces``, N inward) or held at
-        ``finger_targets`` (joint positions, m) by PyBullet's implicit position motor, which
-        stays stable at stiffnesses far above what an explicit force law allows at 1 kHz.
-        Returns the pad state read for this step (positions, velocities).
+        The model's pad is massless: the controller carries the pad links' own weight, so that
+        the springs deflect under contact loads only (the torsion axis is the normal), and a
+        torqued finger's weight along its axis, so that it presses with the commanded force.
         """
-        stiffness = np.asarray(stiffness, dtype=float).reshape(self.n_pads, 3)
-        q, v = self.pad_state()
-        pads = self.pad_forces(stiffness, q, v).ravel().tolist()
-        body = self.gripper.body
-        if finger_targets is None:
-            forces = [float(lift_force), *map(float, finger_forces), *pads]
-            self.client.setJointMotorControlArray(
-                body, self.joints, pybullet.TORQUE_CONTROL, forces=forces
+        support, finger_support = [], []
+        finger_chain = self.gripper.finger_mass + 4 * self.gripper.pad_mass
+        for normal, t1, t2 in axes:
+            support += (self.moved * np.array([normal[2], t1[2], t2[2], 0.0]) * GRAVITY).tolist()
+            finger_support.append(float(finger_chain * GRAVITY * normal[2]))
+        self.support, self.finger_support = support, finger_support
+
+    # --- gains ----------------------------------------------------------------------------------
+    def gains(self, k_n, k_t, k_m) -> list[tuple[tuple[float, ...], ...]]:
+        """Per-step, per-pad gains ``(K_n, K_t, K_t, K_m, c_n, c_t1, c_t2, c_m)``.
+
+        ``k_n``, ``k_t``, ``k_m`` (N/m, N/m, N m/rad) have shape (steps, pads); the damping
+        gives every joint the same damping ratio.
+        """
+        k = np.stack(np.broadcast_arrays(k_n, k_t, k_t, k_m), axis=-1).astype(float)
+        if k.ndim != 3 or k.shape[1] != self.n_pads:
+            raise ValueError(
+                f"stiffness must have shape (steps, {self.n_pads}), got {k.shape[:-1]}"
             )
-        else:
-            self.client.setJointMotorControlArray(
-                body,
-                self.gripper.fingers,
+        if not np.all(np.isfinite(k) & (k > 0)):
+            raise ValueError("pad stiffness must be finite and > 0")
+        c = 2.0 * self.damping_ratio * np.sqrt(k * self.moved)
+        rows = np.concatenate([k, c], axis=-1).tolist()
+        return [tuple(tuple(pad) for pad in step) for step in rows]
+
+    # --- one step -------------------------------------------------------------------------------
+    def read(self) -> list:
+        """Joint states of the pads (PyBullet's tuples)."""
+        return pybullet.getJointStates(self.body, self.read_joints, physicsClientId=self.client_id)
+
+    def pad_torques(self, gains, states) -> list[float]:
+        """``-K q - c q' + weight support`` of every pad joint, pad by pad."""
+        support, out = self.support, []
+        for p in range(self.n_pads):  # unrolled per pad: this runs at every physics step
+            kn, kt1, kt2, km, cn, ct1, ct2, cm = gains[p]
+            b, s = self.pad_offset + 4 * p, 4 * p
+            normal, tangent_1, tangent_2, torsion = states[b : b + 4]
+            out += (
+                support[s] - kn * normal[0] - cn * normal[1],
+                support[s + 1] - kt1 * tangent_1[0] - ct1 * tangent_1[1],
+                support[s + 2] - kt2 * tangent_2[0] - ct2 * tangent_2[1],
+                support[s + 3] - km * torsion[0] - cm * torsion[1],
+            )
+        return out
+
+    def torque_joints(self, torqued=()) -> list[int]:
+        """Joints :meth:`command` drives: the fingers ``torqued`` (indices), then the pads."""
+        key = tuple(torqued)
+        joints = self._torque_joints.get(key)
+        if joints is None:
+            g = self.gripper
+            joints = self._torque_joints[key] = [*(g.fingers[i] for i in key), *g.pad_joints]
+        return joints
+
+    def command(self, joints, gains, states, torqued=(), finger_forces=()) -> None:
+        """Apply the pad springs and ``finger_forces`` (N, inward) for the next step.
+
+        ``joints`` is :meth:`torque_joints` of the ``torqued`` fingers (indices), in the order
+        of ``finger_forces``; the other fingers keep whatever motor :meth:`hold_fingers` gave
+        them.
+        """
+        forces = [*finger_forces, *self.pad_torques(gains, states)]
+        for k, i in enumerate(torqued):
+            forces[k] += self.finger_support[i]
+        pybullet.setJointMotorControlArray(
+            self.body,
+            joints,
+            pybullet.TORQUE_CONTROL,
+            forces=forces,
+            physicsClientId=self.client_id,
+        )
+
+    def hold_lift(self, height: float, max_force: float = 200.0) -> None:
+        """Hold the palm at ``height`` (m above its start) with an implicit position motor."""
+        self._position([self.gripper.lift], [float(height)], max_force)
+
+    def hold_fingers(self, targets, which=None, max_force: float = 100.0) -> None:
+        """Hold fingers (indices ``which``, default all) at joint positions ``targets`` (m).
+
+        PyBullet's implicit position motor stays stable at stiffnesses far above what an
+        explicit force law allows at 1 kHz.
+        """
+        which = range(self.n_pads) if which is None else which
+        joints = [self.gripper.fingers[i] for i in which]
+        self._position(joints, [float(targets[i]) for i in which], max_force)
+
+    def release_fingers(self, which) -> None:
+        """Switch off the position motors of fingers (indices) that will be torqued.
+
+        A torque command adds to a joint's motor rather than replacing it, so a held finger
+        must be released before force control.
+        """
+        joints = [self.gripper.fingers[i] for i in which]
+        if joints:
+            pybullet.setJointMotorControlArray(
+                self.body,
+                joints,
+                pybullet.VELOCITY_CONTROL,
+                forces=[0.0] * len(joints),
+                physicsClientId=self.client_id,
+            )
+
+    def hold_arms(self, angles, max_force: float = 50.0) -> None:
+        """Turn the fingers' arms to ``angles`` (rad; fingers without an arm are skipped)."""
+        arms = [(a, float(angles[i])) for i, a in enumerate(self.gripper.arms) if a is not None]
+        self._position([a for a, _ in arms], [x for _, x in arms], max_force)
+
+    def _position(self, joints, targets, max_force: float) -> None:
+        if joints:
+            pybullet.setJointMotorControlArray(
+                self.body,
+                joints,
                 pybullet.POSITION_CONTROL,
-                targetPositions=list(map(float, finger_targets)),
-                forces=[finger_max_force] * self.n_pads,
+                targetPositions=targets,
+                forces=[float(max_force)] * len(joints),
+                physicsClientId=self.client_id,
             )
-            self.client.setJointMotorControlArray(
-                body,
-                [self.gripper.lift, *self.pad_joints],
-                pybullet.TORQUE_CONTROL,
-                forces=[float(lift_force), *pads],
-            )
+
+    # --- convenience ----------------------------------------------------------------------------
+    def pad_state(self, states=None) -> tuple[np.ndarray, np.ndarray]:
+        """Pad joint positions and velocities, shape (n_pads, 4): normal, t1, t2, torsion."""
+        states = self.read() if states is None else states
+        pads = states[self.pad_offset :]
+        q = np.array([s[0] for s in pads]).reshape(self.n_pads, 4)
+        v = np.array([s[1] for s in pads]).reshape(self.n_pads, 4)
         return q, v
+
+    def apply(self, stiffness, finger_forces) -> tuple[np.ndarray, np.ndarray]:
+        """One step's command at a constant ``stiffness`` ``(K_n, K_t, K_m)`` per pad.
+
+        ``stiffness`` has shape (pads, 3); every finger is force controlled (``finger_forces``,
+        N inward). Returns the pad state read.
+        """
+        k = np.asarray(stiffness, dtype=float).reshape(self.n_pads, 3)
+        states = self.read()
+        gains = self.gains(k[None, :, 0], k[None, :, 1], k[None, :, 2])[0]
+        torqued = range(self.n_pads)
+        joints = self.torque_joints(torqued)
+        self.command(joints, gains, states, torqued, [float(f) for f in finger_forces])
+        return self.pad_state(states)

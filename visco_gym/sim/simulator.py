@@ -20,6 +20,11 @@ from pybullet_utils import bullet_client
 GRAVITY = 9.81
 
 
+def display_available() -> bool:
+    """Whether PyBullet's GUI can open a window here (it aborts the process where it cannot)."""
+    return bool(os.environ.get("DISPLAY")) or not sys.platform.startswith("linux")
+
+
 class Simulator:
     """One PyBullet world.
 
@@ -42,7 +47,7 @@ class Simulator:
             )
         self.dt = float(dt)
         self.solver_iterations = solver_iterations
-        if gui and not os.environ.get("DISPLAY") and sys.platform.startswith("linux"):
+        if gui and not display_available():
             # PyBullet's GUI would abort the whole process without a display.
             raise ValueError(
                 "render_mode='human' needs a display (DISPLAY is not set); use 'rgb_array'"

@@ -337,6 +337,28 @@ class RegraspTask:
             stiffness_from_contact_radius(self.others, self.creep, a_2, 1.0, 1.0, 1.0),
         )
 
+    def pad_stiffness(self, params: dict, forces, t_n, t_t, xp=NUMPY):
+        """``(K_n, K_t, K_m)`` of fingertips 1-3 at normal forces ``forces[..., i]`` (N).
+
+        Fingertip 1 is viscoelastic at ages ``t_n`` and ``t_t`` (= ``t_m``, s); fingertips 2-3
+        are elastic. The law :meth:`contacts` uses, for the simulated pads, whose forces are
+        measured (in the analytic grasp they follow from theta). Each result has the shape of
+        ``forces``, last axis the fingertip.
+        """
+        m, creep, gamma = self.material, self.creep, params["gamma"]
+        radius = self._elastic_contacts(params, xp)[0]
+        forces = np.asarray(forces, dtype=float)
+        g_n, g_t = m._g(t_n / gamma, creep, xp), m._g(t_t / gamma, creep, xp)
+        a_1 = contact_radius_from_g(m, creep, forces[..., :1], radius, g_n, xp)
+        k_1 = stiffness_from_contact_radius(m, creep, a_1, g_n, g_t, g_t)
+        a_2 = contact_radius_from_g(self.others, creep, forces[..., 1:], radius, 1.0, xp)
+        k_2 = stiffness_from_contact_radius(self.others, creep, a_2, 1.0, 1.0, 1.0)
+        first, rest = forces[..., :1].shape, forces[..., 1:].shape
+        return tuple(
+            np.concatenate([np.broadcast_to(one, first), np.broadcast_to(others, rest)], axis=-1)
+            for one, others in zip(k_1, k_2, strict=True)
+        )
+
     def survival(self, params: dict, entries, contacts, xp=NUMPY, direction=None) -> dict:
         """Survival interval of the perturbation magnitude, and the sag under the weight."""
         return common.perturbation_test(

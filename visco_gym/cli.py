@@ -1,4 +1,4 @@
-"""``visco-gym`` command line: ``figures`` and ``metrics`` (later: demo, train, evaluate).
+"""``visco-gym`` command line: ``figures``, ``metrics``, ``config`` and ``demo``.
 
 Errors in what the user typed end with a one-line message and exit status 2, never a traceback.
 """
@@ -117,6 +117,27 @@ def _config(args) -> int:
     return 0
 
 
+def _demo(args) -> int:
+    from .demo import run_demo
+
+    def progress(steps, frames):
+        print(f"\r  step {steps}, {frames} frames", end="", file=sys.stderr, flush=True)
+
+    print(f"filming {args.env} (seed {args.seed}) to {args.out}", file=sys.stderr)
+    summary = run_demo(
+        args.env,
+        args.out,
+        seed=args.seed,
+        action=args.action,
+        interval=args.interval,
+        fps=args.fps,
+        progress=progress,
+    )
+    print(file=sys.stderr)
+    print(json.dumps(summary))
+    return 0
+
+
 def _floats(text: str) -> float:
     try:
         return float(text)
@@ -144,6 +165,23 @@ def build_parser() -> argparse.ArgumentParser:
     cfg = sub.add_parser("config", help="print a task's default configuration as commented YAML")
     cfg.add_argument("task", choices=("preload", "regrasp"))
     cfg.set_defaults(run=_config)
+
+    demo = sub.add_parser(
+        "demo",
+        help="run one episode and save it as an animated GIF",
+        description="Run one episode (random actions unless --action) and save a GIF.",
+    )
+    demo.add_argument("--env", default="visco_gym/Preload-v0", help="environment id")
+    demo.add_argument("--out", required=True, type=Path, help="GIF file to write")
+    demo.add_argument("--seed", type=int, default=0, help="task seed (and of random actions)")
+    demo.add_argument(
+        "--action", nargs="+", type=_floats, help="the action at every step, in [-1, 1]"
+    )
+    demo.add_argument(
+        "--interval", type=_floats, default=0.02, help="simulated s between frames (PyBullet)"
+    )
+    demo.add_argument("--fps", type=int, default=25, help="frames per second of the GIF")
+    demo.set_defaults(run=_demo)
 
     met = sub.add_parser(
         "metrics",

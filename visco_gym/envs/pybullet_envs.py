@@ -47,7 +47,7 @@ class SimulatedEnv(gym.Env):
     # way restarts from the reset (worlds are rebuilt at every reset anyway).
     def __getstate__(self):
         state = self.__dict__.copy()
-        state.pop("scene")
+        state.pop("scene")  # with it any recorder (frame hooks do not pickle)
         return state
 
     def __setstate__(self, state):
@@ -61,8 +61,27 @@ class SimulatedEnv(gym.Env):
 
     def render(self):
         if self.render_mode == "rgb_array":
-            return self.scene.sim.render()
+            return self.scene.sim.render_object("gripper")
         return None
+
+    def record(self, interval: float | None) -> list:
+        """Collect RGB frames every ``interval`` s of simulated time during steps (None: stop).
+
+        Returns the list the frames go to, as ``(time s, frame)`` pairs. Needs
+        ``render_mode="rgb_array"``. Fast-forwarded holds are skipped, as in the episode.
+        """
+        if interval is None:
+            self.scene.sim.frame_hook = None
+            return []
+        if self.render_mode != "rgb_array":
+            raise ValueError(f"record() needs render_mode='rgb_array', got {self.render_mode!r}")
+        if not (isinstance(interval, float | int) and interval > 0):
+            raise ValueError(f"interval must be a time > 0 s, got {interval!r}")
+        frames: list = []
+        sim = self.scene.sim
+        every = max(1, round(interval / sim.dt))
+        sim.frame_hook = (every, lambda t: frames.append((t, sim.render_object("gripper"))))
+        return frames
 
     def close(self):
         self.scene.close()

@@ -7,15 +7,18 @@ the clocks, so the stiffness of a whole phase is computed in one vectorized call
 steps run. The scenes (:mod:`~visco_gym.sim.preload_scene`, :mod:`~visco_gym.sim.regrasp_scene`)
 compose the phases into their tasks' timelines.
 
-Fingers close under force control and are then held by stiff position motors whose targets
-slowly follow the grasp force: the force is kept over seconds while a brief perturbation meets
-a rigid finger, as the model's contact springs assume (a purely force-controlled finger would
-give way to any push along the pad normal).
+Fingers close under force control and are then held by stiff position motors, as the model's
+contact springs assume (fixed bases: a purely force-controlled finger would give way to any
+load along the pad normal). The model's grasp force is a constant load under which the pad
+creeps, so each held finger advances as its pad's normal stiffness falls, by
+``F (1 / K_n(t) - 1 / K_n(t_0))`` from where it pressed with ``F`` at ``t_0``: a feed-forward
+of the creep that keeps the preload ``F`` without yielding to the object's loads.
 
 Quasi-static fast-forward (:meth:`GraspEpisode.hold`): while the loads do not change, the
-episode advances the ages analytically and puts every pad where its spring carries the same
-load at the new stiffness (``q' = q K / K'``), moves the fingers and the object with the pads,
-and steps on for a short settling time in which the contacts share the loads out again.
+episode advances the ages analytically and moves the object by the change of the quasi-static
+displacement ``K(t)^-1 w`` under its weight ``w`` (``K`` the grasp stiffness of the contacts
+the simulation holds, :mod:`visco_gym.model.grasp`), the fingers by their creep feed-forward
+and every pad with the object at its contact, then steps on for a short settling time.
 """
 
 from __future__ import annotations
@@ -27,14 +30,13 @@ import numpy as np
 import pybullet
 
 from ..model._backend import SCALAR
-from ..model.grasp import planar_entries, planar_metrics
+from ..model.grasp import planar_entries, planar_metrics, planar_solve
 from .gripper import Gripper
 from .pads import PadController
-from .simulator import Simulator
+from .simulator import GRAVITY, Simulator
 
 DROP_DISTANCE = 0.005  # m: an object this far below where the gripper took it has slipped out
-FORCE_FOLLOW_TIME = 0.5  # s, time constant of the slow force loop of held fingers
-FORCE_LOOP_STEPS = 10  # physics steps between updates of the slow force loop
+MOTOR_UPDATE_STEPS = 10  # physics steps between updates of the motors' targets
 JUMP_SETTLE_TIME = 0.03  # s stepped after every fast-forward jump
 MIN_JUMP = 0.09  # s: shorter holds are stepped
 # The pull test: slip is this much motion of the object over a pad, checked this often.
@@ -56,6 +58,8 @@ class GraspEpisode:
         The task's contact law per pad (see ``StiffnessLaw``).
     forces
         Grasp force of each finger, N.
+    mass
+        Object mass, kg (its weight is the load of the fast-forward after the lift).
     fast_forward
         Advance holds analytically (:meth:`hold`).
     record
@@ -69,12 +73,14 @@ class GraspEpisode:
         obj: int,
         stiffness: StiffnessLaw,
         forces,
+        mass: float,
         fast_forward: bool = True,
         record: bool = False,
     ):
         self.sim, self.gripper, self.obj = sim, gripper, obj
         self.stiffness = stiffness
         self.forces = np.array(forces, dtype=float)
+        self.mass = float(mass)
         self.fast_forward = bool(fast_forward)
         self.record = record
         self.control = PadController(sim.client, gripper)
@@ -86,7 +92,9 @@ class GraspEpisode:
         self.lift_target: Callable[[float], float] = lambda t: 0.0
         self.closed_at = sim.time
         self.lifted_at: float | None = None
-        self.hold_targets: np.ndarray | None = None
+        self.lift_position: np.ndarray | None = None  # in hand when the lift began
+        self.hold_targets: np.ndarray | None = None  # where each finger pressed with F at t_0
+        self.reference_k_n: np.ndarray | None = None  # K_n of each pad at t_0
         self.held = True
         self.steps = 0
         self.taken = self.in_hand()
@@ -110,9 +118,16 @@ class GraspEpisode:
     def orientation(self) -> np.ndarray:
         return np.array(self.sim.client.getBasePositionAndOrientation(self.obj)[1])
 
-    def sag(self) -> float:
-        """Downward in-hand displacement since the grasp was taken (m)."""
-        return float(self.taken[2] - self.in_hand()[2])
+    def sag(self, position: np.ndarray | None = None, since_lift: bool = False) -> float:
+        """Downward in-hand displacement (m) since the grasp was taken or the lift began.
+
+        ``position`` is an in-hand position (:meth:`in_hand`, now by default).
+        """
+        position = self.in_hand() if position is None else position
+        reference = (
+            self.lift_position if since_lift and self.lift_position is not None else self.taken
+        )
+        return float(reference[2] - position[2])
 
     def kept(self, position: np.ndarray | None = None) -> bool:
         """The object has not slipped out of the hand (sag below ``DROP_DISTANCE``)."""
@@ -143,16 +158,14 @@ class GraspEpisode:
         torqued=(),
         fractions=None,
         arm_path: Callable | None = None,
-        follow: bool = True,
     ) -> None:
         """Step ``duration`` s.
 
         ``ramp``: every finger is torqued with its force rising over ``ramp`` s from the start
         of the episode. Otherwise the fingers in ``torqued`` (indices) are torqued with their
         force times ``fractions`` (per finger, default 1) and the others are held by position
-        motors whose targets follow their forces. ``push(t)`` gives a world force (N) on the
-        object's centre of mass; ``arm_path(t)`` the arms' target angles (rad). ``follow``
-        False freezes the held fingers' force loop: a brief push meets fingers that stay put.
+        motors, advanced by the creep feed-forward. ``push(t)`` gives a world force (N) on the
+        object's centre of mass; ``arm_path(t)`` the arms' target angles (rad).
         """
         n = max(1, round(duration / self.dt))
         times = self.sim.time + self.dt * np.arange(n)
@@ -169,24 +182,23 @@ class GraspEpisode:
         if torqued and not ramp:
             control.release_fingers(torqued)
         held = [p for p in range(len(self.forces)) if p not in torqued]
-        gain = FORCE_LOOP_STEPS * self.dt / FORCE_FOLLOW_TIME
-        pad_at = [control.pad_offset + 4 * p for p in held]
+        if held:
+            hold_targets, ref = self.hold_targets, self.reference_k_n
         torqued_forces = target[torqued].tolist()
         step = pybullet.stepSimulation
+        every, on_frame = self.sim.frame_hook or (0, None)
+        first = self.steps
         for i, t in enumerate(times.tolist()):
+            if on_frame is not None and (first + i) % every == 0:
+                on_frame(t)
             states = control.read()
-            if i % FORCE_LOOP_STEPS == 0:
+            if i % MOTOR_UPDATE_STEPS == 0:
                 control.hold_lift(self.lift_target(t))
             if ramp:
                 torqued_forces = forces[i].tolist()
-            elif follow and held and i % FORCE_LOOP_STEPS == 0:
-                # The pads' normal springs tell the grasp force; move the hold to keep it.
-                for p, at in zip(held, pad_at, strict=True):
-                    k_n = gains[i][p][0]
-                    measured = k_n * abs(states[at][0])
-                    self.hold_targets[p] += gain * (target[p] - measured) / k_n
-                control.hold_fingers(self.hold_targets, held)
-            if arm_path is not None and i % FORCE_LOOP_STEPS == 0:
+            elif held and i % MOTOR_UPDATE_STEPS == 0:
+                control.hold_fingers(self._finger_targets(gains[i], hold_targets, ref), held)
+            if arm_path is not None and i % MOTOR_UPDATE_STEPS == 0:
                 self.arm_angles = np.asarray(arm_path(t), dtype=float)
                 control.hold_arms(self.arm_angles)
             control.command(joints, gains[i], states, torqued, torqued_forces)
@@ -202,36 +214,74 @@ class GraspEpisode:
         self.sim.time = float(times[-1] + self.dt)
         self.steps += n
 
+    def _finger_targets(self, gains, base, reference_k_n) -> list[float]:
+        """Held fingers' positions: the creep feed-forward ``F (1 / K_n - 1 / K_n(t_0))``."""
+        return [
+            b + f * (1.0 / pad[0] - 1.0 / k0)
+            for b, f, pad, k0 in zip(base, self.forces, gains, reference_k_n, strict=True)
+        ]
+
+    def _contacts(self):
+        """Touching pads: ``[(pad, position rel. centre (3,), inward normal (x, z), N)]``."""
+        client = self.sim.client
+        centre = np.array(client.getBasePositionAndOrientation(self.obj)[0])
+        out = []
+        for p, link in enumerate(self.gripper.pad_links):
+            points = client.getContactPoints(self.gripper.body, self.obj, link, -1)
+            f = np.array([point[9] for point in points])
+            if len(points) == 0 or f.sum() <= 0:
+                continue
+            weights = f / f.sum()
+            position = (weights[:, None] * np.array([pt[6] for pt in points])).sum(axis=0)
+            normal = -(weights[:, None] * np.array([pt[7] for pt in points])).sum(axis=0)
+            normal_xz = np.array([normal[0], normal[2]]) / math.hypot(normal[0], normal[2])
+            out.append((p, position - centre, normal_xz, float(f.sum())))
+        return out
+
+    def _grasp_entries(self, contacts, k_n, k_t, k_m):
+        rows = [
+            (r[0], r[2], n[0], n[1], float(k_n[p]), float(k_t[p]), float(k_m[p]))
+            for p, r, n, _ in contacts
+        ]
+        return planar_entries(rows, SCALAR)
+
     def jump(self, duration: float) -> None:
         """Fast-forward ``duration`` s at constant loads: the quasi-static pose at the new ages.
 
-        Each pad spring keeps its load, so its deflection scales with the stiffness ratio. The
-        fingers move with their pads' normal deflection (the pad surface stays on the object)
-        and the object with the pads' tangential deflection (weighted by their stiffness).
+        After the lift the object moves by ``(K_new^-1 - K_old^-1) w`` under its weight ``w``
+        (before it, the support carries the loads and it stays). Each held finger advances by
+        its creep feed-forward, and each pad moves with the object at its contact.
         """
         c, g = self.sim.client, self.gripper
         now = self.sim.time
         forces = self.forces[None, :]
-        old = np.array(self._stiffness(forces, np.array([now])))[:, 0]  # (3, pads)
-        new = np.array(self._stiffness(forces, np.array([now + duration])))[:, 0]
-        ratio = (old / new)[[0, 1, 1, 2]].T  # (pads, 4)
+        old = [k[0] for k in self._stiffness(forces, np.array([now]))]
+        new = [k[0] for k in self._stiffness(forces, np.array([now + duration]))]
+        contacts = self._contacts()
+        d = np.zeros(3)
+        if self.lifted_at is not None and len(contacts) >= 2:
+            weight = (0.0, -self.mass * GRAVITY, 0.0)
+            before = planar_solve(self._grasp_entries(contacts, *old), weight, xp=SCALAR)
+            after = planar_solve(self._grasp_entries(contacts, *new), weight, xp=SCALAR)
+            d = np.subtract(after, before)
+        advance = self.forces * (1.0 / new[0] - 1.0 / old[0])  # each finger, inward
         q, _ = self.control.pad_state()
-        q_new = q * ratio
-        moved, weights = [], []
-        for p, (_normal, t1, t2) in enumerate(g.pad_axes(self.arm_angles)):
-            d = q_new[p] - q[p]
-            moved.append(d[1] * t1 + d[2] * t2)
-            weights.append(new[1, p])
-            for joint, value in zip(g.pad_joints[4 * p : 4 * p + 4], q_new[p], strict=True):
+        axes = g.pad_axes(self.arm_angles)
+        at = {p: r for p, r, _, _ in contacts}
+        for p, (normal, t1, t2) in enumerate(axes):
+            r = at.get(p, np.zeros(3))
+            u = np.array([d[0] + d[2] * r[2], 0.0, d[1] - d[2] * r[0]])  # the contact's motion
+            dq = np.array([u @ normal - advance[p], u @ t1, u @ t2, 0.0])
+            for joint, value in zip(g.pad_joints[4 * p : 4 * p + 4], q[p] + dq, strict=True):
                 c.resetJointState(g.body, joint, float(value), 0.0)
             finger = g.fingers[p]
-            shift = -d[0]  # the pad's surface stays where it is
-            c.resetJointState(g.body, finger, c.getJointState(g.body, finger)[0] + shift, 0.0)
-            if self.hold_targets is not None:
-                self.hold_targets[p] += shift
+            c.resetJointState(g.body, finger, c.getJointState(g.body, finger)[0] + advance[p], 0.0)
         position, orientation = c.getBasePositionAndOrientation(self.obj)
-        shift = np.average(moved, axis=0, weights=weights)
-        c.resetBasePositionAndOrientation(self.obj, list(np.array(position) + shift), orientation)
+        turn = pybullet.getQuaternionFromAxisAngle([0.0, 1.0, 0.0], float(d[2]))
+        _, orientation = pybullet.multiplyTransforms([0, 0, 0], turn, [0, 0, 0], orientation)
+        c.resetBasePositionAndOrientation(
+            self.obj, np.add(position, (d[0], 0.0, d[1])).tolist(), orientation
+        )
         c.resetBaseVelocity(self.obj, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
         c.resetJointState(g.body, g.lift, c.getJointState(g.body, g.lift)[0], 0.0)
         self.sim.time = now + duration
@@ -248,12 +298,16 @@ class GraspEpisode:
                 c.resetJointState(g.body, joint, 0.0, 0.0)
 
     def correct_forces(self) -> None:
-        """Move every held finger at once to where its pad's spring gives its grasp force."""
+        """Move every finger at once to where its pad's spring gives its grasp force, and hold.
+
+        The start ``t_0`` of the creep feed-forward.
+        """
         c, g = self.sim.client, self.gripper
         q, _ = self.control.pad_state()
         k_n = self._stiffness(self.forces[None, :], np.array([self.sim.time]))[0][0]
         self.hold_targets = np.array([c.getJointState(g.body, j)[0] for j in g.fingers])
         self.hold_targets += (self.forces - k_n * np.abs(q[:, 0])) / k_n
+        self.reference_k_n = np.array(k_n, dtype=float)
         self.control.hold_fingers(self.hold_targets)
 
     # --- phases ---------------------------------------------------------------------------------
@@ -277,6 +331,7 @@ class GraspEpisode:
     def lift(self, height: float, speed: float) -> None:
         """Start the contacts' tangential clock and raise the palm by ``height`` m at ``speed``."""
         start = self.lifted_at = self.sim.time
+        self.lift_position = self.in_hand()
         rise = height / speed
         self.lift_target = lambda t: height * min(1.0, max(0.0, (t - start) / rise))
         self.advance(rise)
@@ -290,7 +345,7 @@ class GraspEpisode:
         held_position, held_orientation = self.in_hand(), self.orientation()
         lifted = self.kept(held_position)
         force = [float(x) for x in push]
-        self.advance(duration, push=lambda t: force, follow=False)
+        self.advance(duration, push=lambda t: force)
         now = self.in_hand()
         moved = now - held_position
         rotation = _angle_between(held_orientation, self.orientation())
@@ -299,7 +354,7 @@ class GraspEpisode:
         return {
             "displacement": displacement,
             "rotation": rotation,
-            "sag": float(self.taken[2] - held_position[2]),
+            "sag": self.sag(held_position, since_lift=True),
             "dropped": dropped,
             "survived": bool(
                 not dropped
@@ -348,31 +403,17 @@ class GraspEpisode:
         task's contact law gives its stiffness at that force and the current ages. Fewer than
         two touching pads hold nothing (``held`` False, G = 0).
         """
-        client = self.sim.client
-        centre = np.array(client.getBasePositionAndOrientation(self.obj)[0])
         t_n, t_t = self.ages()
-        geometry, forces = [], np.zeros(len(self.forces))
-        for p, link in enumerate(self.gripper.pad_links):
-            points = client.getContactPoints(self.gripper.body, self.obj, link, -1)
-            f = np.array([point[9] for point in points])
-            if len(points) == 0 or f.sum() <= 0:
-                continue
-            weights = f / f.sum()
-            position = (weights[:, None] * np.array([pt[6] for pt in points])).sum(axis=0)
-            normal = -(weights[:, None] * np.array([pt[7] for pt in points])).sum(axis=0)
-            normal_xz = np.array([normal[0], normal[2]]) / math.hypot(normal[0], normal[2])
-            geometry.append((p, position - centre, normal_xz))
-            forces[p] = f.sum()
-        self.held = len(geometry) >= 2
+        contacts = self._contacts()
+        forces = np.zeros(len(self.forces))
+        for p, _, _, f in contacts:
+            forces[p] = f
+        self.held = len(contacts) >= 2
         state = {"t_n": t_n, "t_t": t_t, "contact_forces": forces.tolist()}
         if not self.held:  # the object is no longer held between the pads
             return {**state, "G1": 0.0, "G2": 0.0, "G3": 0.0, "held": False}
-        k_n, k_t, k_m = (x[0] for x in self.stiffness(np.maximum(forces, 1e-9)[None, :], t_n, t_t))
-        contacts = [
-            (r[0], r[2], n[0], n[1], float(k_n[p]), float(k_t[p]), float(k_m[p]))
-            for p, r, n in geometry
-        ]
-        g1, g2, g3 = planar_metrics(planar_entries(contacts, SCALAR), xp=SCALAR)
+        k = [x[0] for x in self.stiffness(np.maximum(forces, 1e-9)[None, :], t_n, t_t)]
+        g1, g2, g3 = planar_metrics(self._grasp_entries(contacts, *k), xp=SCALAR)
         return {**state, "G1": g1, "G2": g2, "G3": g3, "held": True}
 
 

@@ -87,6 +87,19 @@ class Gripper:
         return out
 
 
+def quaternion_of(axes) -> list[float]:
+    """Quaternion (x, y, z, w) of the rotation whose matrix has columns ``axes`` (orthonormal)."""
+    m = np.column_stack(axes)
+    w = np.sqrt(max(0.0, 1.0 + m[0, 0] + m[1, 1] + m[2, 2])) / 2
+    x = np.sqrt(max(0.0, 1.0 + m[0, 0] - m[1, 1] - m[2, 2])) / 2
+    y = np.sqrt(max(0.0, 1.0 - m[0, 0] + m[1, 1] - m[2, 2])) / 2
+    z = np.sqrt(max(0.0, 1.0 - m[0, 0] - m[1, 1] + m[2, 2])) / 2
+    x = np.copysign(x, m[2, 1] - m[1, 2])
+    y = np.copysign(y, m[0, 2] - m[2, 0])
+    z = np.copysign(z, m[1, 0] - m[0, 1])
+    return [float(x), float(y), float(z), float(w)]
+
+
 def tangent_pair(axis) -> tuple[np.ndarray, np.ndarray]:
     """Two unit vectors completing ``axis`` to an orthonormal basis."""
     n = np.asarray(axis, dtype=float)
@@ -116,18 +129,27 @@ def build_gripper(
     anything but the object (:meth:`Simulator.only_touch`).
     """
     c = sim.client
-    masses, shapes, positions, parents, types, axes = [], [], [], [], [], []
+    masses, shapes, visuals, positions, parents, types, axes = [], [], [], [], [], [], []
 
-    def link(mass, shape, position, parent, joint_type, axis) -> int:
+    def link(mass, shape, position, parent, joint_type, axis, visual=-1) -> int:
         masses.append(mass)
         shapes.append(shape)
+        visuals.append(visual)
         positions.append(list(position))
         parents.append(parent)
         types.append(joint_type)
         axes.append(list(axis))
         return len(masses)  # link numbers start at 1; joint index = link number - 1
 
-    lift = link(palm_mass, -1, (0, 0, 0), 0, pybullet.JOINT_PRISMATIC, (0, 0, 1))
+    # What the camera sees: a pad is drawn as its contact patch (a sphere pad's collision shape
+    # is a ball of radius R_f, far larger than the fingertip), a finger as a rod behind it.
+    grey, pad_colour = [0.35, 0.35, 0.38, 1.0], [0.85, 0.45, 0.2, 1.0]
+    palm_visual = c.createVisualShape(
+        pybullet.GEOM_BOX, halfExtents=[0.008, 0.008, 0.008], rgbaColor=grey
+    )
+    lift = link(
+        palm_mass, -1, (0, 0, 0), 0, pybullet.JOINT_PRISMATIC, (0, 0, 1), visual=palm_visual
+    )
     finger_links, normal_links, tangent_links, torsion_links, tangents = [], [], [], [], []
     arm_links: list[int | None] = []
     half = list(pad_half_extents)
@@ -135,17 +157,34 @@ def build_gripper(
         n = np.asarray(spec.axis, dtype=float) / np.linalg.norm(spec.axis)
         t1, t2 = tangent_pair(n)
         # The pad box is thin along the finger axis: rotate the box's x onto it.
+        rod = 0.03  # m drawn behind the pad
+        along_axis = quaternion_of([n, t1, t2])  # box x onto the finger axis
+        finger_visual = c.createVisualShape(
+            pybullet.GEOM_BOX,
+            halfExtents=[rod / 2, 0.003, 0.003],
+            rgbaColor=grey,
+            visualFramePosition=list(-n * (rod / 2 - half[0])),
+            visualFrameOrientation=along_axis,
+        )
         if spec.pivot is None:
             arm_links.append(None)
-            finger = link(finger_mass, -1, spec.origin, lift, pybullet.JOINT_PRISMATIC, n)
+            finger = link(
+                finger_mass, -1, spec.origin, lift, pybullet.JOINT_PRISMATIC, n, finger_visual
+            )
         else:
             arm = link(finger_mass, -1, spec.pivot, lift, pybullet.JOINT_REVOLUTE, ARM_AXIS)
             arm_links.append(arm)
             offset = np.subtract(spec.origin, spec.pivot)
-            finger = link(finger_mass, -1, offset, arm, pybullet.JOINT_PRISMATIC, n)
+            finger = link(finger_mass, -1, offset, arm, pybullet.JOINT_PRISMATIC, n, finger_visual)
         normal = link(pad_mass, -1, (0, 0, 0), finger, pybullet.JOINT_PRISMATIC, n)
         tan_1 = link(pad_mass, -1, (0, 0, 0), normal, pybullet.JOINT_PRISMATIC, t1)
         tan_2 = link(pad_mass, -1, (0, 0, 0), tan_1, pybullet.JOINT_PRISMATIC, t2)
+        pad_visual = c.createVisualShape(
+            pybullet.GEOM_BOX,
+            halfExtents=half,
+            rgbaColor=pad_colour,
+            visualFrameOrientation=along_axis,
+        )
         if pad_radius is None:  # a flat pad: a box thin along the finger axis
             extents = np.abs(np.column_stack([n, t1, t2]) @ np.array(half))
             shape = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=list(extents))
@@ -154,7 +193,7 @@ def build_gripper(
             shape = c.createCollisionShape(
                 pybullet.GEOM_SPHERE, radius=pad_radius, collisionFramePosition=list(centre)
             )
-        torsion = link(pad_mass, shape, (0, 0, 0), tan_2, pybullet.JOINT_REVOLUTE, n)
+        torsion = link(pad_mass, shape, (0, 0, 0), tan_2, pybullet.JOINT_REVOLUTE, n, pad_visual)
         finger_links.append(finger)
         normal_links.append(normal)
         tangent_links.append((tan_1, tan_2))
@@ -169,7 +208,7 @@ def build_gripper(
         [0, 0, 0, 1],
         linkMasses=masses,
         linkCollisionShapeIndices=shapes,
-        linkVisualShapeIndices=[-1] * count,
+        linkVisualShapeIndices=visuals,
         linkPositions=positions,
         linkOrientations=[[0, 0, 0, 1]] * count,
         linkInertialFramePositions=[[0, 0, 0]] * count,

@@ -99,6 +99,7 @@ class PreloadScene:
             obj,
             stiffness,
             [force, force],
+            params["mass"],
             fast_forward=self.fast_forward,
             record=record,
         )

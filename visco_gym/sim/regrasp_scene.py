@@ -122,7 +122,9 @@ class RegraspScene:
         def stiffness(f, t_n, t_t):
             return task.pad_stiffness(params, f, t_n, t_t, NUMPY)
 
-        episode = GraspEpisode(sim, gripper, obj, stiffness, forces, self.fast_forward)
+        episode = GraspEpisode(
+            sim, gripper, obj, stiffness, forces, params["mass"], self.fast_forward
+        )
         episode.close(CLOSING_TIME, SETTLE_TIME)
         self.episode, self.theta, self.theta0 = episode, theta, theta
         self.radius, self.reach = r, reach
@@ -184,8 +186,9 @@ class RegraspScene:
             ep.forces = fraction * self.forces(params, move["from"])
             ep.correct_forces()
             move["eased"], move["offsets"] = True, ep.pad_offsets()
-        if place_at > ep.sim.time + 0.5 * ep.dt:
-            ep.advance(min(end, place_at) - ep.sim.time)
+        if place_at > ep.sim.time + 0.5 * ep.dt:  # a hold at the eased forces
+            eased_for = ep.sim.time - move["start"]
+            ep.hold(min(end, place_at) - ep.sim.time, max(TRANSIENT_TIME - eased_for, 0.0))
         # After the lift the eased grasp must carry the weight without a fingertip slipping.
         if ep.lifted_at is not None and ep.slipped(move["offsets"]):
             self.slipped = True

@@ -55,6 +55,8 @@ class Simulator:
         mode = pybullet.GUI if gui else pybullet.DIRECT
         self.client = bullet_client.BulletClient(connection_mode=mode)
         self.bodies: dict[str, int] = {}
+        # (every n physics steps, callback(time)): lets a recorder take frames mid-episode
+        self.frame_hook: tuple[int, object] | None = None
         self.reset_world()
 
     # --- lifecycle ------------------------------------------------------------------------------
@@ -170,14 +172,19 @@ class Simulator:
         self.time += n * self.dt
 
     # --- pictures -------------------------------------------------------------------------------
+    def render_object(self, name: str = "gripper", **camera) -> np.ndarray:
+        """:meth:`render` looking at a body's base (the world's origin if there is none)."""
+        target = self.pose(name)[0] if name in self.bodies else np.zeros(3)
+        return self.render(target=tuple(target), **camera)
+
     def render(
         self,
         width: int = 320,
         height: int = 240,
         target=(0.0, 0.0, 0.05),
-        distance: float = 0.35,
-        yaw: float = 30.0,
-        pitch: float = -20.0,
+        distance: float = 0.25,
+        yaw: float = 15.0,
+        pitch: float = -12.0,
     ) -> np.ndarray:
         """An RGB frame (height, width, 3) from TinyRenderer: works without a display."""
         c = self._require()

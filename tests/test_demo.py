@@ -1,0 +1,51 @@
+"""``visco-gym demo``: an episode saved as an animated GIF, headless."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from visco_gym import cli
+
+
+@pytest.mark.parametrize(
+    "env_id, action",
+    [
+        ("visco_gym/Preload-v0", ["0.5", "0", "0.2"]),
+        ("visco_gym/Regrasp-v0", None),
+        ("visco_gym/PreloadAnalytic-v0", None),
+    ],
+)
+def test_demo_writes_an_animation_of_the_episode(tmp_path, capsys, env_id, action):
+    out = tmp_path / "episode.gif"
+    argv = ["demo", "--env", env_id, "--out", str(out), "--seed", "2", "--interval", "0.05"]
+    if action:
+        argv += ["--action", *action]
+    assert cli.main(argv) == 0
+    summary = json.loads(capsys.readouterr().out)
+    gif = Image.open(out)
+    assert gif.n_frames == summary["frames"] >= 3
+    first, last = np.asarray(gif.convert("RGB")), None
+    gif.seek(gif.n_frames - 1)
+    last = np.asarray(gif.convert("RGB"))
+    assert first.shape == (240, 320, 3) and not np.array_equal(first, last)  # something moved
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["demo", "--env", "visco_gym/Nope-v0", "--out", "x.gif"], "--env must be one of"),
+        (["demo", "--out", "x.png"], "--out must name a .gif file, got 'x.png'"),
+        (["demo", "--out", "x.gif", "--action", "0.1"], "--action needs 3 numbers, got 1"),
+        (["demo", "--out", "x.gif", "--interval", "0"], "interval must be a time > 0 s"),
+    ],
+)
+def test_demo_bad_input_exits_2_with_message(argv, message, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(argv)
+    assert exit_info.value.code == 2
+    assert message in capsys.readouterr().err

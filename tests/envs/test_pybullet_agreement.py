@@ -15,45 +15,20 @@ import numpy as np
 import pytest
 
 import visco_gym  # noqa: F401  (registers the ids)
+from visco_gym.envs.agreement import TWINS, play_episode, same_outcome, tested
 
 TASKS = 200
-FAMILIES = {"Preload": "PreloadAnalytic", "Regrasp": "RegraspAnalytic"}
 
 
-def _play(env, seed: int) -> dict:
-    """The last ``info`` of an episode on task ``seed`` with random actions seeded by it."""
-    rng = np.random.default_rng(seed)
-    env.reset(seed=seed)
-    while True:
-        action = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
-        *_, terminated, truncated, info = env.step(action)
-        if terminated or truncated:
-            return info
-
-
-def _tested(info: dict) -> bool:
-    """Reached the perturbation test (Preload always tests what it holds)."""
-    return not info["dropped"] and info.get("perturbed", True)
-
-
-def _agree(a: dict, b: dict) -> bool:
-    if a["dropped"] and b["dropped"]:
-        return True
-    if not (_tested(a) and _tested(b)):
-        return False
-    close = all(abs(a[k] - b[k]) <= 0.10 * abs(b[k]) for k in ("G1", "G2", "G3"))
-    return close and a["survived"] == b["survived"]
-
-
-@pytest.fixture(scope="module", params=list(FAMILIES))
+@pytest.fixture(scope="module", params=list(TWINS))
 def outcomes(request):
     family = request.param
     envs = {
-        "stepped": gym.make(f"visco_gym/{family}-v0", timing={"fast_forward": False}),
-        "fast": gym.make(f"visco_gym/{family}-v0"),
-        "twin": gym.make(f"visco_gym/{FAMILIES[family]}-v0"),
+        "stepped": gym.make(f"visco_gym/{family}", timing={"fast_forward": False}),
+        "fast": gym.make(f"visco_gym/{family}"),
+        "twin": gym.make(f"visco_gym/{TWINS[family]}"),
     }
-    rows = [{name: _play(env, seed) for name, env in envs.items()} for seed in range(TASKS)]
+    rows = [{name: play_episode(env, seed) for name, env in envs.items()} for seed in range(TASKS)]
     for env in envs.values():
         env.close()
     return family, rows
@@ -62,7 +37,7 @@ def outcomes(request):
 @pytest.mark.parametrize("mode", ["fast", "stepped"])
 def test_agrees_with_its_analytic_twin(outcomes, mode):
     family, rows = outcomes
-    agree = np.mean([_agree(row[mode], row["twin"]) for row in rows])
+    agree = np.mean([same_outcome(row[mode], row["twin"]) for row in rows])
     assert agree >= 0.90, f"{family}: {agree:.3f}"
 
 
@@ -70,7 +45,7 @@ def test_fast_forward_agrees_with_full_stepping(outcomes):
     family, rows = outcomes
     same_survival = np.mean([r["fast"]["survived"] == r["stepped"]["survived"] for r in rows])
     assert same_survival >= 0.95, f"{family}: {same_survival:.3f}"
-    both_tested = [r for r in rows if _tested(r["fast"]) and _tested(r["stepped"])]
+    both_tested = [r for r in rows if tested(r["fast"]) and tested(r["stepped"])]
     assert len(both_tested) >= 0.8 * TASKS
     sag = np.mean(
         [

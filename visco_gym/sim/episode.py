@@ -178,30 +178,27 @@ class GraspEpisode:
         gains = self.control.gains(*self._stiffness(forces, times))
         control, cid, obj = self.control, self.cid, self.obj
         torqued = list(range(len(self.forces))) if ramp else list(torqued)
-        joints = control.torque_joints(torqued)
         if torqued and not ramp:
             control.release_fingers(torqued)
+        apply = control.stepper(torqued)
         held = [p for p in range(len(self.forces)) if p not in torqued]
-        if held:
-            hold_targets, ref = self.hold_targets, self.reference_k_n
-        torqued_forces = target[torqued].tolist()
+        # the torqued fingers' forces at every step
+        finger_forces = forces[:, torqued].tolist() if ramp else [target[torqued].tolist()] * n
         step = pybullet.stepSimulation
         every, on_frame = self.sim.frame_hook or (0, None)
         first = self.steps
         for i, t in enumerate(times.tolist()):
             if on_frame is not None and (first + i) % every == 0:
                 on_frame(t)
-            states = control.read()
-            if i % MOTOR_UPDATE_STEPS == 0:
+            if i % MOTOR_UPDATE_STEPS == 0:  # the motors' targets move slowly
                 control.hold_lift(self.lift_target(t))
-            if ramp:
-                torqued_forces = forces[i].tolist()
-            elif held and i % MOTOR_UPDATE_STEPS == 0:
-                control.hold_fingers(self._finger_targets(gains[i], hold_targets, ref), held)
-            if arm_path is not None and i % MOTOR_UPDATE_STEPS == 0:
-                self.arm_angles = np.asarray(arm_path(t), dtype=float)
-                control.hold_arms(self.arm_angles)
-            control.command(joints, gains[i], states, torqued, torqued_forces)
+                if held and not ramp:
+                    targets = self._finger_targets(gains[i], self.hold_targets, self.reference_k_n)
+                    control.hold_fingers(targets, held)
+                if arm_path is not None:
+                    self.arm_angles = np.asarray(arm_path(t), dtype=float)
+                    control.hold_arms(self.arm_angles)
+            apply(gains[i], finger_forces[i])
             if push is not None:
                 position = pybullet.getBasePositionAndOrientation(obj, physicsClientId=cid)[0]
                 pybullet.applyExternalForce(

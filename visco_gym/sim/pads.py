@@ -64,7 +64,7 @@ class PadController:
         self.support, self.finger_support = support, finger_support
 
     # --- gains ----------------------------------------------------------------------------------
-    def gains(self, k_n, k_t, k_m) -> list[tuple[tuple[float, ...], ...]]:
+    def gains(self, k_n, k_t, k_m) -> list[list[list[float]]]:
         """Per-step, per-pad gains ``(K_n, K_t, K_t, K_m, c_n, c_t1, c_t2, c_m)``.
 
         ``k_n``, ``k_t``, ``k_m`` (N/m, N/m, N m/rad) have shape (steps, pads); the damping
@@ -78,8 +78,7 @@ class PadController:
         if not np.all(np.isfinite(k) & (k > 0)):
             raise ValueError("pad stiffness must be finite and > 0")
         c = 2.0 * self.damping_ratio * np.sqrt(k * self.moved)
-        rows = np.concatenate([k, c], axis=-1).tolist()
-        return [tuple(tuple(pad) for pad in step) for step in rows]
+        return np.concatenate([k, c], axis=-1).tolist()
 
     # --- one step -------------------------------------------------------------------------------
     def read(self) -> list:
@@ -127,6 +126,43 @@ class PadController:
             forces=forces,
             physicsClientId=self.client_id,
         )
+
+    def stepper(self, torqued=()):
+        """One physics step's control as a single call: ``apply(gains, finger_forces)``.
+
+        ``apply`` reads the pads, applies their springs (``gains`` of the step, per pad) and the
+        forces of the ``torqued`` fingers (N, inward, with their weight carried), and returns
+        the states it read. The same as :meth:`read` then :meth:`command`, with everything
+        bound once: this runs at every physics step.
+        """
+        torqued = tuple(torqued)
+        joints = self.torque_joints(torqued)
+        body, cid, read_joints = self.body, self.client_id, self.read_joints
+        support, n_pads, offset = self.support, self.n_pads, self.pad_offset
+        finger_support = [self.finger_support[i] for i in torqued]
+        get, put, mode = (
+            pybullet.getJointStates,
+            pybullet.setJointMotorControlArray,
+            pybullet.TORQUE_CONTROL,
+        )
+
+        def apply(gains, finger_forces=()):
+            states = get(body, read_joints, physicsClientId=cid)
+            out = [f + w for f, w in zip(finger_forces, finger_support, strict=True)]
+            for p in range(n_pads):
+                kn, kt1, kt2, km, cn, ct1, ct2, cm = gains[p]
+                b, s = offset + 4 * p, 4 * p
+                normal, tangent_1, tangent_2, torsion = states[b : b + 4]
+                out += (
+                    support[s] - kn * normal[0] - cn * normal[1],
+                    support[s + 1] - kt1 * tangent_1[0] - ct1 * tangent_1[1],
+                    support[s + 2] - kt2 * tangent_2[0] - ct2 * tangent_2[1],
+                    support[s + 3] - km * torsion[0] - cm * torsion[1],
+                )
+            put(body, joints, mode, forces=out, physicsClientId=cid)
+            return states
+
+        return apply
 
     def hold_lift(self, height: float, max_force: float = 200.0) -> None:
         """Hold the palm at ``height`` (m above its start) with an implicit position motor."""

@@ -22,11 +22,11 @@ import math
 
 import numpy as np
 
+from ..assets import parallel_gripper
 from ..model._backend import NUMPY, SCALAR
 from ..tasks.common import TORSION_FRICTION_FACTOR
 from ..tasks.preload import PreloadTask
 from .episode import GraspEpisode
-from .gripper import FingerSpec, build_gripper
 from .simulator import Simulator
 
 OBJECT_HALF_DEPTH = 0.03  # m, along y
@@ -65,15 +65,9 @@ class PreloadScene:
             (0, 0, OBJECT_HALF_HEIGHT),
             params["friction"],
         )
-        gap = 0.005  # the pads' tips start 5 mm from the sides: a gentle first contact
-        gripper = build_gripper(
-            sim,
-            (0.0, 0.0, OBJECT_HALF_HEIGHT + offset),
-            [FingerSpec((w + gap, 0, 0), (-1, 0, 0)), FingerSpec((-w - gap, 0, 0), (1, 0, 0))],
-            pad_radius=self.task.config["fingertip_radius"],
-            pad_friction=1.0,
+        gripper = parallel_gripper(
+            sim, (0.0, 0.0, OBJECT_HALF_HEIGHT + offset), w, self.task.config["fingertip_radius"]
         )
-        sim.only_touch(gripper.body, gripper.pad_links, "object")
         # A sphere pad touches at one point, which transmits no torque about the normal by
         # itself; a soft contact does, up to (3 pi / 16) mu a N (Hertz pressure). Bullet takes
         # the product of the two bodies' spinning frictions: 1 on the pads, the length here.

@@ -26,16 +26,15 @@ import math
 import numpy as np
 import pybullet
 
+from ..assets import APPROACH_GAP, three_finger_gripper
 from ..model._backend import NUMPY
 from ..model.contact import contact_radius_from_g
 from ..tasks.common import TORSION_FRICTION_FACTOR
 from ..tasks.regrasp import RegraspTask
 from .episode import GraspEpisode
-from .gripper import FingerSpec, build_gripper
 from .simulator import Simulator
 
 PEDESTAL_HALF = 0.006  # m, half side of the square post under the sphere
-GAP = 0.004  # m between a pad's tip and the sphere at the start
 CLOSING_TIME = 0.05  # s to ramp the grasp forces
 SETTLE_TIME = 0.05  # s after closing
 LIFT_HEIGHT = 0.02  # m
@@ -86,21 +85,7 @@ class RegraspScene:
         sim.add("pedestal", sim.client.createMultiBody(0.0, post, -1, [0, 0, height / 2]))
         centre = (0.0, 0.0, height + r)
         obj = sim.add_sphere("object", r, params["mass"], centre, params["friction"])
-        reach = r + GAP
-        lower = np.array([-math.cos(theta), 0.0, -math.sin(theta)])
-        upper = np.array([-math.cos(theta), 0.0, math.sin(theta)])
-        gripper = build_gripper(
-            sim,
-            centre,
-            [
-                FingerSpec((reach, 0.0, 0.0), (-1.0, 0.0, 0.0)),
-                FingerSpec(tuple(reach * lower), tuple(-lower), pivot=(0.0, 0.0, 0.0)),
-                FingerSpec(tuple(reach * upper), tuple(-upper), pivot=(0.0, 0.0, 0.0)),
-            ],
-            pad_radius=task.config["fingertip_radius"],
-            pad_friction=1.0,
-        )
-        sim.only_touch(gripper.body, gripper.pad_links, "object")
+        gripper = three_finger_gripper(sim, centre, r, theta, task.config["fingertip_radius"])
         forces = self.forces(params, theta)
         # Torsional friction of a soft contact, (3 pi / 16) mu a N (see the Preload scene).
         # Bullet multiplies the bodies' spinning frictions: the sphere carries the mean contact
@@ -127,7 +112,7 @@ class RegraspScene:
         )
         episode.close(CLOSING_TIME, SETTLE_TIME)
         self.episode, self.theta, self.theta0 = episode, theta, theta
-        self.radius, self.reach = r, reach
+        self.radius, self.reach = r, r + APPROACH_GAP
         self.move, self.settled = None, True
         self.slipped = False  # a fingertip slipped during a move after the lift
         return episode

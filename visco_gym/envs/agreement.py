@@ -1,0 +1,39 @@
+"""Comparing episodes across environments of one task (simulated, fast-forwarded, analytic).
+
+Used by the agreement tests and ``benchmarks/agreement.py``: play the same seeded task with
+the same actions in two environments and ask whether the outcomes agree.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# each PyBullet id's analytic twin
+TWINS = {"Preload-v0": "PreloadAnalytic-v0", "Regrasp-v0": "RegraspAnalytic-v0"}
+
+
+def play_episode(env, seed: int) -> dict:
+    """The last ``info`` of an episode on task ``seed``, random actions seeded by ``seed``."""
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    while True:
+        action = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+        *_, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            return info
+
+
+def tested(info: dict) -> bool:
+    """The episode reached the perturbation test (a Preload episode tests what it holds)."""
+    return not info["dropped"] and info.get("perturbed", True)
+
+
+def same_outcome(a: dict, b: dict, rtol: float = 0.10) -> bool:
+    """Both dropped the object, or both reached the test with G1-G3 within ``rtol`` of ``b``'s
+    and the same survival."""
+    if a["dropped"] and b["dropped"]:
+        return True
+    if not (tested(a) and tested(b)):
+        return False
+    close = all(abs(a[k] - b[k]) <= rtol * abs(b[k]) for k in ("G1", "G2", "G3"))
+    return close and bool(a["survived"]) == bool(b["survived"])

@@ -12,6 +12,8 @@ from gymnasium.utils.env_checker import check_env
 
 import visco_gym
 
+from .workers import check_runs_in_worker_processes
+
 ANALYTIC_IDS = [f"visco_gym/{name}" for name in visco_gym.ENVIRONMENTS if "Analytic" in name]
 
 
@@ -155,23 +157,7 @@ def test_native_vector_env_equals_single_envs(env_id, mode):
 
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)
 def test_async_vector_env_and_subproc_vec_env(env_id):
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import SubprocVecEnv
-
-    # Worker processes import visco_gym through the "module:" prefix of the id.
-    spawnable = f"visco_gym:{env_id}"
-    env = gym.vector.AsyncVectorEnv(
-        [lambda: gym.make(spawnable) for _ in range(2)], context="spawn"
-    )
-    obs, _ = env.reset(seed=0)
-    obs, reward, *_ = env.step(env.action_space.sample())
-    assert obs.shape == (2, *env.single_observation_space.shape) and np.isfinite(reward).all()
-    env.close()
-    sb3 = make_vec_env(spawnable, n_envs=2, seed=0, vec_env_cls=SubprocVecEnv)
-    sb3.reset()
-    obs, reward, _done, _ = sb3.step(np.zeros((2, *sb3.action_space.shape), dtype=np.float32))
-    assert obs.shape[0] == 2 and np.isfinite(reward).all()
-    sb3.close()
+    check_runs_in_worker_processes(env_id)
 
 
 def test_bad_construction_arguments():

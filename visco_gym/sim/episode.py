@@ -414,6 +414,20 @@ class GraspEpisode:
         return {**state, "G1": g1, "G2": g2, "G3": g3, "held": True}
 
 
+class Scene:
+    """A task played out in its own :class:`Simulator` (time step and fast-forward from the
+    task's ``timing`` config); ``close()`` disconnects it."""
+
+    def __init__(self, task, gui: bool = False):
+        self.task = task
+        timing = task.config["timing"]
+        self.sim = Simulator(dt=timing["physics_dt"], gui=gui)
+        self.fast_forward = bool(timing["fast_forward"])
+
+    def close(self) -> None:
+        self.sim.close()
+
+
 def _angle_between(q1: np.ndarray, q2: np.ndarray) -> float:
     """Rotation angle (rad) between two unit quaternions."""
     return float(2.0 * math.acos(min(1.0, abs(float(np.dot(q1, q2))))))

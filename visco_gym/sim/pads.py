@@ -85,23 +85,8 @@ class PadController:
         """Joint states of the pads (PyBullet's tuples)."""
         return pybullet.getJointStates(self.body, self.read_joints, physicsClientId=self.client_id)
 
-    def pad_torques(self, gains, states) -> list[float]:
-        """``-K q - c q' + weight support`` of every pad joint, pad by pad."""
-        support, out = self.support, []
-        for p in range(self.n_pads):  # unrolled per pad: this runs at every physics step
-            kn, kt1, kt2, km, cn, ct1, ct2, cm = gains[p]
-            b, s = self.pad_offset + 4 * p, 4 * p
-            normal, tangent_1, tangent_2, torsion = states[b : b + 4]
-            out += (
-                support[s] - kn * normal[0] - cn * normal[1],
-                support[s + 1] - kt1 * tangent_1[0] - ct1 * tangent_1[1],
-                support[s + 2] - kt2 * tangent_2[0] - ct2 * tangent_2[1],
-                support[s + 3] - km * torsion[0] - cm * torsion[1],
-            )
-        return out
-
     def torque_joints(self, torqued=()) -> list[int]:
-        """Joints :meth:`command` drives: the fingers ``torqued`` (indices), then the pads."""
+        """Joints a :meth:`stepper` drives: the fingers ``torqued`` (indices), then the pads."""
         key = tuple(torqued)
         joints = self._torque_joints.get(key)
         if joints is None:
@@ -109,31 +94,12 @@ class PadController:
             joints = self._torque_joints[key] = [*(g.fingers[i] for i in key), *g.pad_joints]
         return joints
 
-    def command(self, joints, gains, states, torqued=(), finger_forces=()) -> None:
-        """Apply the pad springs and ``finger_forces`` (N, inward) for the next step.
-
-        ``joints`` is :meth:`torque_joints` of the ``torqued`` fingers (indices), in the order
-        of ``finger_forces``; the other fingers keep whatever motor :meth:`hold_fingers` gave
-        them.
-        """
-        forces = [*finger_forces, *self.pad_torques(gains, states)]
-        for k, i in enumerate(torqued):
-            forces[k] += self.finger_support[i]
-        pybullet.setJointMotorControlArray(
-            self.body,
-            joints,
-            pybullet.TORQUE_CONTROL,
-            forces=forces,
-            physicsClientId=self.client_id,
-        )
-
     def stepper(self, torqued=()):
         """One physics step's control as a single call: ``apply(gains, finger_forces)``.
 
         ``apply`` reads the pads, applies their springs (``gains`` of the step, per pad) and the
         forces of the ``torqued`` fingers (N, inward, with their weight carried), and returns
-        the states it read. The same as :meth:`read` then :meth:`command`, with everything
-        bound once: this runs at every physics step.
+        the states it read. Everything is bound once: this runs at every physics step.
         """
         torqued = tuple(torqued)
         joints = self.torque_joints(torqued)
@@ -226,9 +192,6 @@ class PadController:
         N inward). Returns the pad state read.
         """
         k = np.asarray(stiffness, dtype=float).reshape(self.n_pads, 3)
-        states = self.read()
         gains = self.gains(k[None, :, 0], k[None, :, 1], k[None, :, 2])[0]
-        torqued = range(self.n_pads)
-        joints = self.torque_joints(torqued)
-        self.command(joints, gains, states, torqued, [float(f) for f in finger_forces])
+        states = self.stepper(range(self.n_pads))(gains, [float(f) for f in finger_forces])
         return self.pad_state(states)

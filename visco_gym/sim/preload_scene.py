@@ -26,8 +26,7 @@ from ..assets import parallel_gripper
 from ..model._backend import NUMPY, SCALAR
 from ..tasks.common import TORSION_FRICTION_FACTOR
 from ..tasks.preload import PreloadTask
-from .episode import GraspEpisode
-from .simulator import Simulator
+from .episode import GraspEpisode, Scene
 
 OBJECT_HALF_DEPTH = 0.03  # m, along y
 OBJECT_HALF_HEIGHT = 0.05  # m
@@ -38,18 +37,12 @@ SETTLE_TIME = 0.05  # s after each phase change
 TRANSIENT_TIME = 0.15  # s of the lift's transient, stepped before a fast-forward jump
 
 
-class PreloadScene:
+class PreloadScene(Scene):
     """Runs Preload episodes in its own :class:`Simulator`."""
 
     def __init__(self, task: PreloadTask, gui: bool = False):
-        self.task = task
-        timing = task.config["timing"]
-        self.sim = Simulator(dt=timing["physics_dt"], gui=gui)
-        self.fast_forward = bool(timing["fast_forward"])
+        super().__init__(task, gui)
         self.steps = 0  # physics steps taken in the last episode
-
-    def close(self) -> None:
-        self.sim.close()
 
     # --- an episode -----------------------------------------------------------------------------
     def build(self, params: dict, offset: float = 0.0, force: float = 5.0):

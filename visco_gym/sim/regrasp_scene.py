@@ -31,8 +31,7 @@ from ..model._backend import NUMPY
 from ..model.contact import contact_radius_from_g
 from ..tasks.common import TORSION_FRICTION_FACTOR
 from ..tasks.regrasp import RegraspTask
-from .episode import GraspEpisode
-from .simulator import Simulator
+from .episode import GraspEpisode, Scene
 
 PEDESTAL_HALF = 0.006  # m, half side of the square post under the sphere
 CLOSING_TIME = 0.05  # s to ramp the grasp forces
@@ -44,22 +43,16 @@ REGRIP_TIME = 0.05  # s at the end of a move with fingertips 2-3 at the new angl
 PLACE_SETTLE_TIME = 0.01  # s after placing them, before their forces are set
 
 
-class RegraspScene:
+class RegraspScene(Scene):
     """Runs Regrasp episodes in its own :class:`Simulator`, one decision at a time."""
 
     def __init__(self, task: RegraspTask, gui: bool = False):
-        self.task = task
-        timing = task.config["timing"]
-        self.sim = Simulator(dt=timing["physics_dt"], gui=gui)
-        self.fast_forward = bool(timing["fast_forward"])
+        super().__init__(task, gui)
         self.episode: GraspEpisode | None = None
         self.theta = self.theta0 = 0.0  # now, and where the arms were built (rad)
         self.move: dict | None = None  # the regrasp under way
         self.settled = True  # no transient (lift, move) to step through before a jump
         self.slipped = False
-
-    def close(self) -> None:
-        self.sim.close()
 
     @property
     def steps(self) -> int:

@@ -1,0 +1,27 @@
+"""Shared check: an id runs in Gymnasium's AsyncVectorEnv and SB3's SubprocVecEnv."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+
+def check_runs_in_worker_processes(env_id: str, workers: int = 2) -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    spawnable = f"visco_gym:{env_id}"  # worker processes import visco_gym through the prefix
+    env = gym.vector.AsyncVectorEnv(
+        [lambda: gym.make(spawnable) for _ in range(workers)], context="spawn"
+    )
+    obs, _ = env.reset(seed=0)
+    obs, reward, *_ = env.step(env.action_space.sample())
+    assert obs.shape == (workers, *env.single_observation_space.shape)
+    assert np.isfinite(reward).all()
+    env.close()
+    sb3 = make_vec_env(spawnable, n_envs=workers, seed=0, vec_env_cls=SubprocVecEnv)
+    sb3.reset()
+    shape = (workers, *sb3.action_space.shape)
+    obs, reward, _done, _ = sb3.step(np.zeros(shape, dtype=np.float32))
+    assert obs.shape[0] == workers and np.isfinite(reward).all()
+    sb3.close()

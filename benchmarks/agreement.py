@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 import visco_gym  # noqa: F401
-from visco_gym.envs.agreement import TWINS, play_episode, same_outcome, tested
+from visco_gym.envs.agreement import TWINS, play_episode, reached_test, same_outcome
 
 
 def main(argv=None) -> dict:
@@ -40,7 +40,7 @@ def main(argv=None) -> dict:
         rows = [
             {k: play_episode(env, seed) for k, env in envs.items()} for seed in range(args.tasks)
         ]
-        both = [r for r in rows if tested(r["fast"]) and tested(r["stepped"])]
+        both = [r for r in rows if reached_test(r["fast"]) and reached_test(r["stepped"])]
         sag = np.array([abs(r["fast"]["sag"] / r["stepped"]["sag"] - 1) for r in both])
         out = {
             "fast_agrees_with_twin": float(

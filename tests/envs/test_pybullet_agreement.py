@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import visco_gym  # noqa: F401  (registers the ids)
-from visco_gym.envs.agreement import TWINS, play_episode, same_outcome, tested
+from visco_gym.envs.agreement import TWINS, play_episode, reached_test, same_outcome
 
 TASKS = 200
 
@@ -45,7 +45,7 @@ def test_fast_forward_agrees_with_full_stepping(outcomes):
     family, rows = outcomes
     same_survival = np.mean([r["fast"]["survived"] == r["stepped"]["survived"] for r in rows])
     assert same_survival >= 0.95, f"{family}: {same_survival:.3f}"
-    both_tested = [r for r in rows if tested(r["fast"]) and tested(r["stepped"])]
+    both_tested = [r for r in rows if reached_test(r["fast"]) and reached_test(r["stepped"])]
     assert len(both_tested) >= 0.8 * TASKS
     sag = np.mean(
         [

@@ -23,7 +23,7 @@ def play_episode(env, seed: int) -> dict:
             return info
 
 
-def tested(info: dict) -> bool:
+def reached_test(info: dict) -> bool:
     """The episode reached the perturbation test (a Preload episode tests what it holds)."""
     return not info["dropped"] and info.get("perturbed", True)
 
@@ -33,7 +33,7 @@ def same_outcome(a: dict, b: dict, rtol: float = 0.10) -> bool:
     and the same survival."""
     if a["dropped"] and b["dropped"]:
         return True
-    if not (tested(a) and tested(b)):
+    if not (reached_test(a) and reached_test(b)):
         return False
     close = all(abs(a[k] - b[k]) <= rtol * abs(b[k]) for k in ("G1", "G2", "G3"))
     return close and bool(a["survived"]) == bool(b["survived"])

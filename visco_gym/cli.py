@@ -138,6 +138,49 @@ def _demo(args) -> int:
     return 0
 
 
+def _train(args) -> int:
+    # The agents package builds on visco_gym (never the reverse): imported only here.
+    from agents import config as agent_config
+    from agents.train import check, train
+
+    overrides = {}
+    if args.env is not None:
+        overrides["env"] = args.env
+    if args.timesteps is not None:
+        overrides["timesteps"] = args.timesteps
+    cfg = agent_config.load(args.config, **overrides)
+    seeds = cfg["seeds"] if args.seed is None else [args.seed]
+    check(cfg, seeds[0])  # a bad config stops here, before any training
+    out = args.out or Path("runs") / Path(args.config).stem
+    for seed in seeds:
+        print(f"training {cfg['algorithm']} on {cfg['env']}, seed {seed}", file=sys.stderr)
+        metrics = train(cfg, out, seed, resume=args.resume, progress_bar=not args.quiet)
+        last = metrics["evaluations"][-1]["mean_reward"] if metrics["evaluations"] else None
+        print(
+            json.dumps(
+                {
+                    "run": str(Path(out) / f"seed_{seed}"),
+                    "final_eval": last,
+                    "timesteps": metrics["timesteps"],
+                    "wall_time_s": round(metrics["wall_time_s"], 1),
+                }
+            )
+        )
+    return 0
+
+
+def _evaluate(args) -> int:
+    from agents.evaluate import evaluate
+
+    def progress(name):
+        print(f"  {name}", file=sys.stderr, flush=True)
+
+    print(f"evaluating {args.run_dir} on {args.episodes} tasks", file=sys.stderr)
+    report = evaluate(args.run_dir, args.env, args.episodes, args.out, progress=progress)
+    print((Path(report["out"]) / "report.md").read_text())
+    return 0
+
+
 def _floats(text: str) -> float:
     try:
         return float(text)
@@ -182,6 +225,34 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--fps", type=int, default=25, help="frames per second of the GIF")
     demo.set_defaults(run=_demo)
+
+    tr = sub.add_parser(
+        "train",
+        help="train an SB3 agent from a YAML config (configs/agents/)",
+        description="Train one run per seed into OUT/seed_<s>/ (model, config, metrics, logs).",
+    )
+    tr.add_argument("--config", required=True, help="agent config YAML (configs/agents/*.yaml)")
+    tr.add_argument("--env", help="environment id (overrides the config)")
+    tr.add_argument("--timesteps", type=int, help="training steps (overrides the config)")
+    tr.add_argument("--seed", type=int, help="train this seed only")
+    tr.add_argument("--out", type=Path, help="output folder (default runs/<config name>)")
+    tr.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
+    tr.add_argument("--quiet", action="store_true", help="no progress bar")
+    tr.set_defaults(run=_train)
+
+    ev = sub.add_parser(
+        "evaluate",
+        help="evaluate a trained run against the heuristics and the analytic optimum",
+        description="Report (Markdown, JSON, PNG) of a run's policy, the heuristics and the "
+        "optimum on the same held-out seeded tasks.",
+    )
+    ev.add_argument(
+        "--run", dest="run_dir", required=True, help="run folder (OUT/seed_<s> of visco-gym train)"
+    )
+    ev.add_argument("--env", help="environment id (default: the run's)")
+    ev.add_argument("--episodes", type=int, default=200, help="held-out tasks")
+    ev.add_argument("--out", type=Path, help="report folder (default RUN/evaluation_<env>)")
+    ev.set_defaults(run=_evaluate)
 
     met = sub.add_parser(
         "metrics",

@@ -41,6 +41,8 @@ class RegraspSolution:
     lifted_policy: np.ndarray = field(repr=False)  # [k, L, i] -> encoded action
     preload_value: np.ndarray = field(repr=False)
     lifted_value: np.ndarray = field(repr=False)
+    # the decision step at which the best never-regrasp policy lifts
+    never_regrasp_lift_step: int = 0
 
     def decide(self, step: int, lifted: bool, lift_step: int, theta_index: int) -> tuple[int, int]:
         """``(command, target index)`` of the optimal policy at a decision state."""
@@ -164,10 +166,12 @@ def solve_regrasp(task: RegraspTask, params: dict) -> RegraspSolution:
 
     preload_value = np.full((l_max + 1, n_theta), np.nan)
     preload_value_nr = np.full_like(preload_value, np.nan)
+    lift_value_nr = np.full(l_max + 1, -np.inf)  # lifting at k (never regrasping), from k
     preload_policy = np.full((l_max + 1, n_theta), lift_code, dtype=np.int16)
     for k in range(l_max, -1, -1):
         lifted = lift_now(k, lifted_value)
         lifted_nr = lift_now(k, lifted_value_nr)
+        lift_value_nr[k] = lifted_nr[task.initial_index]
         if k >= k_pre:  # the lift is forced
             preload_value[k], preload_value_nr[k] = lifted, lifted_nr
             continue
@@ -187,6 +191,8 @@ def solve_regrasp(task: RegraspTask, params: dict) -> RegraspSolution:
             choice = np.where(better, target, choice)
         preload_value[k], preload_policy[k] = best, choice
     start = task.initial_index
+    # Never regrasping, the only choice is when to lift: at k, after k preload intervals.
+    costs = lift_value_nr[: k_pre + 1] - c_t * np.arange(min(k_pre, l_max) + 1)
     return RegraspSolution(
         task=task,
         params=params,
@@ -196,6 +202,7 @@ def solve_regrasp(task: RegraspTask, params: dict) -> RegraspSolution:
         lifted_policy=lifted_policy,
         preload_value=preload_value,
         lifted_value=lifted_value,
+        never_regrasp_lift_step=int(np.argmax(costs)),
     )
 
 

@@ -11,7 +11,9 @@ Kinds:
 - ``range``: a quantity drawn per episode, written as a number (fixed) or ``[low, high]``
   (uniform, or log-uniform when the parameter says ``log=True``); resolved to ``(low, high)``;
 - ``floats``: a fixed-length list of numbers;
-- ``material``: a fingertip material mapping (see :meth:`visco_gym.model.Material.from_dict`).
+- ``material``: a fingertip material mapping (see :meth:`visco_gym.model.Material.from_dict`);
+- ``mapping``: a free mapping, checked by its user (e.g. keyword arguments of another library);
+- ``ints``: a non-empty list of integers.
 
 The committed YAML files in ``configs/envs/`` are generated from the schemas
 (:func:`to_yaml`) and a test keeps them identical.
@@ -99,6 +101,18 @@ def _check_leaf(key: str, value, param: Param):
                 f"config key {key!r}: expected a list of {param.length} numbers, got {value!r}"
             )
         return tuple(_check_number(key, v, param) for v in value)
+    if kind == "mapping":
+        if not isinstance(value, Mapping):
+            raise ValueError(f"config key {key!r}: expected a mapping, got {value!r}")
+        return copy.deepcopy(dict(value))
+    if kind == "ints":
+        if not isinstance(value, list | tuple) or not value:
+            raise ValueError(f"config key {key!r}: expected a list of integers, got {value!r}")
+        for v in value:
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise ValueError(f"config key {key!r}: expected integers, got {v!r}")
+            _check_number(key, v, param)
+        return [int(v) for v in value]
     if kind == "material":
         try:
             Material.from_dict(value)

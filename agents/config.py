@@ -1,0 +1,92 @@
+"""Agent configurations: what to train, how, for how long, with which seeds.
+
+A config is a YAML file (``configs/agents/*.yaml``) validated against :data:`SCHEMA` by the
+same machinery as the task configs (:mod:`visco_gym.tasks.config`): an unknown key, a wrong
+type or a missing file is a ``ValueError`` naming the key or path. :func:`check` then builds
+everything training needs, without training: the environment with its ``env_config`` and the
+SB3 model with its ``hyperparameters``, so a bad config stops before the first step.
+"""
+
+from __future__ import annotations
+
+import inspect
+from pathlib import Path
+
+import visco_gym
+from visco_gym.tasks.config import Param, load_mapping, resolve, to_yaml
+
+ALGORITHMS = ("ppo", "sac", "td3")
+ENV_IDS = tuple(
+    sorted(f"visco_gym/{name}" for name in (*visco_gym.ENVIRONMENTS, *visco_gym.SIMULATED))
+)
+
+SCHEMA = {
+    "algorithm": Param("str", "ppo", "Stable-Baselines3 algorithm", choices=ALGORITHMS),
+    "env": Param("str", "visco_gym/PreloadAnalytic-v0", "environment id", choices=ENV_IDS),
+    "env_config": Param(
+        "mapping", {}, "overrides of the task config (keys of configs/envs/<task>.yaml)"
+    ),
+    "timesteps": Param("int", 200_000, "environment steps to train", "", 1, 1e10),
+    "seeds": Param("ints", [0, 1, 2], "training seeds (one run each)", "", 0, 2**31 - 1),
+    "n_envs": Param("int", 8, "parallel environments per vector env", "", 1, 1024),
+    "vec_env": Param("str", "dummy", "vector env class", choices=("dummy", "subproc")),
+    "normalize": {
+        "observation": Param("bool", False, "VecNormalize the observations"),
+        "reward": Param("bool", False, "VecNormalize the rewards"),
+    },
+    "policy": Param("str", "MlpPolicy", "SB3 policy class", choices=("MlpPolicy",)),
+    "hyperparameters": Param("mapping", {}, "keyword arguments of the SB3 algorithm"),
+    "evaluation": {
+        "every": Param("int", 20_000, "environment steps between evaluations", "", 1, 1e10),
+        "episodes": Param("int", 50, "episodes per evaluation", "", 1, 1e6),
+        "seed": Param(
+            "int", 1_000_000, "first task seed of the evaluations (held out)", "", 0, 2**31 - 1
+        ),
+    },
+    "checkpoint_every": Param("int", 50_000, "environment steps between checkpoints", "", 1, 1e10),
+    "torch_threads": Param("int", 1, "torch CPU threads", "", 1, 64),
+}
+
+# Keys the runner sets itself: not for ``hyperparameters``.
+RESERVED = {"policy", "env", "seed", "tensorboard_log", "verbose", "device", "_init_setup_model"}
+
+
+def algorithm_class(name: str):
+    from stable_baselines3 import PPO, SAC, TD3
+
+    return {"ppo": PPO, "sac": SAC, "td3": TD3}[name]
+
+
+def load(config=None, **overrides) -> dict:
+    """The resolved agent config from a YAML path or mapping, with overrides (validated)."""
+    if isinstance(config, str | Path) and not Path(config).is_file():
+        raise ValueError(f"agent config file not found: {str(config)!r}")
+    cfg = resolve(SCHEMA, load_mapping(config), **overrides)
+    _check_hyperparameters(cfg["algorithm"], cfg["hyperparameters"])
+    return cfg
+
+
+def _check_hyperparameters(algorithm: str, hyperparameters: dict) -> None:
+    cls = algorithm_class(algorithm)
+    signature = inspect.signature(cls.__init__)
+    known = set(signature.parameters) - RESERVED - {"self"}
+    for key, value in hyperparameters.items():
+        if key not in known:
+            raise ValueError(
+                f"config key 'hyperparameters.{key}': not an argument of {cls.__name__}; "
+                f"known: {sorted(known)}"
+            )
+        default = signature.parameters[key].default
+        numeric = isinstance(default, int | float) and not isinstance(default, bool)
+        if numeric and (isinstance(value, bool) or not isinstance(value, int | float)):
+            raise ValueError(
+                f"config key 'hyperparameters.{key}': expected a number, got {value!r}"
+            )
+        if isinstance(default, bool) and not isinstance(value, bool):
+            raise ValueError(
+                f"config key 'hyperparameters.{key}': expected true or false, got {value!r}"
+            )
+
+
+def default_yaml() -> str:
+    return to_yaml(SCHEMA, "Agent configuration (all keys; see agents/config.py).", "agent")

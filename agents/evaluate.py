@@ -1,0 +1,230 @@
+"""Evaluation of a trained policy against the heuristics and the analytic optimum.
+
+Every policy plays the same held-out seeded tasks (seeds ``seed, seed + 1, ...``) in the same
+environment, so the comparison is paired: the same drawn object, perturbation and timing for
+all. Reported per policy: the mean return with its 95 % confidence interval, the optimality
+gap ``(R_opt - R_policy) / |R_opt|`` against the optimum executed in that environment, the
+survival rate, the mean G1-G3 at the perturbation; for the learned policy the paired margin
+over each baseline with its 95 % confidence interval. Written: ``report.md``, ``report.json``
+and PNG plots (returns; per task, the learned and optimal preload and pose, or for Regrasp the
+theta trajectories).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from scipy import stats
+
+from .policies import LearnedPolicy, Policy, baselines
+
+EVALUATION_SEED = 2_000_000  # held out from training (< 2e6) and its evaluations (1e6 + ...)
+
+
+def play(env, policy: Policy, seeds) -> list[dict]:
+    """One episode per seed; per episode the return, outcome, test metrics and actions."""
+    base = env.unwrapped
+    episodes = []
+    for seed in seeds:
+        obs, info = env.reset(seed=int(seed))
+        policy.reset(base, obs, info)
+        total, actions, thetas = 0.0, [], []
+        while True:
+            action = policy.act(obs)
+            obs, reward, terminated, truncated, info = env.step(action)
+            total += float(reward)
+            actions.append(np.asarray(action, dtype=float).tolist())
+            if "theta" in info:
+                thetas.append(float(info["theta"]))
+            if terminated or truncated:
+                break
+        episode = {
+            "seed": int(seed),
+            "return": total,
+            "survived": bool(info.get("survived", False)),
+            "dropped": bool(info.get("dropped", False)),
+            "actions": actions,
+            "thetas": thetas,
+        }
+        for key in ("G1", "G2", "G3", "preload", "offset", "force"):
+            if key in info:
+                episode[key] = float(info[key])
+        episodes.append(episode)
+    return episodes
+
+
+def mean_ci(values, confidence: float = 0.95) -> tuple[float, float]:
+    """Mean and the half-width of its t confidence interval."""
+    x = np.asarray(values, dtype=float)
+    if x.size < 2:
+        return float(x.mean()), math.inf
+    half = stats.t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size)
+    return float(x.mean()), float(half)
+
+
+def summarize(results: dict[str, list[dict]], reference: str = "optimum") -> dict:
+    """Per policy: mean return and CI, gap to ``reference``, survival, mean G at the test."""
+    r_opt = np.mean([e["return"] for e in results[reference]])
+    out = {}
+    for name, episodes in results.items():
+        returns = [e["return"] for e in episodes]
+        mean, half = mean_ci(returns)
+        tested = [e for e in episodes if not e["dropped"]]
+        row = {
+            "mean_return": mean,
+            "ci95": half,
+            "gap": float((r_opt - mean) / abs(r_opt)) if r_opt != 0 else math.nan,
+            "survival_rate": float(np.mean([e["survived"] for e in episodes])),
+            "drop_rate": float(np.mean([e["dropped"] for e in episodes])),
+        }
+        for key in ("G1", "G2", "G3"):
+            values = [e[key] for e in tested if key in e]
+            row[f"mean_{key}"] = float(np.mean(values)) if values else math.nan
+        out[name] = row
+    return out
+
+
+def paired_margin(results: dict, a: str, b: str) -> tuple[float, float]:
+    """Mean of ``return(a) - return(b)`` over the shared tasks, and its 95 % CI half-width."""
+    diff = [x["return"] - y["return"] for x, y in zip(results[a], results[b], strict=True)]
+    return mean_ci(diff)
+
+
+def evaluate(
+    run: str | Path,
+    env_id: str | None = None,
+    episodes: int = 200,
+    out: str | Path | None = None,
+    seed: int = EVALUATION_SEED,
+    progress=None,
+) -> dict:
+    """Evaluate the run's policy, every baseline and the optimum on the same seeded tasks."""
+    from .train import load_run
+
+    if not (isinstance(episodes, int) and episodes >= 2):
+        raise ValueError(f"--episodes must be an integer >= 2, got {episodes!r}")
+    run = Path(run)
+    model, cfg, normalization = load_run(run)
+    env_id = env_id or cfg["env"]
+    env = gym.make(env_id, **cfg["env_config"])
+    if env.observation_space.shape != model.observation_space.shape:
+        raise ValueError(
+            f"--env: {env_id} observes {env.observation_space.shape}, the policy of "
+            f"{str(run)!r} expects {model.observation_space.shape}"
+        )
+    seeds = range(seed, seed + episodes)
+    policies = [LearnedPolicy(model, normalization), *baselines(env.unwrapped.task, seed)]
+    results = {}
+    for policy in policies:
+        if progress is not None:
+            progress(policy.name)
+        results[policy.name] = play(env, policy, seeds)
+    env.close()
+    summary = summarize(results)
+    margins = {
+        name: dict(zip(("mean", "ci95"), paired_margin(results, "learned", name), strict=True))
+        for name in results
+        if name != "learned"
+    }
+    report = {
+        "run": str(run),
+        "env": env_id,
+        "algorithm": cfg["algorithm"],
+        "episodes": episodes,
+        "seeds": [seed, seed + episodes - 1],
+        "summary": summary,
+        "learned_minus": margins,
+    }
+    out = Path(out) if out is not None else run / f"evaluation_{env_id.split('/')[-1]}"
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "report.json").write_text(json.dumps({**report, "episodes_detail": results}, indent=1))
+    (out / "report.md").write_text(_markdown(report))
+    _plots(results, summary, out, env_id)
+    report["out"] = str(out)
+    return report
+
+
+def _markdown(report: dict) -> str:
+    lines = [
+        f"# Evaluation of `{report['run']}` on `{report['env']}`",
+        "",
+        f"{report['episodes']} held-out seeded tasks (seeds {report['seeds'][0]}-"
+        f"{report['seeds'][1]}), the same for every policy. Gap = (R_opt - R) / |R_opt|, "
+        "R_opt the optimum executed in this environment.",
+        "",
+        "| policy | mean return (95 % CI) | gap | survival | dropped | G1 | G2 | G3 |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name, row in report["summary"].items():
+        lines.append(
+            f"| {name} | {row['mean_return']:.4f} +- {row['ci95']:.4f} | {100 * row['gap']:.1f} % "
+            f"| {100 * row['survival_rate']:.1f} % | {100 * row['drop_rate']:.1f} % "
+            f"| {row['mean_G1']:.0f} | {row['mean_G2']:.0f} | {row['mean_G3']:.0f} |"
+        )
+    lines += ["", "Learned minus each policy, paired over the tasks (mean, 95 % CI):", ""]
+    for name, m in report["learned_minus"].items():
+        lines.append(f"- {name}: {m['mean']:+.4f} +- {m['ci95']:.4f}")
+    lines += ["", "Plots: `returns.png`, `actions.png` (Preload) or `theta.png` (Regrasp)."]
+    return "\n".join(lines) + "\n"
+
+
+def _plots(results: dict, summary: dict, out: Path, env_id: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(summary)
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    means = [summary[n]["mean_return"] for n in names]
+    errors = [summary[n]["ci95"] for n in names]
+    ax.bar(names, means, yerr=errors, capsize=4, color="#4c72b0")
+    for i, n in enumerate(names):
+        ax.annotate(
+            f"gap {100 * summary[n]['gap']:.1f} %",
+            (i, means[i]),
+            ha="center",
+            va="bottom",
+            fontsize=7,
+            xytext=(0, 6),
+            textcoords="offset points",
+        )
+    ax.set_ylabel("mean return (95 % CI)")
+    ax.set_title(env_id)
+    plt.setp(ax.get_xticklabels(), rotation=20, ha="right")
+    fig.tight_layout()
+    fig.savefig(out / "returns.png", dpi=120)
+    plt.close(fig)
+
+    learned, best = results["learned"], results["optimum"]
+    if "preload" in learned[0]:
+        fig, axes = plt.subplots(1, 3, figsize=(10, 3.2))
+        for ax, key, unit in zip(
+            axes, ("preload", "offset", "force"), ("s", "m", "N"), strict=True
+        ):
+            x = [e[key] for e in best]
+            y = [e[key] for e in learned]
+            ax.scatter(x, y, s=8)
+            lims = [min(x + y), max(x + y)]
+            ax.plot(lims, lims, color="grey", lw=0.8)
+            ax.set_xlabel(f"optimal {key} [{unit}]")
+            ax.set_ylabel(f"learned {key} [{unit}]")
+        fig.tight_layout()
+        fig.savefig(out / "actions.png", dpi=120)
+        plt.close(fig)
+    else:
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+        for i in range(min(6, len(learned))):
+            colour = f"C{i}"
+            ax.plot(learned[i]["thetas"], color=colour, lw=1.5, label=f"task {i} learned")
+            ax.plot(best[i]["thetas"], color=colour, lw=1, ls="--")
+        ax.set_xlabel("decision")
+        ax.set_ylabel("theta [rad] (dashed: optimal)")
+        ax.legend(fontsize=6, ncol=2)
+        fig.tight_layout()
+        fig.savefig(out / "theta.png", dpi=120)
+        plt.close(fig)

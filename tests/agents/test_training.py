@@ -1,0 +1,136 @@
+"""Training smoke tests, config errors, interruption and resume, the evaluation report."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from stable_baselines3.common.callbacks import BaseCallback
+
+from agents import config as agent_config
+from agents.evaluate import evaluate
+from agents.train import MODEL, NORMALIZATION, check, latest_checkpoint, load_run, train
+from visco_gym import cli
+
+SMOKE = {
+    "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "gamma": 0.0},
+    "sac": {"learning_starts": 200, "batch_size": 64, "gamma": 0.0},
+    "td3": {"learning_starts": 200, "batch_size": 64, "gamma": 0.0},
+}
+
+
+def _config(algorithm="ppo", env="visco_gym/PreloadAnalytic-v0", **overrides) -> dict:
+    base = {
+        "algorithm": algorithm,
+        "env": env,
+        "timesteps": 2000,
+        "seeds": [0],
+        "n_envs": 4,
+        "hyperparameters": SMOKE[algorithm],
+        "evaluation": {"every": 1000, "episodes": 5},
+        "checkpoint_every": 500,
+    }
+    base.update(overrides)
+    return agent_config.load(base)
+
+
+@pytest.mark.parametrize("algorithm", ["ppo", "sac", "td3"])
+@pytest.mark.parametrize("env", ["visco_gym/PreloadAnalytic-v0", "visco_gym/RegraspAnalytic-v0"])
+def test_every_algorithm_trains_on_both_tasks(tmp_path, algorithm, env):
+    cfg = _config(algorithm, env, normalize={"observation": True, "reward": False})
+    metrics = train(cfg, tmp_path, 0, progress_bar=False)
+    run = tmp_path / "seed_0"
+    assert metrics["timesteps"] >= 2000 and (run / MODEL).is_file()
+    assert (run / NORMALIZATION).is_file() and (run / "config.yaml").is_file()
+    assert json.loads((run / "metrics.json").read_text())["evaluations"]  # periodic evaluation
+    assert any((run / "tb").rglob("events.out.tfevents.*"))  # TensorBoard
+    model, loaded_cfg, normalization = load_run(run)
+    assert loaded_cfg["algorithm"] == algorithm and normalization is not None
+    obs = np.zeros(model.observation_space.shape, dtype=np.float32)
+    action, _ = model.predict(obs, deterministic=True)
+    assert np.all(np.abs(action) <= 1.0 + 1e-6)
+
+
+@pytest.mark.parametrize(
+    "config, message",
+    [
+        ({"algorithm": "dqn"}, "config key 'algorithm': must be one of"),
+        ({"colour": 1}, "unknown config key 'colour'"),
+        ({"timesteps": "many"}, "config key 'timesteps': expected an integer"),
+        ({"hyperparameters": {"learning_rat": 0.1}}, "'hyperparameters.learning_rat': not an"),
+        ({"hyperparameters": {"n_steps": "64"}}, "'hyperparameters.n_steps': expected a number"),
+        ({"seeds": []}, "config key 'seeds': expected a list of integers"),
+        ({"env": "visco_gym/Nope-v0"}, "config key 'env': must be one of"),
+    ],
+)
+def test_bad_config_is_one_clear_message(config, message):
+    with pytest.raises(ValueError, match=message.replace("(", r"\(")):
+        agent_config.load(config)
+
+
+def test_bad_env_config_and_missing_file_stop_before_training(tmp_path, capsys):
+    with pytest.raises(ValueError, match="config key 'env_config': unknown config key 'mass'"):
+        check(_config(env_config={"mass": 1.0}))
+    with pytest.raises(ValueError, match="config key 'hyperparameters'"):
+        check(_config(hyperparameters={"batch_size": 0}))
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["train", "--config", str(tmp_path / "missing.yaml")])
+    assert exit_info.value.code == 2
+    assert "agent config file not found" in capsys.readouterr().err
+    assert not (tmp_path / "runs").exists()  # nothing was trained
+
+
+class _Interrupt(BaseCallback):
+    def __init__(self, at: int):
+        super().__init__()
+        self.at = at
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self.at:
+            raise KeyboardInterrupt
+        return True
+
+
+def test_interrupted_run_resumes_with_its_steps_statistics_and_logs(tmp_path):
+    cfg = _config("ppo", normalize={"observation": True, "reward": False}, timesteps=3000)
+    with pytest.raises(KeyboardInterrupt):
+        train(cfg, tmp_path, 0, progress_bar=False, extra_callbacks=[_Interrupt(1500)])
+    run = tmp_path / "seed_0"
+    steps, _ = latest_checkpoint(run)
+    assert 1500 <= steps < 3000 and not (run / MODEL).exists()
+    stats_file = run / "checkpoints" / f"model_vecnormalize_{steps}_steps.pkl"
+    import pickle
+
+    count_at_checkpoint = pickle.loads(stats_file.read_bytes()).obs_rms.count
+    with pytest.raises(ValueError, match="already holds a run; use --resume"):
+        train(cfg, tmp_path, 0, progress_bar=False)
+    metrics = train(cfg, tmp_path, 0, resume=True, progress_bar=False)
+    assert metrics["timesteps"] >= 3000  # counted from the checkpoint, not from zero
+    _, _, normalization = load_run(run)
+    assert normalization.obs_rms.count > count_at_checkpoint  # the statistics carried on
+    event_dirs = {p.parent for p in (run / "tb").rglob("events.out.tfevents.*")}
+    assert len(event_dirs) == 1  # one TensorBoard run, continued
+    curve = [e["timesteps"] for e in metrics["evaluations"]]
+    assert curve == sorted(curve) and curve[-1] > steps
+
+
+def test_evaluation_report(tmp_path):
+    train(_config("ppo", timesteps=1000), tmp_path, 0, progress_bar=False)
+    report = evaluate(tmp_path / "seed_0", episodes=6, out=tmp_path / "report")
+    summary = report["summary"]
+    assert set(summary) == {
+        "learned",
+        "random",
+        "no-preload",
+        "longest-preload",
+        "greedy",
+        "optimum",
+    }
+    assert summary["optimum"]["gap"] == 0.0
+    for name, row in summary.items():
+        if name != "optimum":  # the optimum is best in expectation; on 6 tasks allow noise
+            assert row["mean_return"] <= summary["optimum"]["mean_return"] + 3 * row["ci95"]
+    for name in ("report.md", "report.json", "returns.png", "actions.png"):
+        assert (tmp_path / "report" / name).stat().st_size > 0
+    assert "| optimum |" in (tmp_path / "report" / "report.md").read_text()

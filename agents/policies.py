@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from visco_gym.model._backend import SCALAR
+from visco_gym.model._backend import NUMPY, SCALAR
 from visco_gym.optimum import optimal_preload, solve_regrasp
 from visco_gym.optimum.regrasp import decode_state
 from visco_gym.tasks import common
@@ -152,7 +152,12 @@ class NeverRegrasp(Policy):
 
 
 class GreedyRegrasp(Policy):
-    """Before the lift, move to the angle best for the current ages; lift once there."""
+    """Before the lift, move to the angle best for the current ages; lift once there.
+
+    "Best" is the expected test reward (metrics and survival probability over the
+    perturbation's directions and magnitudes) of the full grasp at the current contact ages,
+    as if the test came now: the myopic choice, blind to how the ages will drift.
+    """
 
     name = "greedy"
 
@@ -161,16 +166,24 @@ class GreedyRegrasp(Policy):
         step, lifted, _, index, moving = decode_state(task, obs)
         if moving or lifted:
             return _regrasp_unit(task, KEEP, index)
-        t = step * task.dt
-        values = []
-        for theta in task.thetas:
-            grasp = task.grasp(self.params, t, 0.0, float(theta), 1.0, SCALAR)
-            metric, _ = task.test_reward(grasp, 0.0)
-            values.append(metric)
-        best = int(np.argmax(values))
+        best = int(np.argmax(_test_rewards(task, self.params, step * task.dt)))
         if best != index:
             return _regrasp_unit(task, REGRASP, best)
         return _regrasp_unit(task, LIFT, index)
+
+
+def _test_rewards(task: RegraspTask, params: dict, t: float) -> np.ndarray:
+    """Expected test reward of every grid angle at contact age ``t`` (no tangential load)."""
+    n_dir = task.config["perturbation"]["directions"]
+    psi = (2.0 * np.pi / n_dir) * np.arange(n_dir)
+    theta = task.thetas[:, None]
+    grasp = task.grasp(params, t, 0.0, theta, 1.0, NUMPY, direction=psi)
+    spread = task.config["perturbation"]["spread"]
+    prob = common.survival_probability(
+        grasp["survival_low"], grasp["survival_high"], params["max_force"], spread
+    )
+    metric, survival = task.test_reward(grasp, prob.mean(axis=-1))
+    return metric[:, 0] + survival
 
 
 class OptimalRegrasp(Policy):

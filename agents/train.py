@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import time
 from pathlib import Path
 
@@ -72,8 +73,8 @@ def _normalized(cfg: dict, venv, training: bool = True):
 def check(cfg: dict, seed: int | None = None) -> None:
     """Build the environment and the model once, without training: a bad config fails here."""
     seed = cfg["seeds"][0] if seed is None else seed
-    try:
-        venv = make_vec_env(cfg, seed, n_envs=1)
+    try:  # the configured number of envs (SB3 checks batch sizes against it), in-process
+        venv = make_vec_env({**cfg, "vec_env": "dummy"}, seed)
     except ValueError as exc:
         raise ValueError(f"config key 'env_config': {exc}") from None
     try:
@@ -140,11 +141,13 @@ def train(
     resume: bool = False,
     progress_bar: bool = True,
     extra_callbacks=(),
+    overwrite: bool = False,
 ) -> dict:
     """Train one seed of ``cfg`` into ``run_folder(out, seed)``; returns its metrics.
 
-    ``resume`` continues from the newest checkpoint there (an error if there is none). A
-    KeyboardInterrupt saves a checkpoint, then propagates.
+    ``resume`` continues from the newest checkpoint there (an error if there is none);
+    ``overwrite`` deletes a run already there (otherwise an error). A KeyboardInterrupt saves
+    a checkpoint, then propagates.
     """
     import torch
     from stable_baselines3.common.callbacks import (
@@ -178,6 +181,8 @@ def train(
         if files["clock"].exists():
             wall_before = json.loads(files["clock"].read_text())["wall_time_s"]
     else:
+        if overwrite and run.exists():
+            shutil.rmtree(run)
         if run.exists() and any(run.iterdir()):
             raise ValueError(
                 f"--out: {str(run)!r} already holds a run; use --resume or another folder"

@@ -154,7 +154,14 @@ def _train(args) -> int:
     out = args.out or Path("runs") / Path(args.config).stem
     for seed in seeds:
         print(f"training {cfg['algorithm']} on {cfg['env']}, seed {seed}", file=sys.stderr)
-        metrics = train(cfg, out, seed, resume=args.resume, progress_bar=not args.quiet)
+        metrics = train(
+            cfg,
+            out,
+            seed,
+            resume=args.resume,
+            progress_bar=not args.quiet,
+            overwrite=args.overwrite,
+        )
         last = metrics["evaluations"][-1]["mean_reward"] if metrics["evaluations"] else None
         print(
             json.dumps(
@@ -237,6 +244,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--seed", type=int, help="train this seed only")
     tr.add_argument("--out", type=Path, help="output folder (default runs/<config name>)")
     tr.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
+    tr.add_argument("--overwrite", action="store_true", help="replace a run already in --out")
     tr.add_argument("--quiet", action="store_true", help="no progress bar")
     tr.set_defaults(run=_train)
 

@@ -1,5 +1,10 @@
-"""Stable-Baselines3 baselines for the visco-gym tasks (training, heuristics, evaluation).
+"""Stable-Baselines3 baselines for the visco-gym tasks: training, heuristics, evaluation.
 
-This package uses :mod:`visco_gym`, never the reverse. Its contents arrive with the
-environments; see the README for the state of the project.
+- :mod:`agents.config`: agent configs (``configs/agents/*.yaml``), validated before training;
+- :mod:`agents.train`: SB3 training into resumable run folders;
+- :mod:`agents.policies`: heuristic baselines and the analytic optimum as policies;
+- :mod:`agents.evaluate`: a learned policy against them on the same held-out seeded tasks.
+
+This package uses :mod:`visco_gym`, never the reverse (``visco-gym train`` and ``evaluate``
+import it only when called).
 """

@@ -10,10 +10,11 @@ A run folder holds everything that reproduces and continues the run::
     eval/              SB3's evaluation log (evaluations.npz)
     tb/                TensorBoard logs
 
-Training uses SB3's own pieces: ``make_vec_env``, ``VecNormalize``, ``EvalCallback``,
-``CheckpointCallback`` and its progress bar. An interrupted run (Ctrl-C) saves a checkpoint
-first; ``resume=True`` continues from the newest checkpoint with its timestep count,
-normalization statistics, replay buffer and TensorBoard run.
+Training uses SB3's own pieces: ``make_vec_env``, ``VecNormalize``, ``EvalCallback`` (on the
+same seeded tasks at every evaluation), ``CheckpointCallback`` and its progress bar. An
+interrupted run (Ctrl-C) saves a checkpoint first; ``resume=True`` continues from the newest
+checkpoint with its timestep count, normalization statistics, replay buffer and TensorBoard
+run.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from stable_baselines3.common.callbacks import EvalCallback
 
 from . import config as agent_config
 
@@ -36,6 +38,20 @@ MODEL, NORMALIZATION, METRICS, CONFIG = (
     "config.yaml",
 )
 TB_NAME = "run"  # TensorBoard run name inside tb/
+
+
+class SameTasksEvalCallback(EvalCallback):
+    """SB3's EvalCallback, on the same seeded tasks (from ``task_seed``) at every evaluation,
+    so that a learning curve compares policies rather than task draws."""
+
+    def __init__(self, task_seed: int, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.task_seed = task_seed
+
+    def _on_step(self) -> bool:
+        if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+            self.eval_env.seed(self.task_seed)  # applied at the evaluation's reset
+        return super()._on_step()
 
 
 def make_vec_env(cfg: dict, seed: int, n_envs: int | None = None):
@@ -154,7 +170,6 @@ def train(
         BaseCallback,
         CallbackList,
         CheckpointCallback,
-        EvalCallback,
     )
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -215,7 +230,8 @@ def train(
                 save_vecnormalize=True,
             ),
             Clock(),
-            EvalCallback(
+            SameTasksEvalCallback(
+                cfg["evaluation"]["seed"],
                 eval_env,
                 n_eval_episodes=cfg["evaluation"]["episodes"],
                 eval_freq=every,

@@ -1,12 +1,13 @@
 """The learning results of docs/results.md: train each agent config for its seeds, evaluate.
 
 For every config and seed: ``visco-gym train --config CONFIG --seed S`` (skipped when the run
-is already complete), then the evaluation on 200 held-out seeded tasks against the heuristics
-and the analytic optimum, in the config's environment and, for the Preload agents, also in
-``visco_gym/Preload-v0`` (PyBullet). Writes ``docs/results.md`` (the table, with the command of
+is already complete), then the evaluation on held-out seeded tasks (200 for Preload, 500 for
+Regrasp, whose returns are noisier) against the heuristics and the analytic optimum, in the
+config's environment and, for the default Preload agent, also in ``visco_gym/Preload-v0``
+(PyBullet). Writes ``docs/results.md`` (the table, with the command of
 each row) and the learning curves ``docs/results/<config>.png``; prints the table.
 
-Run:  python benchmarks/results.py [--out runs/results] [--episodes 200] [--configs ...]
+Run:  python benchmarks/results.py [--out runs/results] [--configs ...]
 """
 
 from __future__ import annotations
@@ -56,16 +57,37 @@ def _curves(name: str, runs: dict, out: Path) -> None:
 def main(argv=None) -> list[dict]:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default="runs/results")
-    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--episodes", type=int, default=200, help="Preload tasks")
+    parser.add_argument("--regrasp-episodes", type=int, default=500, help="Regrasp tasks")
+    parser.add_argument("--seeds", nargs="+", type=int, help="only these seeds of each config")
+    parser.add_argument(
+        "--render-only", action="store_true", help="rewrite docs/results.md from results.json"
+    )
+    parser.add_argument(
+        "--pybullet",
+        nargs="*",
+        default=["ppo_preload"],
+        help="configs also evaluated in the PyBullet environment",
+    )
     parser.add_argument("--configs", nargs="+", default=CONFIGS)
     args = parser.parse_args(argv)
+    if args.render_only:  # the table from results.json, the curves from the runs' metrics
+        for name in args.configs:
+            runs = {
+                int(path.parent.name.split("_")[1]): json.loads(path.read_text())
+                for path in sorted((Path(args.out) / name).glob(f"seed_*/{METRICS}"))
+            }
+            if runs:
+                _curves(name, runs, ROOT / "docs" / "results" / f"{name}.png")
+        _write([], args)
+        return []
     rows = []
     for name in args.configs:
         path = ROOT / "configs" / "agents" / f"{name}.yaml"
         cfg = agent_config.load(path)
         out = Path(args.out) / name
         runs = {}
-        for seed in cfg["seeds"]:
+        for seed in cfg["seeds"] if args.seeds is None else args.seeds:
             run = run_folder(out, seed)
             if (run / METRICS).is_file():
                 metrics = json.loads((run / METRICS).read_text())
@@ -73,12 +95,13 @@ def main(argv=None) -> list[dict]:
                 metrics = train(cfg, out, seed, progress_bar=False, overwrite=True)
             runs[seed] = metrics
             envs = [cfg["env"]]
-            if cfg["env"] == "visco_gym/PreloadAnalytic-v0":
-                envs.append("visco_gym/Preload-v0")
+            if name in args.pybullet:
+                envs.append(cfg["env"].replace("Analytic", ""))
             for env_id in envs:
                 start = time.perf_counter()
-                report = evaluate(run, env_id, args.episodes)
                 family = "Preload" if "Preload" in env_id else "Regrasp"
+                episodes = args.episodes if family == "Preload" else args.regrasp_episodes
+                report = evaluate(run, env_id, episodes)
                 reference = REFERENCES[family]
                 margin = report["learned_minus"][reference]
                 learned = report["summary"]["learned"]
@@ -98,7 +121,8 @@ def main(argv=None) -> list[dict]:
                         "timesteps": metrics["timesteps"],
                         "evaluation_s": time.perf_counter() - start,
                         "command": f"visco-gym train --config configs/agents/{name}.yaml "
-                        f"--seed {seed} && visco-gym evaluate --run {run} --env {env_id}",
+                        f"--seed {seed} --out {out} && visco-gym evaluate --run {run} "
+                        f"--env {env_id} --episodes {episodes}",
                     }
                 )
                 print(json.dumps({k: v for k, v in rows[-1].items() if k != "command"}))
@@ -108,11 +132,28 @@ def main(argv=None) -> list[dict]:
 
 
 def _write(rows: list[dict], args) -> None:
+    # Rows of earlier runs of this script (other configs) are kept; a row redone replaces its
+    # old self.
+    store = ROOT / "docs" / "results" / "results.json"
+    old = json.loads(store.read_text()) if store.is_file() else []
+    key = lambda r: (r["config"], r["env"], r["seed"])  # noqa: E731
+    redone = {key(r) for r in rows}
+    rows = [r for r in old if key(r) not in redone] + rows
+    rows.sort(
+        key=lambda r: (
+            CONFIGS.index(r["config"]) if r["config"] in CONFIGS else 99,
+            r["env"],
+            r["seed"],
+        )
+    )
+    store.parent.mkdir(parents=True, exist_ok=True)
+    store.write_text(json.dumps(rows, indent=1))
     lines = [
         "# Learning results",
         "",
         "Every row: one training seed of one agent config (`configs/agents/`), evaluated on "
-        f"{args.episodes} held-out seeded tasks (seeds 2000000 on), the same tasks for the "
+        f"{args.episodes} (Preload) or {args.regrasp_episodes} (Regrasp) held-out seeded tasks "
+        "(seeds 2000000 on), the same tasks for the "
         "learned policy, the heuristics and the analytic optimum executed in that environment. "
         "Gap = (R_opt - R) / |R_opt|. Margin: the learned return minus the best heuristic's "
         "(greedy for Preload, the best never-regrasp policy for Regrasp), paired over the tasks, "

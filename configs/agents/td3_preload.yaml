@@ -2,7 +2,7 @@
 algorithm: td3
 env: visco_gym/PreloadAnalytic-v0
 timesteps: 30000
-seeds: [0, 1, 2]
+seeds: [0, 1]
 n_envs: 8
 hyperparameters:
   learning_rate: 0.001

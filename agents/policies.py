@@ -101,17 +101,6 @@ class GreedyPreload(Policy):
         return np.array([-1.0, offsets[i, 0], forces[0, j]], dtype=np.float32)
 
 
-class OptimalPreload(Policy):
-    name = "optimum"
-
-    def reset(self, env, obs, info) -> None:
-        super().reset(env, obs, info)
-        self.best = optimal_preload(self.task, self.params)
-
-    def act(self, obs) -> np.ndarray:
-        return np.asarray(self.best.action, dtype=np.float32)
-
-
 # --- Regrasp ----------------------------------------------------------------------------------
 
 
@@ -186,15 +175,21 @@ def _test_rewards(task: RegraspTask, params: dict, t: float) -> np.ndarray:
     return metric[:, 0] + survival
 
 
-class OptimalRegrasp(Policy):
+class OptimalPolicy(Policy):
+    """The analytic optimum of the episode: the global search (Preload), the DP (Regrasp)."""
+
     name = "optimum"
 
     def reset(self, env, obs, info) -> None:
         super().reset(env, obs, info)
-        self.solution = solve_regrasp(self.task, self.params)
+        if isinstance(self.task, PreloadTask):
+            action = np.asarray(optimal_preload(self.task, self.params).action, np.float32)
+            self._plan = lambda obs: action
+        else:
+            self._plan = solve_regrasp(self.task, self.params)
 
     def act(self, obs) -> np.ndarray:
-        return self.solution(obs)
+        return np.asarray(self._plan(obs), dtype=np.float32)
 
 
 class LearnedPolicy(Policy):
@@ -219,12 +214,12 @@ def baselines(task, seed: int = 0) -> list[Policy]:
             FixedPreload("no-preload", 0.0),
             FixedPreload("longest-preload", None),
             GreedyPreload(),
-            OptimalPreload(),
+            OptimalPolicy(),
         ]
     return [
         RandomPolicy(seed),
         SymmetricRegrasp(),
         NeverRegrasp(),
         GreedyRegrasp(),
-        OptimalRegrasp(),
+        OptimalPolicy(),
     ]

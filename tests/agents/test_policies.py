@@ -15,7 +15,7 @@ from agents.policies import (
     GreedyPreload,
     GreedyRegrasp,
     NeverRegrasp,
-    OptimalRegrasp,
+    OptimalPolicy,
     RandomPolicy,
     SymmetricRegrasp,
 )
@@ -111,7 +111,7 @@ def test_symmetric_grasp_is_optimal_with_equal_fingertips_and_costly_waiting():
     for seed in SEEDS:
         ours, best = (
             _decisions(env, SymmetricRegrasp(), seed),
-            _decisions(env, OptimalRegrasp(), seed),
+            _decisions(env, OptimalPolicy(), seed),
         )
         assert ours[0][0] == best[0][0] == LIFT  # lift at once, at the symmetric grasp
         assert abs(task.thetas[task.initial_index] - math.pi / 3) < 0.03
@@ -121,7 +121,7 @@ def test_never_regrasp_matches_the_optimum_when_regrasps_cost_too_much():
     env = gym.make("visco_gym/RegraspAnalytic-v0", reward={"regrasp_cost": 100.0})
     for seed in SEEDS:
         ours = play(env, NeverRegrasp(), [seed])[0]
-        best = play(env, OptimalRegrasp(), [seed])[0]
+        best = play(env, OptimalPolicy(), [seed])[0]
         assert ours["return"] == pytest.approx(best["return"], abs=1e-12)
         assert ours["thetas"] == best["thetas"]  # never moved
 
@@ -133,7 +133,7 @@ def test_greedy_moves_to_the_best_angle_for_the_current_ages_then_lifts():
     task = env.unwrapped.task
     for seed in SEEDS:
         ours = _decisions(env, GreedyRegrasp(), seed)
-        best_theta = play(env, OptimalRegrasp(), [seed])[0]["thetas"][-1]  # at the test
+        best_theta = play(env, OptimalPolicy(), [seed])[0]["thetas"][-1]  # at the test
         assert ours[0][0] == REGRASP
         assert task.thetas[ours[0][1]] == pytest.approx(best_theta)
         assert abs(best_theta - math.pi / 3) < 0.1

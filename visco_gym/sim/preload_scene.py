@@ -8,12 +8,11 @@ sink as K_t falls. The grasp metrics are computed from the contacts the simulati
 object for ``perturbation.duration``, survived when the object stays within the tolerances of
 where it was held.
 
-Quasi-static fast-forward (``timing.fast_forward``, on by default): while the loads do not
-change (the preload, and the hold once the lift's transient has died out) the scene does not
-step at 1 kHz. It advances the contacts' ages analytically and puts every pad where its spring
-carries the same load at the new stiffness (``q' = q K / K'``), moves the fingers and the
-object with the pads, and steps on for a short settling time. Full stepping is the same
-episode with ``fast_forward: false``.
+Quasi-static fast-forward (``timing.fast_forward``, on by default): the preload, and the hold
+once the lift's transient has died out, are not stepped at 1 kHz but jumped over
+(:meth:`GraspEpisode.hold`: the object moves by the change of its quasi-static sag under the
+weight, the fingers by their creep feed-forward), then stepped for a short settling time. Full
+stepping is the same episode with ``fast_forward: false``.
 """
 
 from __future__ import annotations

@@ -35,6 +35,13 @@ SCHEMA = {
         "reward": Param("bool", False, "VecNormalize the rewards"),
     },
     "policy": Param("str", "MlpPolicy", "SB3 policy class", choices=("MlpPolicy",)),
+    "training_reward": Param(
+        "str",
+        "realized",
+        "reward trained on: the environment's, or with the test's survival replaced by its "
+        "expectation (analytic Regrasp; agents/wrappers.py)",
+        choices=("realized", "expected"),
+    ),
     "hyperparameters": Param("mapping", {}, "keyword arguments of the SB3 algorithm"),
     "evaluation": {
         "every": Param("int", 20_000, "environment steps between evaluations", "", 1, 1e10),
@@ -63,6 +70,11 @@ def load(config=None, **overrides) -> dict:
         raise ValueError(f"agent config file not found: {str(config)!r}")
     cfg = resolve(SCHEMA, load_mapping(config), **overrides)
     _check_hyperparameters(cfg["algorithm"], cfg["hyperparameters"])
+    if cfg["training_reward"] == "expected" and cfg["env"] != "visco_gym/RegraspAnalytic-v0":
+        raise ValueError(
+            "config key 'training_reward': 'expected' needs env visco_gym/RegraspAnalytic-v0, "
+            f"got {cfg['env']!r}"
+        )
     return cfg
 
 

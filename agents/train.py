@@ -30,6 +30,7 @@ import yaml
 from stable_baselines3.common.callbacks import EvalCallback
 
 from . import config as agent_config
+from .wrappers import ExpectedSurvival
 
 MODEL, NORMALIZATION, METRICS, CONFIG = (
     "model.zip",
@@ -54,20 +55,25 @@ class SameTasksEvalCallback(EvalCallback):
         return super()._on_step()
 
 
-def make_vec_env(cfg: dict, seed: int, n_envs: int | None = None):
-    """The config's environment as an SB3 VecEnv (Monitor-wrapped), seeded with ``seed``."""
+def make_vec_env(cfg: dict, seed: int, n_envs: int | None = None, training: bool = True):
+    """The config's environment as an SB3 VecEnv (Monitor-wrapped), seeded with ``seed``.
+
+    ``training`` applies the config's ``training_reward``; evaluations use the environment's.
+    """
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     n = cfg["n_envs"] if n_envs is None else n_envs
     subproc = cfg["vec_env"] == "subproc" and n > 1
     env_id = f"visco_gym:{cfg['env']}" if subproc else cfg["env"]  # workers import visco_gym
+    wrapper = ExpectedSurvival if cfg["training_reward"] == "expected" and training else None
     return sb3_make_vec_env(
         env_id,
         n_envs=n,
         seed=seed,
         env_kwargs=dict(cfg["env_config"]),
         vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv,
+        wrapper_class=wrapper,
     )
 
 
@@ -178,7 +184,9 @@ def train(
     cfg = {**cfg, "seeds": [seed]}
     n_envs = cfg["n_envs"]
     venv = _normalized(cfg, make_vec_env(cfg, seed))
-    eval_env = _normalized(cfg, make_vec_env(cfg, cfg["evaluation"]["seed"], n_envs=1), False)
+    eval_env = _normalized(
+        cfg, make_vec_env(cfg, cfg["evaluation"]["seed"], n_envs=1, training=False), False
+    )
     wall_before = 0.0
     if resume:
         found = latest_checkpoint(run)
@@ -305,7 +313,7 @@ def load_run(run: str | Path):
     model = agent_config.algorithm_class(cfg["algorithm"]).load(run / MODEL, device="cpu")
     normalization = None
     if (run / NORMALIZATION).is_file():
-        venv = make_vec_env(cfg, 0, n_envs=1)
+        venv = make_vec_env(cfg, 0, n_envs=1, training=False)
         normalization = VecNormalize.load(run / NORMALIZATION, venv)
         normalization.training = False
     return model, cfg, normalization

@@ -134,3 +134,11 @@ def test_evaluation_report(tmp_path):
     for name in ("report.md", "report.json", "returns.png", "actions.png"):
         assert (tmp_path / "report" / name).stat().st_size > 0
     assert "| optimum |" in (tmp_path / "report" / "report.md").read_text()
+
+
+def test_training_on_the_expected_survival_runs_and_evaluates_on_the_real_reward(tmp_path):
+    cfg = _config("ppo", "visco_gym/RegraspAnalytic-v0", training_reward="expected")
+    metrics = train(cfg, tmp_path, 0, progress_bar=False)
+    assert metrics["timesteps"] >= 2000 and metrics["evaluations"]
+    with pytest.raises(ValueError, match="config key 'training_reward': 'expected' needs env"):
+        _config("ppo", training_reward="expected")  # Preload: not offered

@@ -24,7 +24,7 @@ from agents.evaluate import evaluate
 from agents.train import METRICS, run_folder, train
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFIGS = ["ppo_preload", "sac_preload", "td3_preload", "ppo_regrasp"]
+CONFIGS = ["ppo_preload", "sac_preload", "td3_preload", "ppo_regrasp", "ppo_regrasp_expected"]
 REFERENCES = {"Preload": "greedy", "Regrasp": "never-regrasp"}  # the best heuristic to beat
 
 
@@ -120,6 +120,7 @@ def main(argv=None) -> list[dict]:
                         "train_s": metrics["wall_time_s"],
                         "timesteps": metrics["timesteps"],
                         "evaluation_s": time.perf_counter() - start,
+                        "episodes": episodes,
                         "command": f"visco-gym train --config configs/agents/{name}.yaml "
                         f"--seed {seed} --out {out} && visco-gym evaluate --run {run} "
                         f"--env {env_id} --episodes {episodes}",
@@ -152,21 +153,21 @@ def _write(rows: list[dict], args) -> None:
         "# Learning results",
         "",
         "Every row: one training seed of one agent config (`configs/agents/`), evaluated on "
-        f"{args.episodes} (Preload) or {args.regrasp_episodes} (Regrasp) held-out seeded tasks "
-        "(seeds 2000000 on), the same tasks for the "
+        "the held-out seeded tasks of its row (seeds 2000000 on), the same tasks for the "
         "learned policy, the heuristics and the analytic optimum executed in that environment. "
         "Gap = (R_opt - R) / |R_opt|. Margin: the learned return minus the best heuristic's "
         "(greedy for Preload, the best never-regrasp policy for Regrasp), paired over the tasks, "
         "with its 95 % confidence interval. Training time: wall clock on one core of the 2-core "
         "machine. Produced by `python benchmarks/results.py`.",
         "",
-        "| config | environment | seed | return (95 % CI) | optimum | gap | margin over | "
+        "| config | environment | seed | tasks | return (95 % CI) | optimum | gap | margin over | "
         "margin (95 % CI) | timesteps | training time |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
             f"| {r['config']} | `{r['env'].split('/')[1]}` | {r['seed']} | "
+            f"{r.get('episodes', args.episodes if 'Preload' in r['env'] else 500)} | "
             f"{r['return']:.4f} +- {r['ci95']:.4f} | {r['optimum']:.4f} | "
             f"{100 * r['gap']:.1f} % | {r['reference']} | {r['margin']:+.4f} +- "
             f"{r['margin_ci95']:.4f} | {r['timesteps']:,} | {r['train_s']:.0f} s |"

@@ -31,12 +31,12 @@ import math
 
 import numpy as np
 
-from visco_gym.model._backend import NUMPY, SCALAR
+from visco_gym.model._backend import SCALAR
 from visco_gym.optimum import optimal_preload, solve_regrasp
-from visco_gym.optimum.regrasp import decode_state
+from visco_gym.optimum.regrasp import decode_state, expected_test_reward
 from visco_gym.tasks import common
 from visco_gym.tasks.preload import PreloadTask
-from visco_gym.tasks.regrasp import KEEP, LIFT, REGRASP, RegraspTask
+from visco_gym.tasks.regrasp import KEEP, LIFT, REGRASP
 
 
 class Policy:
@@ -104,12 +104,6 @@ class GreedyPreload(Policy):
 # --- Regrasp ----------------------------------------------------------------------------------
 
 
-def _regrasp_unit(task: RegraspTask, command: int, target: int) -> np.ndarray:
-    n = len(task.thetas) - 1
-    angle = 2.0 * target / n - 1.0
-    return np.array([{KEEP: -1.0, REGRASP: 0.0, LIFT: 1.0}[command], angle], dtype=np.float32)
-
-
 class SymmetricRegrasp(Policy):
     """The paper's symmetric grasp (the grid angle nearest pi/3), never regrasp, lift at once."""
 
@@ -119,10 +113,10 @@ class SymmetricRegrasp(Policy):
         step, lifted, _, index, moving = decode_state(self.task, obs)
         target = int(np.argmin(np.abs(self.task.thetas - math.pi / 3)))
         if moving or lifted:
-            return _regrasp_unit(self.task, KEEP, index)
+            return self.task.unit_action(KEEP, index)
         if index != target and step == 0:
-            return _regrasp_unit(self.task, REGRASP, target)
-        return _regrasp_unit(self.task, LIFT, index)
+            return self.task.unit_action(REGRASP, target)
+        return self.task.unit_action(LIFT, index)
 
 
 class NeverRegrasp(Policy):
@@ -137,7 +131,7 @@ class NeverRegrasp(Policy):
     def act(self, obs) -> np.ndarray:
         step, lifted, _, index, _ = decode_state(self.task, obs)
         lift = not lifted and step >= self.lift_step
-        return _regrasp_unit(self.task, LIFT if lift else KEEP, index)
+        return self.task.unit_action(LIFT if lift else KEEP, index)
 
 
 class GreedyRegrasp(Policy):
@@ -154,25 +148,12 @@ class GreedyRegrasp(Policy):
         task = self.task
         step, lifted, _, index, moving = decode_state(task, obs)
         if moving or lifted:
-            return _regrasp_unit(task, KEEP, index)
-        best = int(np.argmax(_test_rewards(task, self.params, step * task.dt)))
+            return task.unit_action(KEEP, index)
+        now = expected_test_reward(task, self.params, step * task.dt, 0.0, task.thetas, 1.0)
+        best = int(np.argmax(now["reward"]))
         if best != index:
-            return _regrasp_unit(task, REGRASP, best)
-        return _regrasp_unit(task, LIFT, index)
-
-
-def _test_rewards(task: RegraspTask, params: dict, t: float) -> np.ndarray:
-    """Expected test reward of every grid angle at contact age ``t`` (no tangential load)."""
-    n_dir = task.config["perturbation"]["directions"]
-    psi = (2.0 * np.pi / n_dir) * np.arange(n_dir)
-    theta = task.thetas[:, None]
-    grasp = task.grasp(params, t, 0.0, theta, 1.0, NUMPY, direction=psi)
-    spread = task.config["perturbation"]["spread"]
-    prob = common.survival_probability(
-        grasp["survival_low"], grasp["survival_high"], params["max_force"], spread
-    )
-    metric, survival = task.test_reward(grasp, prob.mean(axis=-1))
-    return metric[:, 0] + survival
+            return task.unit_action(REGRASP, best)
+        return task.unit_action(LIFT, index)
 
 
 class OptimalPolicy(Policy):

@@ -11,10 +11,8 @@ metric terms together).
 from __future__ import annotations
 
 import gymnasium as gym
-import numpy as np
 
-from visco_gym.model._backend import NUMPY
-from visco_gym.tasks import common
+from visco_gym.optimum.regrasp import expected_test_reward
 from visco_gym.tasks.regrasp import RegraspTask
 
 
@@ -36,20 +34,10 @@ class ExpectedSurvival(gym.Wrapper):
         obs, reward, terminated, truncated, info = self.env.step(action)
         if info.get("perturbed"):
             task = base.task
-            cfg = task.config
-            n_dir = cfg["perturbation"]["directions"]
-            psi = (2.0 * np.pi / n_dir) * np.arange(n_dir)
             moving = base._state["move_left"] > 0  # a test during a move meets the eased grasp
-            fraction = cfg["regrasp"]["hold_fraction"] if moving else 1.0
-            grasp = task.grasp(
-                params, info["t_n"], info["t_t"], info["theta"], fraction, NUMPY, direction=psi
+            fraction = task.config["regrasp"]["hold_fraction"] if moving else 1.0
+            test = expected_test_reward(
+                task, params, info["t_n"], info["t_t"], info["theta"], fraction
             )
-            probability = common.survival_probability(
-                grasp["survival_low"],
-                grasp["survival_high"],
-                params["max_force"],
-                cfg["perturbation"]["spread"],
-            ).mean()
-            expected = cfg["reward"]["survival"] * float(probability)
-            reward = reward - info["survival"] + expected
+            reward = reward - info["survival"] + float(test["survival"])
         return obs, reward, terminated, truncated, info

@@ -58,9 +58,7 @@ class RegraspSolution:
 
     def unit_action(self, command: int, target: int) -> np.ndarray:
         """The environment action in [-1, 1]^2 that performs a decision."""
-        n = len(self.task.thetas) - 1
-        angle = 2.0 * target / n - 1.0
-        return np.array([{KEEP: -1.0, REGRASP: 0.0, LIFT: 1.0}[command], angle], dtype=np.float32)
+        return self.task.unit_action(command, target)
 
     def __call__(self, observation) -> np.ndarray:
         """The optimal action for an observation of this episode."""
@@ -81,27 +79,45 @@ def decode_state(task: RegraspTask, observation) -> tuple[int, bool, int, int, b
     return step, bool(lifted), step - since, index, bool(moving)
 
 
-def _test_tables(task: RegraspTask, params: dict, k_max: int, l_max: int):
-    """Expected test rewards and weight-holding flags for every (k, L, i), full and weak grasp."""
+def expected_test_reward(task: RegraspTask, params: dict, t, t_lifted, theta, fraction) -> dict:
+    """The perturbation test of a grasp, in expectation over the perturbation's draws.
+
+    ``t``, ``t_lifted`` (s) and ``theta`` (rad) broadcast; ``fraction`` is the force fraction
+    (1, or the hold fraction during a move). Returns ``metric`` (the metric reward),
+    ``survival`` (``w_s`` times the survival probability over the directions and magnitudes),
+    ``reward`` (their sum) and ``holds`` (the grasp carries the weight).
+    """
     n_dir = task.config["perturbation"]["directions"]
     psi = (2.0 * np.pi / n_dir) * np.arange(n_dir)
-    k = np.arange(k_max + 1.0)[:, None, None, None]
-    lift = np.arange(l_max + 1.0)[None, :, None, None]
-    theta = task.thetas[None, None, :, None]
+    t, t_lifted, theta = (np.asarray(x, dtype=float)[..., None] for x in (t, t_lifted, theta))
+    grasp = task.grasp(params, t, t_lifted, theta, fraction, NUMPY, direction=psi)
+    prob = common.survival_probability(
+        grasp["survival_low"],
+        grasp["survival_high"],
+        params["max_force"],
+        task.config["perturbation"]["spread"],
+    )
+    metric, survival = task.test_reward(grasp, prob.mean(axis=-1))
+    metric = metric[..., 0]
+    return {
+        "metric": metric,
+        "survival": survival,
+        "reward": metric + survival,
+        "holds": task.holds_weight(grasp)[..., 0] > 0,
+    }
+
+
+def _test_tables(task: RegraspTask, params: dict, k_max: int, l_max: int):
+    """Expected test rewards and weight-holding flags for every (k, L, i), full and weak grasp."""
+    k = np.arange(k_max + 1.0)[:, None, None]
+    lift = np.arange(l_max + 1.0)[None, :, None]
+    theta = task.thetas[None, None, :]
     since = np.maximum(k - lift, 0.0)
-    p_max = params["max_force"]
-    spread = task.config["perturbation"]["spread"]
     tables = {}
     for name, fraction in (("full", 1.0), ("weak", task.config["regrasp"]["hold_fraction"])):
-        grasp = task.grasp(
-            params, k * task.dt, since * task.dt, theta, fraction, NUMPY, direction=psi
-        )
-        prob = common.survival_probability(
-            grasp["survival_low"], grasp["survival_high"], p_max, spread
-        )
-        metric, survival = task.test_reward(grasp, prob.mean(axis=-1))
-        tables[name] = metric[..., 0] + survival
-        tables[f"{name}_holds"] = task.holds_weight(grasp)[..., 0] > 0
+        test = expected_test_reward(task, params, k * task.dt, since * task.dt, theta, fraction)
+        tables[name] = test["reward"]
+        tables[f"{name}_holds"] = test["holds"]
     return tables
 
 

@@ -274,6 +274,11 @@ class RegraspTask:
             math.floor(position + 0.5) if isinstance(position, float) else np.floor(position + 0.5)
         ) * 1.0
 
+    def unit_action(self, command: int, index: int) -> np.ndarray:
+        """The action in [-1, 1]^2 that performs ``command`` toward grid angle ``index``."""
+        angle = 2.0 * index / (len(self.thetas) - 1) - 1.0
+        return np.array([{KEEP: -1.0, REGRASP: 0.0, LIFT: 1.0}[command], angle], dtype=np.float32)
+
     def command_of(self, unit_command):
         """KEEP, REGRASP or LIFT for a normalized command."""
         return 1.0 * (unit_command >= -1.0 / 3.0) + 1.0 * (unit_command > 1.0 / 3.0)

@@ -1,9 +1,23 @@
-"""Shared check: an id runs in Gymnasium's AsyncVectorEnv and SB3's SubprocVecEnv."""
+"""Contract checks every registered id passes (analytic and PyBullet alike)."""
 
 from __future__ import annotations
 
+import warnings
+
 import gymnasium as gym
 import numpy as np
+from gymnasium.utils.env_checker import check_env
+
+
+def check_env_without_warnings(env_id: str) -> None:
+    """Gymnasium's checker, headless render modes included, reports no warning at all."""
+    for render_mode in (None, "rgb_array"):
+        env = gym.make(env_id, render_mode=render_mode)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            check_env(env.unwrapped)
+        assert [str(w.message) for w in caught] == []
+        env.close()
 
 
 def check_runs_in_worker_processes(env_id: str, workers: int = 2) -> None:

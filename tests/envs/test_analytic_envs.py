@@ -8,11 +8,10 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 import visco_gym
 
-from .workers import check_runs_in_worker_processes
+from .contract import check_env_without_warnings, check_runs_in_worker_processes
 
 ANALYTIC_IDS = [f"visco_gym/{name}" for name in visco_gym.ENVIRONMENTS if "Analytic" in name]
 
@@ -33,12 +32,7 @@ def _rollout(env, seed, steps, action_seed=0):
 
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)
 def test_gymnasium_check_env_without_warnings(env_id):
-    for render_mode in (None, "rgb_array"):
-        env = gym.make(env_id, render_mode=render_mode)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            check_env(env.unwrapped)
-        assert [str(w.message) for w in caught] == []
+    check_env_without_warnings(env_id)
 
 
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)

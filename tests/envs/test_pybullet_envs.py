@@ -5,17 +5,15 @@ from __future__ import annotations
 import gc
 import pickle
 import resource
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pybullet
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 import visco_gym
 
-from .workers import check_runs_in_worker_processes
+from .contract import check_env_without_warnings, check_runs_in_worker_processes
 
 SIMULATED_IDS = [f"visco_gym/{name}" for name in visco_gym.SIMULATED]
 
@@ -45,13 +43,7 @@ def _client(env) -> int:
 def test_gymnasium_and_sb3_check_env(env_id):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-    for render_mode in (None, "rgb_array"):
-        env = gym.make(env_id, render_mode=render_mode)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            check_env(env.unwrapped)
-        assert [str(w.message) for w in caught] == []
-        env.close()
+    check_env_without_warnings(env_id)
     env = gym.make(env_id)
     sb3_check_env(env.unwrapped)
     env.close()

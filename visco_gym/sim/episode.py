@@ -78,6 +78,7 @@ class GraspEpisode:
         record: bool = False,
     ):
         self.sim, self.gripper, self.obj = sim, gripper, obj
+        self.object_name = next(name for name, body in sim.bodies.items() if body == obj)
         self.stiffness = stiffness
         self.forces = np.array(forces, dtype=float)
         self.mass = float(mass)
@@ -176,7 +177,7 @@ class GraspEpisode:
         else:
             forces = np.broadcast_to(target, (n, len(target)))
         gains = self.control.gains(*self._stiffness(forces, times))
-        control, cid, obj = self.control, self.cid, self.obj
+        control, cid = self.control, self.cid
         torqued = list(range(len(self.forces))) if ramp else list(torqued)
         if torqued and not ramp:
             control.release_fingers(torqued)
@@ -200,10 +201,7 @@ class GraspEpisode:
                     control.hold_arms(self.arm_angles)
             apply(gains[i], finger_forces[i])
             if push is not None:
-                position = pybullet.getBasePositionAndOrientation(obj, physicsClientId=cid)[0]
-                pybullet.applyExternalForce(
-                    obj, -1, push(t), position, pybullet.WORLD_FRAME, physicsClientId=cid
-                )
+                self.sim.push(self.object_name, push(t))
             step(physicsClientId=cid)
             if self.record:
                 self._times.append(t + self.dt)

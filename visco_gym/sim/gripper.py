@@ -55,7 +55,6 @@ class Gripper:
     pad_torsion: list[int]
     tangents: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
     arms: list[int | None] = field(default_factory=list)  # arm joint of each finger, if any
-    moving_mass: float = 0.0  # everything the lift carries, kg
     pad_mass: float = 0.0  # mass of each link of a pad chain, kg
     finger_mass: float = 0.0  # mass of each finger link, kg
     pad_tip: float = 0.0  # m from a pad link's origin to its tip, along the closing axis
@@ -241,7 +240,6 @@ def build_gripper(
         pad_torsion=[joint(x) for x in torsion_links],
         tangents=tangents,
         arms=[None if x is None else joint(x) for x in arm_links],
-        moving_mass=float(sum(masses)),
         pad_mass=float(pad_mass),
         finger_mass=float(finger_mass),
         pad_tip=float(half[0]),

@@ -13,16 +13,15 @@ import inspect
 from pathlib import Path
 
 import visco_gym
+from visco_gym.registration import spec_of
 from visco_gym.tasks.config import Param, load_mapping, resolve, to_yaml
 
 ALGORITHMS = ("ppo", "sac", "td3")
-ENV_IDS = tuple(
-    sorted(f"visco_gym/{name}" for name in (*visco_gym.ENVIRONMENTS, *visco_gym.SIMULATED))
-)
+ENV_IDS = tuple(sorted(visco_gym.env_ids()))  # the built-in tasks' ids (any registered id works)
 
 SCHEMA = {
     "algorithm": Param("str", "ppo", "Stable-Baselines3 algorithm", choices=ALGORITHMS),
-    "env": Param("str", "visco_gym/PreloadAnalytic-v0", "environment id", choices=ENV_IDS),
+    "env": Param("str", "visco_gym/PreloadAnalytic-v0", "environment id (a registered task's)"),
     "env_config": Param(
         "mapping", {}, "overrides of the task config (keys of configs/envs/<task>.yaml)"
     ),
@@ -38,9 +37,8 @@ SCHEMA = {
     "training_reward": Param(
         "str",
         "realized",
-        "reward trained on: the environment's, or with the test's survival replaced by its "
-        "expectation (analytic Regrasp; agents/wrappers.py)",
-        choices=("realized", "expected"),
+        "reward trained on: the environment's ('realized'), or one its task's record offers "
+        "(Regrasp: 'expected', the test's survival replaced by its expectation)",
     ),
     "hyperparameters": Param("mapping", {}, "keyword arguments of the SB3 algorithm"),
     "evaluation": {
@@ -70,9 +68,24 @@ def load(config=None, **overrides) -> dict:
         raise ValueError(f"agent config file not found: {str(config)!r}")
     cfg = resolve(SCHEMA, load_mapping(config), **overrides)
     _check_hyperparameters(cfg["algorithm"], cfg["hyperparameters"])
-    if cfg["training_reward"] == "expected" and cfg["env"] != "visco_gym/RegraspAnalytic-v0":
+    ids = visco_gym.env_ids()  # at call time: a task registered after import counts
+    if cfg["env"] not in ids:
+        raise ValueError(f"config key 'env': must be one of {ids!r}, got {cfg['env']!r}")
+    spec = spec_of(cfg["env"])
+    reward = cfg["training_reward"]
+    if reward != "realized" and (
+        reward not in spec.training_rewards or cfg["env"] != spec.analytic_id
+    ):
+        from visco_gym.registration import TASKS
+
+        offering = [s.analytic_id for s in TASKS.values() if reward in s.training_rewards]
+        if not offering:
+            known = sorted({"realized", *(r for s in TASKS.values() for r in s.training_rewards)})
+            raise ValueError(
+                f"config key 'training_reward': must be one of {known}, got {reward!r}"
+            )
         raise ValueError(
-            "config key 'training_reward': 'expected' needs env visco_gym/RegraspAnalytic-v0, "
+            f"config key 'training_reward': {reward!r} needs env {' or '.join(offering)}, "
             f"got {cfg['env']!r}"
         )
     return cfg

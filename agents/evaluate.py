@@ -20,26 +20,34 @@ import gymnasium as gym
 import numpy as np
 from scipy import stats
 
-from .policies import LearnedPolicy, Policy, baselines
+from visco_gym.policies import Policy, baselines
+
+from .policies import LearnedPolicy
 
 EVALUATION_SEED = 2_000_000  # held out from training (< 2e6) and its evaluations (1e6 + ...)
 
 
 def play(env, policy: Policy, seeds) -> list[dict]:
-    """One episode per seed; per episode the return, outcome, test metrics and actions."""
+    """Play one episode per seed; per episode the return, outcome, actions, the record's keys.
+
+    What is kept besides the return, survival and actions is the task record's: the last
+    step's ``episode_keys`` and, step by step, its ``trace_keys``.
+    """
     base = env.unwrapped
+    spec = base.task_spec
     episodes = []
     for seed in seeds:
         obs, info = env.reset(seed=int(seed))
         policy.reset(base, obs, info)
-        total, actions, thetas = 0.0, [], []
+        total, actions = 0.0, []
+        traces: dict[str, list] = {name: [] for name in spec.trace_keys}
         while True:
             action = policy.act(obs)
             obs, reward, terminated, truncated, info = env.step(action)
             total += float(reward)
             actions.append(np.asarray(action, dtype=float).tolist())
-            if "theta" in info:
-                thetas.append(float(info["theta"]))
+            for name, key in spec.trace_keys.items():
+                traces[name].append(float(info[key]))
             if terminated or truncated:
                 break
         episode = {
@@ -48,9 +56,9 @@ def play(env, policy: Policy, seeds) -> list[dict]:
             "survived": bool(info.get("survived", False)),
             "dropped": bool(info.get("dropped", False)),
             "actions": actions,
-            "thetas": thetas,
+            **traces,
         }
-        for key in ("G1", "G2", "G3", "preload", "offset", "force"):
+        for key in spec.episode_keys:
             if key in info:
                 episode[key] = float(info[key])
         episodes.append(episode)
@@ -117,7 +125,7 @@ def evaluate(
             f"{str(run)!r} expects {model.observation_space.shape}"
         )
     seeds = range(seed, seed + episodes)
-    policies = [LearnedPolicy(model, normalization), *baselines(env.unwrapped.task, seed)]
+    policies = [LearnedPolicy(model, normalization), *baselines(env, seed)]
     results = {}
     for policy in policies:
         if progress is not None:
@@ -143,7 +151,7 @@ def evaluate(
     out.mkdir(parents=True, exist_ok=True)
     (out / "report.json").write_text(json.dumps({**report, "episodes_detail": results}, indent=1))
     (out / "report.md").write_text(_markdown(report))
-    _plots(results, summary, out, env_id)
+    _plots(results, summary, out, env_id, env.unwrapped.task_spec.part("plot_actions"))
     report["out"] = str(out)
     return report
 
@@ -168,11 +176,12 @@ def _markdown(report: dict) -> str:
     lines += ["", "Learned minus each policy, paired over the tasks (mean, 95 % CI):", ""]
     for name, m in report["learned_minus"].items():
         lines.append(f"- {name}: {m['mean']:+.4f} +- {m['ci95']:.4f}")
-    lines += ["", "Plots: `returns.png`, `actions.png` (Preload) or `theta.png` (Regrasp)."]
+    lines += ["", "Plots: `returns.png`, and the task's plot of learned against optimal actions."]
     return "\n".join(lines) + "\n"
 
 
-def _plots(results: dict, summary: dict, out: Path, env_id: str) -> None:
+def _plots(results: dict, summary: dict, out: Path, env_id: str, plot_actions=None) -> None:
+    """Write the returns' bar chart and the task record's plot of the actions."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -200,31 +209,5 @@ def _plots(results: dict, summary: dict, out: Path, env_id: str) -> None:
     fig.savefig(out / "returns.png", dpi=120)
     plt.close(fig)
 
-    learned, best = results["learned"], results["optimum"]
-    if "preload" in learned[0]:
-        fig, axes = plt.subplots(1, 3, figsize=(10, 3.2))
-        for ax, key, unit in zip(
-            axes, ("preload", "offset", "force"), ("s", "m", "N"), strict=True
-        ):
-            x = [e[key] for e in best]
-            y = [e[key] for e in learned]
-            ax.scatter(x, y, s=8)
-            lims = [min(x + y), max(x + y)]
-            ax.plot(lims, lims, color="grey", lw=0.8)
-            ax.set_xlabel(f"optimal {key} [{unit}]")
-            ax.set_ylabel(f"learned {key} [{unit}]")
-        fig.tight_layout()
-        fig.savefig(out / "actions.png", dpi=120)
-        plt.close(fig)
-    else:
-        fig, ax = plt.subplots(figsize=(7, 3.5))
-        for i in range(min(6, len(learned))):
-            colour = f"C{i}"
-            ax.plot(learned[i]["thetas"], color=colour, lw=1.5, label=f"task {i} learned")
-            ax.plot(best[i]["thetas"], color=colour, lw=1, ls="--")
-        ax.set_xlabel("decision")
-        ax.set_ylabel("theta [rad] (dashed: optimal)")
-        ax.legend(fontsize=6, ncol=2)
-        fig.tight_layout()
-        fig.savefig(out / "theta.png", dpi=120)
-        plt.close(fig)
+    if plot_actions is not None:
+        plot_actions(results, out)

@@ -29,8 +29,10 @@ import numpy as np
 import yaml
 from stable_baselines3.common.callbacks import EvalCallback
 
+from visco_gym.registration import spec_of
+from visco_gym.tasks.base import resolve_reference
+
 from . import config as agent_config
-from .wrappers import ExpectedSurvival
 
 MODEL, NORMALIZATION, METRICS, CONFIG = (
     "model.zip",
@@ -65,8 +67,13 @@ def make_vec_env(cfg: dict, seed: int, n_envs: int | None = None, training: bool
 
     n = cfg["n_envs"] if n_envs is None else n_envs
     subproc = cfg["vec_env"] == "subproc" and n > 1
-    env_id = f"visco_gym:{cfg['env']}" if subproc else cfg["env"]  # workers import visco_gym
-    wrapper = ExpectedSurvival if cfg["training_reward"] == "expected" and training else None
+    spec = spec_of(cfg["env"])
+    # workers import the module that registers the task
+    env_id = f"{spec.module}:{cfg['env']}" if subproc else cfg["env"]
+    wrapper = None
+    if training and cfg["training_reward"] != "realized":
+        wrapper = spec.part("training_rewards")[cfg["training_reward"]]
+        wrapper = wrapper if not isinstance(wrapper, str) else resolve_reference(wrapper)
     return sb3_make_vec_env(
         env_id,
         n_envs=n,

@@ -1,43 +1,9 @@
-"""Training-time wrappers (evaluation always uses the environment's own reward).
+"""Training-time wrappers: :class:`ExpectedSurvival` lives in :mod:`visco_gym.wrappers`.
 
-:class:`ExpectedSurvival` replaces, at the perturbation test of an analytic Regrasp episode,
-the drawn survival outcome (0 or ``w_s``) by its expectation over the perturbation's
-directions and magnitudes, which the model gives exactly. The expected return of every policy
-is unchanged, so is the optimal policy, but the return's variance falls a lot: the survival
-term is the noisiest part of the reward (a Bernoulli outcome worth about as much as all the
-metric terms together).
+The tasks' records name their training rewards (``TaskSpec.training_rewards``); this module
+keeps the name agents used before 0.2.
 """
 
-from __future__ import annotations
+from visco_gym.wrappers import ExpectedSurvival
 
-import gymnasium as gym
-
-from visco_gym.optimum.regrasp import expected_test_reward
-from visco_gym.tasks.regrasp import RegraspTask
-
-
-class ExpectedSurvival(gym.Wrapper):
-    """Analytic Regrasp only: survival reward at the test replaced by its expectation."""
-
-    def __init__(self, env):
-        super().__init__(env)
-        base = env.unwrapped
-        if not isinstance(getattr(base, "task", None), RegraspTask) or hasattr(base, "scene"):
-            raise ValueError(
-                "training_reward 'expected' needs visco_gym/RegraspAnalytic-v0, got "
-                f"{type(base).__name__}"
-            )
-
-    def step(self, action):
-        base = self.env.unwrapped
-        params = base._params
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        if info.get("perturbed"):
-            task = base.task
-            moving = base._state["move_left"] > 0  # a test during a move meets the eased grasp
-            fraction = task.config["regrasp"]["hold_fraction"] if moving else 1.0
-            test = expected_test_reward(
-                task, params, info["t_n"], info["t_t"], info["theta"], fraction
-            )
-            reward = reward - info["survival"] + float(test["survival"])
-        return obs, reward, terminated, truncated, info
+__all__ = ["ExpectedSurvival"]

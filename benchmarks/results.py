@@ -22,10 +22,10 @@ import numpy as np
 from agents import config as agent_config
 from agents.evaluate import evaluate
 from agents.train import METRICS, run_folder, train
+from visco_gym.registration import spec_of
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ["ppo_preload", "sac_preload", "td3_preload", "ppo_regrasp", "ppo_regrasp_expected"]
-REFERENCES = {"Preload": "greedy", "Regrasp": "never-regrasp"}  # the best heuristic to beat
 
 
 def _curves(name: str, runs: dict, out: Path) -> None:
@@ -57,8 +57,11 @@ def _curves(name: str, runs: dict, out: Path) -> None:
 def main(argv=None) -> list[dict]:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default="runs/results")
-    parser.add_argument("--episodes", type=int, default=200, help="Preload tasks")
-    parser.add_argument("--regrasp-episodes", type=int, default=500, help="Regrasp tasks")
+    parser.add_argument(
+        "--episodes",
+        type=int,
+        help="held-out tasks per evaluation (default: the task record's, 200 Preload, 500 Regrasp)",
+    )
     parser.add_argument("--seeds", nargs="+", type=int, help="only these seeds of each config")
     parser.add_argument(
         "--render-only", action="store_true", help="rewrite docs/results.md from results.json"
@@ -94,15 +97,15 @@ def main(argv=None) -> list[dict]:
             else:
                 metrics = train(cfg, out, seed, progress_bar=False, overwrite=True)
             runs[seed] = metrics
+            spec = spec_of(cfg["env"])
             envs = [cfg["env"]]
-            if name in args.pybullet:
-                envs.append(cfg["env"].replace("Analytic", ""))
+            if name in args.pybullet and spec.simulated_id is not None:
+                envs.append(spec.simulated_id)
             for env_id in envs:
                 start = time.perf_counter()
-                family = "Preload" if "Preload" in env_id else "Regrasp"
-                episodes = args.episodes if family == "Preload" else args.regrasp_episodes
+                episodes = args.episodes or spec.evaluation_episodes
                 report = evaluate(run, env_id, episodes)
-                reference = REFERENCES[family]
+                reference = spec.best_heuristic  # the heuristic to beat
                 margin = report["learned_minus"][reference]
                 learned = report["summary"]["learned"]
                 rows.append(
@@ -167,7 +170,7 @@ def _write(rows: list[dict], args) -> None:
     for r in rows:
         lines.append(
             f"| {r['config']} | `{r['env'].split('/')[1]}` | {r['seed']} | "
-            f"{r.get('episodes', args.episodes if 'Preload' in r['env'] else 500)} | "
+            f"{r.get('episodes', spec_of(r['env']).evaluation_episodes)} | "
             f"{r['return']:.4f} +- {r['ci95']:.4f} | {r['optimum']:.4f} | "
             f"{100 * r['gap']:.1f} % | {r['reference']} | {r['margin']:+.4f} +- "
             f"{r['margin_ci95']:.4f} | {r['timesteps']:,} | {r['train_s']:.0f} s |"

@@ -1,6 +1,6 @@
 """visco-gym: time-aware robotic grasping with viscoelastic fingertips.
 
-``import visco_gym`` registers the environments with Gymnasium::
+``import visco_gym`` registers the environments of the built-in tasks with Gymnasium::
 
     import gymnasium as gym
     import visco_gym
@@ -9,28 +9,25 @@
     vec = gym.make_vec(
         "visco_gym/PreloadAnalytic-v0", num_envs=1024, vectorization_mode="vector_entry_point"
     )
+
+Each task is one record (:class:`~visco_gym.tasks.base.TaskSpec`); its environment classes and
+ids are generated from it by :func:`~visco_gym.registration.register_task`, which a package of
+its own calls for a new task (``docs/custom_task.md``).
 """
 
-from gymnasium.envs.registration import register, registry
+from .registration import TASKS, env_ids, register_task, spec_of
+from .tasks import BUILTIN
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
-# id: (single-environment class, native vector class), both in visco_gym.envs
+for _spec in BUILTIN:
+    register_task(_spec)
+
+# The tables before 0.2, derived from the records: id -> class names in visco_gym.envs.
 ENVIRONMENTS = {
-    "PreloadAnalytic-v0": ("PreloadAnalyticEnv", "PreloadAnalyticVectorEnv"),
-    "RegraspAnalytic-v0": ("RegraspAnalyticEnv", "RegraspAnalyticVectorEnv"),
+    spec.analytic_id.split("/")[1]: (f"{spec.title}AnalyticEnv", f"{spec.title}AnalyticVectorEnv")
+    for spec in BUILTIN
 }
+SIMULATED = {spec.simulated_id.split("/")[1]: f"{spec.title}Env" for spec in BUILTIN if spec.scene}
 
-# PyBullet ids: single environments (vectorize them with make_vec's "sync"/"async" modes).
-SIMULATED = {"Preload-v0": "PreloadEnv", "Regrasp-v0": "RegraspEnv"}
-
-for _name, (_single, _vector) in ENVIRONMENTS.items():
-    if f"visco_gym/{_name}" not in registry:
-        register(
-            id=f"visco_gym/{_name}",
-            entry_point=f"visco_gym.envs:{_single}",
-            vector_entry_point=f"visco_gym.envs:{_vector}",
-        )
-for _name, _single in SIMULATED.items():
-    if f"visco_gym/{_name}" not in registry:
-        register(id=f"visco_gym/{_name}", entry_point=f"visco_gym.envs:{_single}")
+__all__ = ["TASKS", "env_ids", "register_task", "spec_of"]

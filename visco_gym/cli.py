@@ -107,10 +107,10 @@ def _metrics(args) -> int:
 
 
 def _config(args) -> int:
-    from .tasks import TASKS
+    from .registration import TASKS
     from .tasks.config import to_yaml
 
-    task = TASKS[args.task]
+    task = TASKS[args.task].task_class
     sys.stdout.write(
         to_yaml(task.schema, f"Default configuration of the {args.task} task.", args.task)
     )
@@ -213,7 +213,9 @@ def build_parser() -> argparse.ArgumentParser:
     fig.set_defaults(run=_figures)
 
     cfg = sub.add_parser("config", help="print a task's default configuration as commented YAML")
-    cfg.add_argument("task", choices=("preload", "regrasp"))
+    from .registration import TASKS
+
+    cfg.add_argument("task", choices=sorted(TASKS), help="a registered task's name")
     cfg.set_defaults(run=_config)
 
     demo = sub.add_parser(

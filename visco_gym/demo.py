@@ -48,7 +48,7 @@ def run_demo(
         raise ValueError(f"fps must be an integer in [1, 100], got {fps!r}")
     if not (isinstance(max_steps, int) and max_steps >= 1):
         raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
-    known = sorted(f"visco_gym/{name}" for name in (*visco_gym.ENVIRONMENTS, *visco_gym.SIMULATED))
+    known = sorted(visco_gym.env_ids())
     if env_id not in known:
         raise ValueError(f"--env must be one of {', '.join(known)}; got {env_id!r}")
     env = gym.make(env_id, render_mode="rgb_array")
@@ -59,7 +59,7 @@ def run_demo(
             if action.shape != shape:
                 raise ValueError(f"--action needs {shape[0]} numbers, got {action.size}")
         rng = np.random.default_rng(seed)
-        simulated = env_id.split("/")[1] in visco_gym.SIMULATED
+        simulated = env.unwrapped.simulated
         recorded = env.unwrapped.record(interval) if simulated else None
         env.reset(seed=seed)
         frames = [] if simulated else [(0.0, env.render())]  # the recorder films t = 0

@@ -1,8 +1,9 @@
 """Golden rollouts: every registered id's behaviour, recorded once, compared after refactors.
 
-``python -m tests.envs.golden --out FILE`` (from the repository root) records 50 seeded episodes per id
-(random actions seeded by the episode's seed) and, for the ids with a native vector
-environment, 40 steps of a 50-environment vector run, into ``tests/envs/data/golden.json.gz``.
+``python -m tests.envs.golden --out FILE`` (from the repository root) records 50 seeded
+episodes per id (random actions seeded by the episode's seed) and, for the ids with a native
+vector environment, 40 steps of a 50-environment vector run. The reference,
+``tests/envs/data/golden.json.gz``, was recorded so with the code of that commit.
 The data were recorded on commit 719405d, before the task interface of issue 9, and must not be
 re-recorded to make a refactor pass: :mod:`tests.envs.test_golden` compares against them
 (bitwise for the analytic ids, within 1e-9 for PyBullet).

@@ -41,7 +41,9 @@ def _compare(new: dict, old: dict, tol: float, where: str) -> None:
         assert (a["terminated"], a["truncated"]) == (b["terminated"], b["truncated"]), at
         _same(a["obs"], b["obs"], tol, f"{at} obs")
         _same(a["reward"], b["reward"], tol, f"{at} reward")
-        assert set(b["info"]) <= set(a["info"]), f"{at}: info keys {set(b['info']) - set(a['info'])}"
+        assert set(b["info"]) <= set(a["info"]), (
+            f"{at}: info keys {set(b['info']) - set(a['info'])}"
+        )
         for key, value in b["info"].items():
             _same(a["info"][key], value, tol, f"{at} info[{key}]")
 

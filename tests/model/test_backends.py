@@ -8,19 +8,19 @@ from hypothesis import strategies as st
 
 from tests.strategies import AGES, FORCES, materials
 from visco_gym.model import grasp
-from visco_gym.model._backend import NUMPY, SCALAR
+from visco_gym.model.backend import NUMPY, SCALAR
 from visco_gym.model.contact import stiffness_from_g
 
 
 @given(materials(), AGES, st.sampled_from(["exact", "paper"]))
 def test_g_kernel_scalar_equals_numpy(material, t, creep):
-    assert np.isclose(material._g(t, creep, SCALAR), material.g(t, creep), rtol=1e-14, atol=0)
-    assert isinstance(material._g(t, creep, SCALAR), float)
+    assert np.isclose(material.g_kernel(t, creep, SCALAR), material.g(t, creep), rtol=1e-14, atol=0)
+    assert isinstance(material.g_kernel(t, creep, SCALAR), float)
 
 
 @given(materials(), FORCES, AGES, st.floats(0.01, 1.0))
 def test_stiffness_kernel_scalar_equals_numpy(material, f_n, t, radius):
-    g = material._g(t, "exact", SCALAR)
+    g = material.g_kernel(t, "exact", SCALAR)
     scalar = stiffness_from_g(material, "exact", f_n, radius, g, g, 1.0, SCALAR)
     array = stiffness_from_g(material, "exact", np.array([f_n]), radius, np.array([g]), g, 1.0)
     assert np.allclose(np.array(scalar), np.array(array)[:, 0], rtol=1e-14)

@@ -35,7 +35,7 @@ def test_optimum_beats_brute_force_random_search(seed):
 
 def test_expected_reward_is_the_mean_over_realized_perturbations():
     """Monte Carlo over the perturbation agrees with the closed-form expectation."""
-    from visco_gym.model._backend import NUMPY
+    from visco_gym.model.backend import NUMPY
 
     params = _params(9)
     action = (3.0, 0.004, 7.0)

@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from visco_gym.model._backend import SCALAR
+from visco_gym.model.backend import SCALAR
 from visco_gym.optimum import OptimalRegraspPolicy, solve_regrasp
 from visco_gym.tasks.regrasp import RegraspTask
 from visco_gym.tasks.rng import uniforms_scalar

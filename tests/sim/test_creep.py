@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from visco_gym.model._backend import NUMPY
+from visco_gym.model.backend import NUMPY
 from visco_gym.sim.preload_scene import CLOSING_TIME, SETTLE_TIME, PreloadScene
 from visco_gym.sim.simulator import GRAVITY
 from visco_gym.tasks.preload import PreloadTask

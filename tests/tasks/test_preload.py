@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from visco_gym.model import planar_grasp_stiffness
-from visco_gym.model._backend import NUMPY, SCALAR
+from visco_gym.model.backend import NUMPY, SCALAR
 from visco_gym.tasks import common
 from visco_gym.tasks.preload import RANDOM_SLOTS, PreloadTask
 from visco_gym.tasks.rng import uniforms_scalar

@@ -8,8 +8,22 @@ from __future__ import annotations
 
 import numpy as np
 
-# each PyBullet id's analytic twin
-TWINS = {"Preload-v0": "PreloadAnalytic-v0", "Regrasp-v0": "RegraspAnalytic-v0"}
+from ..tasks import BUILTIN
+
+
+def twins() -> dict[str, str]:
+    """Return each registered simulated id (without namespace) and its analytic twin's."""
+    from ..registration import TASKS
+
+    return {
+        spec.simulated_id.split("/")[1]: spec.analytic_id.split("/")[1]
+        for spec in TASKS.values()
+        if spec.simulated_id is not None
+    }
+
+
+# each built-in PyBullet id's analytic twin (the table before 0.2; twins() has every task's)
+TWINS = {s.simulated_id.split("/")[1]: s.analytic_id.split("/")[1] for s in BUILTIN if s.scene}
 
 
 def play_episode(env, seed: int) -> dict:

@@ -1,8 +1,11 @@
-"""Analytic environments: the tasks of :mod:`visco_gym.tasks` computed with the model, no simulator.
+"""Environments of the tasks: the single-environment base, and the analytic environments.
 
-:class:`AnalyticEnv` runs one episode at a time on Python floats; :class:`AnalyticVectorEnv`
-steps N episodes at once on numpy arrays. Both only connect a task definition (sampling,
-observation, transition, reward) to Gymnasium's interfaces: the physics lives in the task.
+:class:`TaskEnv` is every single environment's base (analytic and simulated): seeding, the
+observation and one ``step``. :class:`AnalyticEnv` measures with the model's closed form, on
+Python floats; :class:`AnalyticVectorEnv` steps N episodes at once on numpy arrays. They only
+connect a task definition (sampling, observation, decision, measurement, score) to Gymnasium's
+interfaces: the physics lives in the task. The per-task classes are generated from the tasks'
+records (:mod:`visco_gym.registration`).
 
 Random numbers are counter-based (:mod:`visco_gym.tasks.rng`): the vector environment seeded
 with ``s`` reproduces single environments seeded with ``s, s + 1, ...`` bit for bit.
@@ -11,18 +14,16 @@ with ``s`` reproduces single environments seeded with ``s, s + 1, ...`` bit for 
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from ..model._backend import NUMPY, SCALAR
-from ..tasks.preload import PreloadTask
-from ..tasks.regrasp import RegraspTask
+from ..model.backend import NUMPY, SCALAR
+from ..tasks.base import TaskSpec
 from ..tasks.rng import seed_from_generator, uniforms_array, uniforms_scalar
-from .schematic import preload_frame, regrasp_frame
 
 
 def check_action(action, space: gym.spaces.Box, batch: int | None = None):
@@ -54,91 +55,144 @@ def check_action(action, space: gym.spaces.Box, batch: int | None = None):
     return np.clip(a, space.low, space.high), outside.reshape(batch, -1).any(axis=1)
 
 
-def next_episode(env: gym.Env, seed: int | None) -> dict:
-    """Advance a single environment's episode counter and draw the episode's quantities.
+class TaskEnv(gym.Env):
+    """One episode of a task at a time: what every single environment shares.
 
-    A seed restarts the sequence; the first unseeded reset draws a key from ``np_random``.
-    Used by every single environment, so all of them sample episodes identically.
-    """
-    if seed is not None:
-        env._key, env._episode = int(seed), 0
-    elif env._key is None:
-        env._key, env._episode = seed_from_generator(env.np_random), 0
-    else:
-        env._episode += 1
-    return env.task.sample(uniforms_scalar(env._key, env._episode, env.task.random_slots))
+    Construction from a config, counter-based seeding, the observation and one generic
+    :meth:`step`: the task decides (:meth:`~visco_gym.tasks.base.Task.decide`), the
+    environment's backend measures (:meth:`measure`: the model's closed form, or a simulated
+    scene) and the task scores (:meth:`~visco_gym.tasks.base.Task.score`). Subclasses are
+    generated per task from its record (:func:`visco_gym.registration.register_task`).
 
-
-class AnalyticEnv(gym.Env):
-    """A task as a Gymnasium environment, computed analytically (one episode, Python floats).
-
-    ``config``: a YAML path or mapping (defaults in ``configs/envs/``); ``**overrides`` by
-    top-level or dotted key. ``info`` after a step carries the metrics G1-G3, survival, the
-    contact ages, time used, every reward term and ``action_clipped``.
+    Parameters
+    ----------
+    config : str, pathlib.Path, mapping or None
+        Task config: a YAML path or mapping (defaults in ``configs/envs/``).
+    render_mode : str or None
+        One of ``metadata["render_modes"]``, or None.
+    **overrides
+        Config values by top-level or dotted key.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
-    task_class: type = PreloadTask
+    task_spec: ClassVar[TaskSpec]
+    simulated: ClassVar[bool] = False
 
     def __init__(self, config=None, render_mode=None, **overrides):
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        modes = type(self).metadata["render_modes"]  # all the class has (a display may lack)
+        if render_mode is not None and render_mode not in modes:
+            names = [repr(m) for m in [None, *modes]]
+            allowed = names[0] if len(names) == 1 else f"{', '.join(names[:-1])} or {names[-1]}"
+            raise ValueError(f"render_mode must be {allowed}, got {render_mode!r}")
         self.render_mode = render_mode
-        self.task = self.task_class(config, **overrides)
+        self.task = self.task_spec.make_task(config, **overrides)
         self.observation_space = self.task.observation_space
         self.action_space = self.task.action_space
         self._key: int | None = None
         self._episode = -1
         self._params: dict | None = None
         self._state: dict | None = None
-        self._shown: tuple | None = None  # (params, state, last step info) for render()
+        self._episode_obs: list = []
 
-    def frame(self, params: dict, state: dict, info: dict | None) -> np.ndarray:
-        """A schematic RGB frame of an episode (see :mod:`visco_gym.envs.schematic`)."""
-        raise NotImplementedError
+    # --- the episode ----------------------------------------------------------------------------
+    @property
+    def params(self) -> dict | None:
+        """The episode's parameters (the task's record), None between episodes."""
+        return self._params
 
-    def render(self):
-        if self.render_mode is None:
-            return None
-        if self._shown is None:
-            raise RuntimeError("call reset() before render()")
-        return self.frame(*self._shown)
+    @property
+    def state(self) -> dict | None:
+        """The task's state in the episode under way (None before the first reset)."""
+        return self._state
+
+    def next_episode(self, seed: int | None) -> dict:
+        """Advance the episode counter and draw the next episode's parameters.
+
+        A seed restarts the sequence; the first unseeded reset draws a key from ``np_random``.
+        Every single environment samples episodes this way, so analytic and simulated
+        environments seeded alike play the same tasks.
+        """
+        if seed is not None:
+            self._key, self._episode = int(seed), 0
+        elif self._key is None:
+            self._key, self._episode = seed_from_generator(self.np_random), 0
+        else:
+            self._episode += 1
+        u = uniforms_scalar(self._key, self._episode, self.task.random_slots)
+        return self.task.sample(u)
 
     def _observation(self) -> np.ndarray:
         # Values lie in [-1, 1] up to float64 rounding, which the float32 cast absorbs.
         progress = self.task.observe_state(self._state, SCALAR)
         return np.array(progress + self._episode_obs, dtype=np.float32)
 
+    def begin(self, params: dict) -> None:
+        """Start an episode in the backend (nothing to do for the analytic model)."""
+
+    def measure(self, decision: dict) -> dict:
+        """Measure the grasp a decision leaves: here the model's closed form."""
+        return self.task.measure(self._params, decision, SCALAR)
+
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start the next episode (``seed`` restarts the sequence of tasks)."""
         super().reset(seed=seed)
-        self._params = next_episode(self, seed)
+        self._params = self.next_episode(seed)
         self._state = self.task.initial_state(self._params, SCALAR)
         self._episode_obs = self.task.observe_episode(self._params, SCALAR)
-        self._shown = (self._params, self._state, None)
+        self._last_info: dict | None = None
+        self.begin(self._params)
         self._obs = self._observation()
-        return self._obs, {"task": _public(self._params)}
+        return self._obs.copy(), {"task": dict(self._params)}
 
     def step(self, action):
-        if self._params is None:
+        """Take one decision: the task decides, the backend measures, the task scores."""
+        params = self._params
+        if params is None:
             raise RuntimeError("call reset() before step()")
         unit, clipped = check_action(action, self.action_space)
-        state, reward, terminated, truncated, info = self.task.transition(
-            self._params, self._state, unit, SCALAR
-        )
+        task = self.task
+        decision = task.decide(params, self._state, unit, SCALAR)
+        measured = self.measure(decision)
+        state, reward, terminated, truncated, info = task.score(params, decision, measured, SCALAR)
         info["action_clipped"] = bool(clipped)
-        self._shown = (self._params, state, info)
-        self._state = state
+        self._state, self._last_info = state, info
         if len(self._obs) > len(self._episode_obs):  # the observation shows progress
             self._obs = self._observation()
         if terminated or truncated:
             self._params = None  # a finished episode takes no more steps
-        obs = self._obs.copy()  # callers may keep and modify what they are given
-        return obs, float(reward), bool(terminated), bool(truncated), info
+        return self._obs.copy(), float(reward), bool(terminated), bool(truncated), info
 
 
-def _public(params: dict) -> dict:
-    """An episode's quantities without the task's private cached values."""
-    return {k: v for k, v in params.items() if not k.startswith("_")}
+class AnalyticEnv(TaskEnv):
+    """A task as a Gymnasium environment, computed analytically (one episode, Python floats).
+
+    ``info`` after a step carries the metrics G1-G3, survival, the contact ages, time used,
+    every reward term and ``action_clipped``.
+    """
+
+    def __init__(self, config=None, render_mode=None, **overrides):
+        super().__init__(config, render_mode, **overrides)
+        self._frame = self.task_spec.part("frame")
+        self._shown: tuple | None = None  # (params, state, last step info) for render()
+
+    def begin(self, params: dict) -> None:
+        """Show the episode's start."""
+        self._shown = (params, self._state, None)
+
+    def step(self, action):
+        """Take one decision (see :meth:`TaskEnv.step`)."""
+        params = self._params
+        out = super().step(action)
+        self._shown = (params, self._state, self._last_info)
+        return out
+
+    def render(self):
+        """Return a schematic RGB frame of the episode (``render_mode="rgb_array"``)."""
+        if self.render_mode is None:
+            return None
+        if self._shown is None:
+            raise RuntimeError("call reset() before render()")
+        return self._frame(self.task, *self._shown)
 
 
 def _stack_info(info: dict, num_envs: int, mask: np.ndarray) -> dict:
@@ -158,7 +212,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
-    task_class: type = PreloadTask
+    task_spec: ClassVar[TaskSpec]
 
     def __init__(
         self,
@@ -187,7 +241,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self.metadata = {**self.metadata, "autoreset_mode": mode}
         self.autoreset_mode = mode
         self.num_envs = int(num_envs)
-        self.task = self.task_class(config, **overrides)
+        self.task = self.task_spec.make_task(config, **overrides)
         self.single_observation_space = self.task.observation_space
         self.single_action_space = self.task.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -252,7 +306,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._state = {k: np.broadcast_to(v, (self.num_envs,)).copy() for k, v in state.items()}
         self._episode_obs = self._episode_observation(self._params)
         self._autoreset[:] = False
-        return self._observation(), {"task": _public(self._params)}
+        return self._observation(), {"task": dict(self._params)}
 
     def step(self, actions):
         if self._params is None:
@@ -294,34 +348,3 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
 
     def close(self, **kwargs: Any) -> None:
         self._params = None
-
-
-class PreloadAnalyticEnv(AnalyticEnv):
-    """``visco_gym/PreloadAnalytic-v0``: when to lift, where to grasp, how hard (docs/envs.md)."""
-
-    task_class = PreloadTask
-
-    def frame(self, params, state, info):
-        return preload_frame(params, info, self.task.reference)
-
-
-class PreloadAnalyticVectorEnv(AnalyticVectorEnv):
-    """Native vector version of :class:`PreloadAnalyticEnv`."""
-
-    task_class = PreloadTask
-
-
-class RegraspAnalyticEnv(AnalyticEnv):
-    """``visco_gym/RegraspAnalytic-v0``: keep, move or lift as the best angle drifts."""
-
-    task_class = RegraspTask
-
-    def frame(self, params, state, info):
-        theta = self.task.theta(state["theta_index"], SCALAR)
-        return regrasp_frame(params, theta, info, self.task.reference)
-
-
-class RegraspAnalyticVectorEnv(AnalyticVectorEnv):
-    """Native vector version of :class:`RegraspAnalyticEnv`."""
-
-    task_class = RegraspTask

@@ -87,3 +87,13 @@ def regrasp_frame(params: dict, theta: float, result: dict | None, reference) ->
         canvas.arrow(params["direction"])
         canvas.bars([result[k] / r for k, r in zip(("G1", "G2", "G3"), reference, strict=True)])
     return canvas.image
+
+
+def preload_schematic(task, params: dict, state: dict, info: dict | None) -> np.ndarray:
+    """The Preload record's renderer: :func:`preload_frame` with the task's reference grasp."""
+    return preload_frame(params, info, task.reference)
+
+
+def regrasp_schematic(task, params: dict, state: dict, info: dict | None) -> np.ndarray:
+    """The Regrasp record's renderer: :func:`regrasp_frame` at the state's angle."""
+    return regrasp_frame(params, float(task.theta(state["theta_index"])), info, task.reference)

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _checks
-from ._backend import NUMPY
+from .backend import NUMPY
 from .material import Material
 
 
@@ -128,7 +128,7 @@ def contact_stiffness(
     def g_of(age: np.ndarray) -> np.ndarray:
         key = id(age)
         if key not in cache:
-            cache[key] = material._g(age / gamma, creep)
+            cache[key] = material.g_kernel(age / gamma, creep)
         return cache[key]
 
     if t_t is not t_n and np.array_equal(t_t, t_n):

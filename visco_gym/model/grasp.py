@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _checks
-from ._backend import NUMPY, SCALAR
+from .backend import NUMPY, SCALAR
 
 
 def _unit_normals(normals: np.ndarray, dim: int) -> np.ndarray:
@@ -88,7 +88,7 @@ def planar_entries(contacts, xp=NUMPY) -> PlanarEntries:
     """
     k00 = k01 = k02 = k11 = k12 = k22 = 0.0
     for x, z, nx, nz, k_n, k_t, k_m in contacts:
-        if _is_zero(nz):  # a contact normal along +-x (parallel jaws): half the products vanish
+        if is_zero(nz):  # a contact normal along +-x (parallel jaws): half the products vanish
             l_n, l_t = nx * z, -(nx * x)
             kn_nx, kt_nx = k_n * nx, k_t * nx
             k00 = k00 + kn_nx * nx
@@ -203,9 +203,12 @@ def planar_metrics(entries: PlanarEntries, pivots=None, xp=NUMPY):
     return g1, g2, xp.divide_or_inf(xp.sqrt(det_ff), k_mm)
 
 
-def _is_zero(value) -> bool:
+def is_zero(value) -> bool:
     """True for a plain number equal to 0 (a structural zero); arrays are never skipped."""
     return isinstance(value, int | float) and value == 0
+
+
+_is_zero = is_zero  # the name before 0.2
 
 
 def planar_solve(entries: PlanarEntries, *wrenches, xp=NUMPY):
@@ -237,7 +240,7 @@ def planar_solve(entries: PlanarEntries, *wrenches, xp=NUMPY):
         terms = [
             (col, wi * inv_det)
             for col, wi in zip(zip(*adjugate, strict=True), w, strict=True)
-            if not _is_zero(wi)
+            if not is_zero(wi)
         ]
         out.append(tuple(sum(col[r] * s for col, s in terms) for r in range(3)))
     return out[0] if len(out) == 1 else out

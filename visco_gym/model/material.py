@@ -31,7 +31,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import _checks
-from ._backend import NUMPY
+from .backend import NUMPY
 
 
 class KelvinChain(NamedTuple):
@@ -328,16 +328,28 @@ class Material:
         """
         creep = _checks.creep_definition(creep)
         t = _checks.non_negative("t", t)
-        return self._g(t, creep)
+        return self.g_kernel(t, creep)
 
-    def _g(self, t, creep: str, xp=NUMPY):
-        """Kernel of :meth:`g` on validated ages, for either backend."""
+    def g_kernel(self, t, creep: str, xp=NUMPY):
+        """Return :meth:`g` without validation, on either backend (the environments' hot path).
+
+        Parameters
+        ----------
+        t : float or numpy.ndarray
+            Ages (s), already known to be finite and >= 0.
+        creep : {"exact", "paper"}
+            Creep-modulus definition, already validated.
+        xp : backend
+            :data:`~visco_gym.model.backend.NUMPY` for arrays, ``SCALAR`` for Python floats.
+        """
         if self.is_elastic:
             return xp.ones_like(t)
         compliance = self._compliance(t, xp)
         if creep == "exact":
             return (1.0 / self.e_glassy) / compliance
         return xp.where(t == 0.0, 1.0, 1.0 / (1.0 + self.e_inf * compliance))
+
+    _g = g_kernel  # the name before 0.2
 
     def creep_modulus(self, t, creep: str = "exact") -> np.ndarray:
         """Creep modulus ``E(t) = E_0 g(t)`` (Eq. 9), Pa; ``E_0`` as :meth:`initial_modulus`."""

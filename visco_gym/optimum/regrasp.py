@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model._backend import NUMPY
+from ..model.backend import NUMPY
 from ..tasks import common
 from ..tasks.regrasp import KEEP, LIFT, REGRASP, RegraspTask
 

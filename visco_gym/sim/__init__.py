@@ -1,10 +1,15 @@
-"""PyBullet layer: a world that owns its client, grippers built in code, viscoelastic pads.
+"""The simulation layer: backend-neutral phase logic and scenes, and the PyBullet backend.
 
-Only this package imports pybullet; the model (:mod:`visco_gym.model`) stays a pure layer beside it.
+- :mod:`visco_gym.sim.backend`: the boundary (:class:`~visco_gym.sim.backend.Backend`), written
+  so that another physics engine can be added beside PyBullet without touching the phase logic;
+- :mod:`visco_gym.sim.episode`: one grasp episode's phases, clocks, fast-forward and
+  measurements; :mod:`visco_gym.sim.scene`: the scene base the tasks' scenes derive from;
+- :mod:`visco_gym.sim.pybullet`: the only code that imports ``pybullet``.
+
+The model (:mod:`visco_gym.model`) stays a pure layer beside it.
 """
 
-from .gripper import FingerSpec, Gripper, build_gripper, tangent_pair
-from .pads import PadController
-from .simulator import Simulator
+from .gripper import FingerSpec, Gripper, tangent_pair
+from .pybullet import PadController, Simulator, build_gripper
 
 __all__ = ["FingerSpec", "Gripper", "PadController", "Simulator", "build_gripper", "tangent_pair"]

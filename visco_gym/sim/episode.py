@@ -27,13 +27,13 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-import pybullet
 
-from ..model._backend import SCALAR
+from ..constants import GRAVITY
+from ..model.backend import SCALAR
 from ..model.grasp import planar_entries, planar_metrics, planar_solve
+from ..tasks.base import StiffnessLaw
+from .backend import Backend
 from .gripper import Gripper
-from .pads import PadController
-from .simulator import GRAVITY, Simulator
 
 DROP_DISTANCE = 0.005  # m: an object this far below where the gripper took it has slipped out
 MOTOR_UPDATE_STEPS = 10  # physics steps between updates of the motors' targets
@@ -43,9 +43,6 @@ MIN_JUMP = 0.09  # s: shorter holds are stepped
 SLIP_DISTANCE = 2e-4  # m
 SLIP_CHECK_TIME = 0.002  # s
 
-# stiffness(forces (n, pads) N, t_n (n,) s, t_t (n,) s) -> (K_n, K_t, K_m), each (n, pads)
-StiffnessLaw = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple]
-
 
 class GraspEpisode:
     """Phases of one episode in ``sim``: close, hold, lift, move, perturb, pull, measure.
@@ -53,9 +50,10 @@ class GraspEpisode:
     Parameters
     ----------
     sim, gripper, obj
-        The world (rebuilt for this episode), the gripper in it and the object's body id.
+        The world (rebuilt for this episode; any :class:`~visco_gym.sim.backend.Backend`), the
+        gripper in it and the object's body id.
     stiffness
-        The task's contact law per pad (see ``StiffnessLaw``).
+        The task's contact law per pad (:meth:`~visco_gym.tasks.base.Task.contact_law`).
     forces
         Grasp force of each finger, N.
     mass
@@ -68,7 +66,7 @@ class GraspEpisode:
 
     def __init__(
         self,
-        sim: Simulator,
+        sim: Backend,
         gripper: Gripper,
         obj: int,
         stiffness: StiffnessLaw,
@@ -84,10 +82,9 @@ class GraspEpisode:
         self.mass = float(mass)
         self.fast_forward = bool(fast_forward)
         self.record = record
-        self.control = PadController(sim.client, gripper)
-        self.cid = sim.client._client
+        self.control = sim.pad_controller(gripper)
         self.dt = sim.dt
-        self.palm_start = np.array(sim.client.getBasePositionAndOrientation(gripper.body)[0])
+        self.palm_start = sim.body_position(gripper.body)
         self.arm_angles = np.zeros(len(gripper.fingers))
         self.control.hold_arms(self.arm_angles)
         self.lift_target: Callable[[float], float] = lambda t: 0.0
@@ -111,13 +108,13 @@ class GraspEpisode:
 
     def in_hand(self) -> np.ndarray:
         """Object position relative to the palm (m)."""
-        c = self.sim.client
-        palm_z = c.getJointState(self.gripper.body, self.gripper.lift)[0]
-        position = np.array(c.getBasePositionAndOrientation(self.obj)[0])
+        palm_z = self.sim.joint_position(self.gripper.body, self.gripper.lift)
+        position = self.sim.body_position(self.obj)
         return position - self.palm_start - np.array([0.0, 0.0, palm_z])
 
     def orientation(self) -> np.ndarray:
-        return np.array(self.sim.client.getBasePositionAndOrientation(self.obj)[1])
+        """Object orientation quaternion (x, y, z, w)."""
+        return self.sim.pose(self.object_name)[1]
 
     def sag(self, position: np.ndarray | None = None, since_lift: bool = False) -> float:
         """Downward in-hand displacement (m) since the grasp was taken or the lift began.
@@ -177,7 +174,7 @@ class GraspEpisode:
         else:
             forces = np.broadcast_to(target, (n, len(target)))
         gains = self.control.gains(*self._stiffness(forces, times))
-        control, cid = self.control, self.cid
+        control = self.control
         torqued = list(range(len(self.forces))) if ramp else list(torqued)
         if torqued and not ramp:
             control.release_fingers(torqued)
@@ -185,7 +182,7 @@ class GraspEpisode:
         held = [p for p in range(len(self.forces)) if p not in torqued]
         # the torqued fingers' forces at every step
         finger_forces = forces[:, torqued].tolist() if ramp else [target[torqued].tolist()] * n
-        step = pybullet.stepSimulation
+        step = self.sim.step_function()
         every, on_frame = self.sim.frame_hook or (0, None)
         first = self.steps
         for i, t in enumerate(times.tolist()):
@@ -202,7 +199,7 @@ class GraspEpisode:
             apply(gains[i], finger_forces[i])
             if push is not None:
                 self.sim.push(self.object_name, push(t))
-            step(physicsClientId=cid)
+            step()
             if self.record:
                 self._times.append(t + self.dt)
                 self._sag.append(self.sag())
@@ -218,17 +215,17 @@ class GraspEpisode:
 
     def _contacts(self):
         """Touching pads: ``[(pad, position rel. centre (3,), inward normal (x, z), N)]``."""
-        client = self.sim.client
-        centre = np.array(client.getBasePositionAndOrientation(self.obj)[0])
+        sim = self.sim
+        centre = sim.body_position(self.obj)
         out = []
         for p, link in enumerate(self.gripper.pad_links):
-            points = client.getContactPoints(self.gripper.body, self.obj, link, -1)
-            f = np.array([point[9] for point in points])
+            points = sim.contacts(self.gripper.body, self.obj, link)
+            f = np.array([point[2] for point in points])
             if len(points) == 0 or f.sum() <= 0:
                 continue
             weights = f / f.sum()
-            position = (weights[:, None] * np.array([pt[6] for pt in points])).sum(axis=0)
-            normal = -(weights[:, None] * np.array([pt[7] for pt in points])).sum(axis=0)
+            position = (weights[:, None] * np.array([pt[0] for pt in points])).sum(axis=0)
+            normal = -(weights[:, None] * np.array([pt[1] for pt in points])).sum(axis=0)
             normal_xz = np.array([normal[0], normal[2]]) / math.hypot(normal[0], normal[2])
             out.append((p, position - centre, normal_xz, float(f.sum())))
         return out
@@ -247,8 +244,8 @@ class GraspEpisode:
         (before it, the support carries the loads and it stays). Each held finger advances by
         its creep feed-forward, and each pad moves with the object at its contact.
         """
-        c, g = self.sim.client, self.gripper
-        now = self.sim.time
+        sim, g = self.sim, self.gripper
+        now = sim.time
         forces = self.forces[None, :]
         old = [k[0] for k in self._stiffness(forces, np.array([now]))]
         new = [k[0] for k in self._stiffness(forces, np.array([now + duration]))]
@@ -268,18 +265,12 @@ class GraspEpisode:
             u = np.array([d[0] + d[2] * r[2], 0.0, d[1] - d[2] * r[0]])  # the contact's motion
             dq = np.array([u @ normal - advance[p], u @ t1, u @ t2, 0.0])
             for joint, value in zip(g.pad_joints[4 * p : 4 * p + 4], q[p] + dq, strict=True):
-                c.resetJointState(g.body, joint, float(value), 0.0)
+                sim.set_joint(g.body, joint, value)
             finger = g.fingers[p]
-            c.resetJointState(g.body, finger, c.getJointState(g.body, finger)[0] + advance[p], 0.0)
-        position, orientation = c.getBasePositionAndOrientation(self.obj)
-        turn = pybullet.getQuaternionFromAxisAngle([0.0, 1.0, 0.0], float(d[2]))
-        _, orientation = pybullet.multiplyTransforms([0, 0, 0], turn, [0, 0, 0], orientation)
-        c.resetBasePositionAndOrientation(
-            self.obj, np.add(position, (d[0], 0.0, d[1])).tolist(), orientation
-        )
-        c.resetBaseVelocity(self.obj, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
-        c.resetJointState(g.body, g.lift, c.getJointState(g.body, g.lift)[0], 0.0)
-        self.sim.time = now + duration
+            sim.set_joint(g.body, finger, sim.joint_position(g.body, finger) + advance[p])
+        sim.move_body(self.obj, (d[0], 0.0, d[1]), turn_y=float(d[2]))
+        sim.set_joint(g.body, g.lift, sim.joint_position(g.body, g.lift))
+        sim.time = now + duration
 
     def reseat(self, pads) -> None:
         """Fresh contacts for ``pads`` (indices): their tangential and torsion springs unloaded.
@@ -287,20 +278,20 @@ class GraspEpisode:
         What a fingertip that has slid into place and presses again starts from: the contact
         forms anew where the pad now is.
         """
-        c, g = self.sim.client, self.gripper
+        g = self.gripper
         for p in pads:
             for joint in g.pad_joints[4 * p + 1 : 4 * p + 4]:
-                c.resetJointState(g.body, joint, 0.0, 0.0)
+                self.sim.set_joint(g.body, joint, 0.0)
 
     def correct_forces(self) -> None:
         """Move every finger at once to where its pad's spring gives its grasp force, and hold.
 
         The start ``t_0`` of the creep feed-forward.
         """
-        c, g = self.sim.client, self.gripper
+        g = self.gripper
         q, _ = self.control.pad_state()
         k_n = self._stiffness(self.forces[None, :], np.array([self.sim.time]))[0][0]
-        self.hold_targets = np.array([c.getJointState(g.body, j)[0] for j in g.fingers])
+        self.hold_targets = np.array([self.sim.joint_position(g.body, j) for j in g.fingers])
         self.hold_targets += (self.forces - k_n * np.abs(q[:, 0])) / k_n
         self.reference_k_n = np.array(k_n, dtype=float)
         self.control.hold_fingers(self.hold_targets)
@@ -386,10 +377,8 @@ class GraspEpisode:
 
     def pad_offsets(self) -> np.ndarray:
         """Object position relative to each pad link (m), shape (pads, 3)."""
-        c = self.sim.client
-        position = np.array(c.getBasePositionAndOrientation(self.obj)[0])
-        pads = c.getLinkStates(self.gripper.body, self.gripper.pad_links)
-        return position - np.array([p[4] for p in pads])
+        position = self.sim.body_position(self.obj)
+        return position - self.sim.link_positions(self.gripper.body, self.gripper.pad_links)
 
     def measure(self) -> dict:
         """G1-G3 of the grasp the simulation holds: contacts from PyBullet, K from the model.
@@ -410,20 +399,6 @@ class GraspEpisode:
         k = [x[0] for x in self.stiffness(np.maximum(forces, 1e-9)[None, :], t_n, t_t)]
         g1, g2, g3 = planar_metrics(self._grasp_entries(contacts, *k), xp=SCALAR)
         return {**state, "G1": g1, "G2": g2, "G3": g3, "held": True}
-
-
-class Scene:
-    """A task played out in its own :class:`Simulator` (time step and fast-forward from the
-    task's ``timing`` config); ``close()`` disconnects it."""
-
-    def __init__(self, task, gui: bool = False):
-        self.task = task
-        timing = task.config["timing"]
-        self.sim = Simulator(dt=timing["physics_dt"], gui=gui)
-        self.fast_forward = bool(timing["fast_forward"])
-
-    def close(self) -> None:
-        self.sim.close()
 
 
 def _angle_between(q1: np.ndarray, q2: np.ndarray) -> float:

@@ -22,10 +22,11 @@ import math
 import numpy as np
 
 from ..assets import parallel_gripper
-from ..model._backend import NUMPY, SCALAR
+from ..model.backend import SCALAR
 from ..tasks.common import TORSION_FRICTION_FACTOR
 from ..tasks.preload import PreloadTask
-from .episode import GraspEpisode, Scene
+from .episode import GraspEpisode
+from .scene import Scene
 
 OBJECT_HALF_DEPTH = 0.03  # m, along y
 OBJECT_HALF_HEIGHT = 0.05  # m
@@ -37,11 +38,24 @@ TRANSIENT_TIME = 0.15  # s of the lift's transient, stepped before a fast-forwar
 
 
 class PreloadScene(Scene):
-    """Runs Preload episodes in its own :class:`Simulator`."""
+    """Runs Preload episodes in its own world (see :class:`~visco_gym.sim.scene.Scene`)."""
 
-    def __init__(self, task: PreloadTask, gui: bool = False):
-        super().__init__(task, gui)
+    def __init__(self, task: PreloadTask, gui: bool = False, preview: bool = False, **world):
+        super().__init__(task, gui, preview, **world)
         self.steps = 0  # physics steps taken in the last episode
+
+    # --- the scene API --------------------------------------------------------------------------
+    def reset(self, params: dict) -> None:
+        """Take the episode; its world is built when the decision (offset, force) is known."""
+        self.params = params
+        if self.preview:  # a world to render before the decision
+            self.build(params)
+
+    def play(self, decision: dict) -> dict:
+        """Play the episode's one decision (:meth:`run`)."""
+        if self.params is None:
+            raise RuntimeError("call reset() before play()")
+        return self.run(self.params, decision["preload"], decision["offset"], decision["force"])
 
     # --- an episode -----------------------------------------------------------------------------
     def build(self, params: dict, offset: float = 0.0, force: float = 5.0):
@@ -65,25 +79,19 @@ class PreloadScene(Scene):
         # the product of the two bodies' spinning frictions: 1 on the pads, the length here.
         *_, a = self.task.pad_stiffness(params, force, 0.0, 0.0, SCALAR)
         spinning = TORSION_FRICTION_FACTOR * params["friction"] * a
-        sim.client.changeDynamics(obj, -1, spinningFriction=spinning)
+        sim.set_spinning_friction(obj, -1, spinning)
         for link in gripper.pad_links:
-            sim.client.changeDynamics(gripper.body, link, spinningFriction=1.0)
+            sim.set_spinning_friction(gripper.body, link, 1.0)
         return obj, gripper
 
     def episode(self, params: dict, offset: float, force: float, record: bool = False):
         """A fresh world and a :class:`GraspEpisode` in it for one grasp of ``force`` N."""
         obj, gripper = self.build(params, offset, force)
-        task = self.task
-
-        def stiffness(forces, t_n, t_t):
-            k_n, k_t, k_m, _ = task.pad_stiffness(params, forces, t_n, t_t, NUMPY)
-            return k_n, k_t, k_m
-
         return GraspEpisode(
             self.sim,
             gripper,
             obj,
-            stiffness,
+            self.task.contact_law(params),
             [force, force],
             params["mass"],
             fast_forward=self.fast_forward,

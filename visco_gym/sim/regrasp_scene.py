@@ -24,14 +24,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pybullet
 
 from ..assets import APPROACH_GAP, three_finger_gripper
-from ..model._backend import NUMPY
+from ..model.backend import NUMPY
 from ..model.contact import contact_radius_from_g
 from ..tasks.common import TORSION_FRICTION_FACTOR
 from ..tasks.regrasp import RegraspTask
-from .episode import GraspEpisode, Scene
+from .episode import GraspEpisode
+from .scene import Scene
 
 PEDESTAL_HALF = 0.006  # m, half side of the square post under the sphere
 CLOSING_TIME = 0.05  # s to ramp the grasp forces
@@ -44,10 +44,10 @@ PLACE_SETTLE_TIME = 0.01  # s after placing them, before their forces are set
 
 
 class RegraspScene(Scene):
-    """Runs Regrasp episodes in its own :class:`Simulator`, one decision at a time."""
+    """Runs Regrasp episodes in its own world, one decision at a time (:class:`Scene`)."""
 
-    def __init__(self, task: RegraspTask, gui: bool = False):
-        super().__init__(task, gui)
+    def __init__(self, task: RegraspTask, gui: bool = False, preview: bool = False, **world):
+        super().__init__(task, gui, preview, **world)
         self.episode: GraspEpisode | None = None
         self.theta = self.theta0 = 0.0  # now, and where the arms were built (rad)
         self.move: dict | None = None  # the regrasp under way
@@ -64,6 +64,24 @@ class RegraspScene(Scene):
         f = params["force"]
         return np.array([2.0 * f * math.cos(theta), f, f])
 
+    # --- the scene API --------------------------------------------------------------------------
+    def reset(self, params: dict) -> None:
+        """A fresh world with the sphere grasped at the task's first angle (:meth:`start`)."""
+        self.params = params
+        self.start(params, float(self.task.thetas[self.task.initial_index]))
+
+    def play(self, decision: dict) -> dict:
+        """Play one decision interval of the task (:meth:`decide`)."""
+        if self.params is None:
+            raise RuntimeError("call reset() before play()")
+        return self.decide(
+            self.params,
+            decision["state"],
+            bool(decision["regrasp"]),
+            bool(decision["lift"]),
+            bool(decision["test"]),
+        )
+
     # --- an episode -----------------------------------------------------------------------------
     def start(self, params: dict, theta: float) -> GraspEpisode:
         """A fresh world: the sphere on its pedestal, grasped at ``theta`` and settled."""
@@ -72,10 +90,7 @@ class RegraspScene(Scene):
         r = params["radius"]
         sim.add_ground(friction=0.5)
         height = 2.0 * r  # of the pedestal's top
-        post = sim.client.createCollisionShape(
-            pybullet.GEOM_BOX, halfExtents=[PEDESTAL_HALF, PEDESTAL_HALF, height / 2]
-        )
-        sim.add("pedestal", sim.client.createMultiBody(0.0, post, -1, [0, 0, height / 2]))
+        sim.add_post("pedestal", [PEDESTAL_HALF, PEDESTAL_HALF, height / 2], [0, 0, height / 2])
         centre = (0.0, 0.0, height + r)
         obj = sim.add_sphere("object", r, params["mass"], centre, params["friction"])
         gripper = three_finger_gripper(sim, centre, r, theta, task.config["fingertip_radius"])
@@ -83,7 +98,7 @@ class RegraspScene(Scene):
         # Torsional friction of a soft contact, (3 pi / 16) mu a N (see the Preload scene).
         # Bullet multiplies the bodies' spinning frictions: the sphere carries the mean contact
         # radius and each pad its own as a multiple of it.
-        radius = task._elastic_contacts(params, NUMPY)[0]
+        radius = task.elastic_contacts(params, NUMPY)[0]
         a = [
             float(contact_radius_from_g(material, task.creep, f, radius, 1.0, NUMPY))
             for material, f in zip(
@@ -91,17 +106,12 @@ class RegraspScene(Scene):
             )
         ]
         a_mean = float(np.mean(a))
-        sim.client.changeDynamics(
-            obj, -1, spinningFriction=TORSION_FRICTION_FACTOR * params["friction"] * a_mean
-        )
+        sim.set_spinning_friction(obj, -1, TORSION_FRICTION_FACTOR * params["friction"] * a_mean)
         for link, a_i in zip(gripper.pad_links, a, strict=True):
-            sim.client.changeDynamics(gripper.body, link, spinningFriction=a_i / a_mean)
-
-        def stiffness(f, t_n, t_t):
-            return task.pad_stiffness(params, f, t_n, t_t, NUMPY)
+            sim.set_spinning_friction(gripper.body, link, a_i / a_mean)
 
         episode = GraspEpisode(
-            sim, gripper, obj, stiffness, forces, params["mass"], self.fast_forward
+            sim, gripper, obj, task.contact_law(params), forces, params["mass"], self.fast_forward
         )
         episode.close(CLOSING_TIME, SETTLE_TIME)
         self.episode, self.theta, self.theta0 = episode, theta, theta
@@ -182,7 +192,7 @@ class RegraspScene(Scene):
     def _place(self, theta: float) -> None:
         """Put fingertips 2-3 on the sphere at ``theta``, their pads' normal deflection kept."""
         ep = self.episode
-        c, g = ep.sim.client, ep.gripper
+        sim, g = ep.sim, ep.gripper
         turn = theta - self.theta0
         ep.arm_angles = np.array([0.0, turn, -turn])
         centre = ep.in_hand()  # the sphere's centre relative to the pivot (the palm)
@@ -192,10 +202,10 @@ class RegraspScene(Scene):
             u = np.array([-math.cos(theta), 0.0, sign * math.sin(theta)])  # pivot to contact
             along = float(u @ centre)
             reach = along + math.sqrt(max(along**2 - centre @ centre + r * r, 0.0))
-            c.resetJointState(g.body, g.arms[p], float(ep.arm_angles[p]), 0.0)
+            sim.set_joint(g.body, g.arms[p], ep.arm_angles[p])
             # the finger advances inward from its start; its pad's tip is pad_tip further in
             finger = self.reach - q[p, 0] - g.pad_tip - reach
-            c.resetJointState(g.body, g.fingers[p], float(finger), 0.0)
+            sim.set_joint(g.body, g.fingers[p], finger)
         ep.control.hold_arms(ep.arm_angles)
         ep.control.set_axes(g.pad_axes(ep.arm_angles))
         ep.reseat((1, 2))

@@ -1,9 +1,16 @@
 """Task definitions shared by every environment of a task: config schema, sampling, spaces,
-timeline, survival and reward (docs/envs.md)."""
+decisions, measurement and score (docs/envs.md), behind the interface of :mod:`.base`.
 
+``BUILTIN`` holds the records of the tasks that ship with visco-gym; ``import visco_gym``
+registers them. ``TASKS`` maps their names to their task classes (the table before 0.2).
+"""
+
+from . import preload, regrasp
+from .base import StiffnessLaw, Task, TaskSpec
 from .preload import PreloadTask
 from .regrasp import RegraspTask
 
-TASKS = {"preload": PreloadTask, "regrasp": RegraspTask}
+BUILTIN = (preload.SPEC, regrasp.SPEC)
+TASKS = {spec.name: spec.task for spec in BUILTIN}
 
-__all__ = ["TASKS", "PreloadTask", "RegraspTask"]
+__all__ = ["BUILTIN", "TASKS", "PreloadTask", "RegraspTask", "StiffnessLaw", "Task", "TaskSpec"]

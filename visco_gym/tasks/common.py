@@ -1,6 +1,6 @@
 """Pieces shared by the task definitions: scaling, quasi-static survival, reward weighting.
 
-All kernels take a backend ``xp`` (:data:`~visco_gym.model._backend.NUMPY` or ``SCALAR``) so the
+All kernels take a backend ``xp`` (:data:`~visco_gym.model.backend.NUMPY` or ``SCALAR``) so the
 same code serves the single environments (Python floats), the native vector environments and
 the analytic optimum (numpy arrays).
 """
@@ -11,11 +11,11 @@ import math
 
 import numpy as np
 
-from ..model._backend import NUMPY
-from ..model.grasp import _is_zero, planar_solve
+from ..constants import GRAVITY
+from ..model.backend import NUMPY
+from ..model.grasp import is_zero, planar_solve
 from .config import Param
 
-GRAVITY = 9.81  # m/s^2
 TORSION_FRICTION_FACTOR = 3.0 * math.pi / 16.0  # max friction torque / (mu F_n a), Hertz pressure
 
 
@@ -149,7 +149,7 @@ def _deformation(x, z, nx, nz, displacement):
     dx, dz, dtheta = displacement
     ux = dx + dtheta * z
     uz = dz - dtheta * x
-    if _is_zero(nz):  # normal along +-x
+    if is_zero(nz):  # normal along +-x
         return nx * ux, nx * uz, dtheta
     return nx * ux + nz * uz, nx * uz - nz * ux, dtheta
 

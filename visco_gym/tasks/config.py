@@ -79,7 +79,9 @@ def _check_leaf(key: str, value, param: Param):
             raise ValueError(f"config key {key!r}: expected true or false, got {value!r}")
         return value
     if kind == "str":
-        if value not in param.choices:
+        if not isinstance(value, str):
+            raise ValueError(f"config key {key!r}: expected text, got {value!r}")
+        if param.choices and value not in param.choices:
             raise ValueError(
                 f"config key {key!r}: must be one of {list(param.choices)}, got {value!r}"
             )

@@ -21,16 +21,19 @@ G3 and the moment a perturbation causes about the contacts.
 
 from __future__ import annotations
 
+from typing import TypedDict
+
 import numpy as np
 from gymnasium import spaces
 
 from ..model import Material
-from ..model._backend import NUMPY, SCALAR
+from ..model.backend import NUMPY, SCALAR
 from ..model.cases import two_finger
 from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
 from ..model.grasp import planar_entries, planar_metrics
 from . import common
-from .config import Param, resolve
+from .base import StepResult, Task, TaskSpec
+from .config import Param
 
 SCHEMA = {
     "material": common.material_param("fingertip material (preset or moduli)"),
@@ -95,7 +98,31 @@ ACTIONS = ("preload", "offset", "force")
 RANDOM_SLOTS = len(OBSERVED) + 2  # observed quantities, then perturbation direction and magnitude
 
 
-class PreloadTask:
+class PreloadParams(TypedDict):
+    """One Preload episode's drawn quantities (floats, or arrays over a batch); SI units."""
+
+    gamma: float  # viscosity coefficient of the pads (Eq. 11)
+    hold_time: float  # s
+    max_force: float  # N, P_max
+    half_width: float  # m
+    mass: float  # kg
+    friction: float
+    curvature: float  # 1/m
+    crush_force: float  # N
+    direction: float  # rad, of the perturbation in the grasp plane
+    magnitude: float  # N, of the perturbation
+
+
+class PreloadDecision(TypedDict):
+    """The episode's one decision, physical: preload ``t_p`` (s), offset ``X`` (m), ``F_n`` (N)."""
+
+    state: dict  # nothing evolves: the state stays empty
+    preload: float
+    offset: float
+    force: float
+
+
+class PreloadTask(Task):
     """Definition of the Preload task, shared by its analytic and simulated environments.
 
     ``PreloadTask(config=None, **overrides)``: ``config`` a YAML path or mapping (see
@@ -107,7 +134,7 @@ class PreloadTask:
     random_slots = RANDOM_SLOTS
 
     def __init__(self, config=None, **overrides):
-        self.config = resolve(SCHEMA, config, **overrides)
+        super().__init__(config, **overrides)
         cfg = self.config
         self.material = Material.from_dict(cfg["material"])
         self.creep = cfg["creep"]
@@ -138,8 +165,8 @@ class PreloadTask:
             )
 
     # --- episodes -------------------------------------------------------------------------------
-    def sample(self, u) -> dict:
-        """Episode parameters from ``RANDOM_SLOTS`` uniforms (floats, or arrays for a batch)."""
+    def sample(self, u) -> PreloadParams:
+        """Draw the episode parameters from ``RANDOM_SLOTS`` uniforms (floats, or arrays)."""
         params = common.draw_observed(self.observed, u)
         n = len(OBSERVED)
         params["direction"], params["magnitude"] = common.draw_perturbation(
@@ -160,30 +187,66 @@ class PreloadTask:
         return common.observe_quantities(self.observed, params, xp)
 
     def observe(self, params: dict, state: dict | None = None, xp=NUMPY) -> list:
+        """Return the observation: the episode entries (nothing changes within an episode)."""
         return self.observe_episode(params, xp)
 
-    def transition(self, params: dict, state: dict, unit_action, xp=NUMPY):
-        """The whole episode for one decision: ``(state, reward, terminated, truncated, info)``."""
+    def decide(self, params: dict, state: dict, unit_action, xp=NUMPY) -> PreloadDecision:
+        """Return the one decision of the episode: the physical preload, offset and force."""
         preload, offset, force = self.decode(unit_action)
-        info = self.outcome(params, preload, offset, force, xp)
-        info["preload"], info["offset"], info["force"] = preload, offset, force
-        return state, info["reward"], True, False, info
+        return {"state": state, "preload": preload, "offset": offset, "force": force}
+
+    def measure(self, params: dict, decision: dict, xp=NUMPY) -> dict:
+        """Return the analytic grasp at the test and the survival of the drawn perturbation.
+
+        :meth:`evaluate` at the decision, ``survived`` (the drawn magnitude inside the survived
+        interval) and the perturbation's ``displacement`` (m).
+        """
+        state = self.evaluate(
+            params, decision["preload"], decision["offset"], decision["force"], xp
+        )
+        p = params["magnitude"]
+        survived = (p >= state["survival_low"]) & (p <= state["survival_high"])
+        if xp is SCALAR:
+            survived = bool(survived)
+        state["survived"] = survived
+        state["displacement"] = p * state["unit_displacement"]
+        return state
+
+    def score(self, params: dict, decision: dict, measured: dict, xp=NUMPY) -> StepResult:
+        """Return the episode's end: every reward term of the measured grasp (one step ends it)."""
+        preload, force = decision["preload"], decision["force"]
+        info = dict(measured)
+        info.update(self.reward_terms(params, measured, preload, force, 1.0 * measured["survived"]))
+        info["survived"] = measured["survived"]
+        info["time_used"] = preload + params["hold_time"]
+        info["preload"], info["offset"], info["force"] = preload, decision["offset"], force
+        return decision["state"], info["reward"], True, False, info
 
     def decode(self, unit_action):
-        """Physical ``(t_p, X, F_n)`` of an action in [-1, 1]^3 (already checked and clipped)."""
+        """Return the physical ``(t_p, X, F_n)`` of an action in [-1, 1]^3 (checked, clipped)."""
         return tuple(common.from_unit(unit_action[i], b) for i, b in enumerate(self.action_bounds))
 
     # --- physics --------------------------------------------------------------------------------
-    def pad_stiffness(self, params: dict, force, t_n, t_t, xp=NUMPY):
-        """``(K_n, K_t, K_m, a)`` of each pad at ages ``t_n``, ``t_t`` (no torsional load, t_m = 0).
+    def contact_law(self, params: dict):
+        """Return the pads' law ``(forces, t_n, t_t) -> (K_n, K_t, K_m)`` of an episode."""
 
-        The task's one contact law, used by the analytic twin and by the simulated pads alike.
+        def law(forces, t_n, t_t):
+            k_n, k_t, k_m, _ = self.pad_stiffness(params, forces, t_n, t_t, NUMPY)
+            return k_n, k_t, k_m
+
+        return law
+
+    def pad_stiffness(self, params: dict, force, t_n, t_t, xp=NUMPY):
+        """Return ``(K_n, K_t, K_m, a)`` of a pad at ages ``t_n``, ``t_t`` (t_m = 0).
+
+        The task's one contact law, used by the analytic twin and by the simulated pads alike
+        (:meth:`contact_law`).
         """
         m, creep = self.material, self.creep
         gamma = params["gamma"]
         radius = 1.0 / (1.0 / self.config["fingertip_radius"] + params["curvature"])
-        g_n = m._g(t_n / gamma, creep, xp)
-        g_t = m._g(t_t / gamma, creep, xp)
+        g_n = m.g_kernel(t_n / gamma, creep, xp)
+        g_t = m.g_kernel(t_t / gamma, creep, xp)
         a = contact_radius_from_g(m, creep, force, radius, g_n, xp)
         return (*stiffness_from_contact_radius(m, creep, a, g_n, g_t, 1.0), a)
 
@@ -246,18 +309,9 @@ class PreloadTask:
         return terms
 
     def outcome(self, params: dict, preload, offset, force, xp=NUMPY) -> dict:
-        """One realized episode: state, survival of the drawn perturbation, reward terms."""
-        state = self.evaluate(params, preload, offset, force, xp)
-        p = params["magnitude"]
-        survived = (p >= state["survival_low"]) & (p <= state["survival_high"])
-        if xp is SCALAR:
-            survived = bool(survived)
-        terms = self.reward_terms(params, state, preload, force, 1.0 * survived)
-        state.update(terms)
-        state["survived"] = survived
-        state["displacement"] = p * state["unit_displacement"]
-        state["time_used"] = preload + params["hold_time"]
-        return state
+        """Return one realized episode: grasp, survival of the drawn perturbation, reward terms."""
+        decision = {"state": {}, "preload": preload, "offset": offset, "force": force}
+        return self.score(params, decision, self.measure(params, decision, xp), xp)[4]
 
     def expected_reward(
         self, params: dict, preload, offset, force, score_dropped=False
@@ -280,3 +334,42 @@ class PreloadTask:
         )
         terms = self.reward_terms(params, state, preload, force, prob.mean(axis=-1, keepdims=True))
         return terms["reward"][..., 0]
+
+
+SPEC = TaskSpec(
+    name="preload",
+    title="Preload",
+    task=PreloadTask,
+    module="visco_gym",
+    scene="visco_gym.sim.preload_scene:PreloadScene",
+    frame="visco_gym.envs.schematic:preload_schematic",
+    reference="visco_gym.policies.preload:optimum",
+    baselines="visco_gym.policies.preload:baselines",
+    best_heuristic="greedy",
+    plot_actions="visco_gym.policies.preload:plot_actions",
+    episode_keys=("G1", "G2", "G3", "preload", "offset", "force"),
+    evaluation_episodes=200,
+    description="""
+A two-finger parallel gripper grasps an object with flat-ish sides (paper §III-B): close to
+the grasp force at a contact offset with the object supported, preload, lift, hold for the
+episode's hold time, then a perturbation test of random direction and magnitude. A longer
+preload stiffens the lifted grasp at a cost per second; a larger force holds the weight by
+friction but can crush the object. Config: ``configs/envs/preload.yaml``; docs/envs.md.
+""",
+    observation="""
+``Box(-1, 1, (8,), float32)``: the episode's drawn quantities, normalized: gamma (log), hold
+time, P_max, half width, mass, friction, side curvature, crush force.
+""",
+    action="""
+``Box(-1, 1, (3,), float32)``: preload ``t_p``, offset ``X``, force ``F_n``, mapped linearly onto
+``action.preload``, ``action.offset``, ``action.force``. Out of bounds is clipped and flagged in
+``info["action_clipped"]``; NaN or inf is a ValueError.
+""",
+    rewards="""
+``metric + survival - time_cost - crush_cost``: ``sum_i w_i G_i / G_i_ref`` at the test, ``w_s``
+if the perturbation is survived, ``c_t t_p``, ``c_c max(0, F_n / F_crush - 1)^2``; every term in
+``info``. A grasp that cannot carry the weight drops the object at the lift and scores no metric.
+""",
+    episode_end="One step: the episode terminates after its single decision.",
+    version_history="v0: initial version (visco-gym 0.1).",
+)

@@ -32,16 +32,18 @@ Rewards: ``-c_t Δ`` per preload interval, ``-c_r`` per regrasp, and at the pert
 from __future__ import annotations
 
 import math
+from typing import TypedDict
 
 import numpy as np
 from gymnasium import spaces
 
 from ..model import Material
-from ..model._backend import NUMPY, SCALAR
+from ..model.backend import NUMPY, SCALAR
 from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
-from ..model.grasp import _is_zero, planar_entries, planar_metrics
+from ..model.grasp import is_zero, planar_entries, planar_metrics
 from . import common
-from .config import Param, resolve
+from .base import StepResult, Task, TaskSpec
+from .config import Param
 
 KEEP, REGRASP, LIFT = 0, 1, 2
 
@@ -132,7 +134,7 @@ def _steps(seconds: float, interval: float, key: str) -> int:
 
 
 def _is_one(value) -> bool:
-    return _is_zero(value - 1.0) if isinstance(value, int | float) else False
+    return is_zero(value - 1.0) if isinstance(value, int | float) else False
 
 
 def _where_needed(mask, compute, fill: dict, xp) -> dict:
@@ -163,7 +165,54 @@ def _where_needed(mask, compute, fill: dict, xp) -> dict:
     return out
 
 
-class RegraspTask:
+class RegraspParams(TypedDict):
+    """One Regrasp episode's quantities (floats, or arrays over a batch); SI units.
+
+    The drawn ones, then the contacts of the elastic fingertips 2-3 at the full force, which
+    are constant over an episode and so derived once when it is drawn.
+    """
+
+    gamma: float  # viscosity coefficient of fingertip 1 (Eq. 11)
+    force: float  # N, grasp force F of fingertips 2-3
+    radius: float  # m, sphere radius
+    mass: float  # kg
+    friction: float
+    max_force: float  # N, P_max
+    delay: float  # decision steps from the lift to the perturbation
+    direction: float  # rad
+    magnitude: float  # N
+    effective_radius: float  # m, 1 / (1/R_f + 1/r) of every contact
+    elastic_contact_radius: float  # m, a of fingertips 2-3
+    elastic_k_n: float  # N/m, fingertips 2-3
+    elastic_k_t: float  # N/m
+    elastic_k_m: float  # N m/rad
+
+
+class RegraspState(TypedDict):
+    """Where an episode stands, counted in decision steps (floats, or arrays over a batch)."""
+
+    step: float  # decisions taken
+    lifted: float  # 1.0 once lifted
+    lift_step: float  # the step of the lift
+    theta_index: float  # grid index of fingertips 2-3 now
+    move_left: float  # decisions until the move under way ends
+    target_index: float  # grid index the move goes to
+
+
+class RegraspDecision(TypedDict):
+    """What one decision did (:meth:`RegraspTask.decide`): a scene plays it."""
+
+    state: RegraspState  # after the interval
+    lift: float  # 1.0 where the lift begins
+    regrasp: float  # 1.0 where a move begins
+    arrived: float  # 1.0 where no move is under way at the interval's end
+    test: float  # 1.0 where the perturbation comes at the interval's end
+    regrasp_cost: float
+    time_cost: float
+    cost_reward: float  # the decision's costs, negated
+
+
+class RegraspTask(Task):
     """Definition of the Regrasp task, shared by its analytic and simulated environments."""
 
     name = "regrasp"
@@ -171,7 +220,8 @@ class RegraspTask:
     random_slots = RANDOM_SLOTS
 
     def __init__(self, config=None, **overrides):
-        self.config = cfg = resolve(SCHEMA, config, **overrides)
+        super().__init__(config, **overrides)
+        cfg = self.config
         self.material = Material.from_dict(cfg["material"])
         self.others = Material.elastic(cfg["others_modulus"], self.material.nu, "fingertips 2-3")
         self.creep = cfg["creep"]
@@ -220,7 +270,8 @@ class RegraspTask:
         self.reference = (state["G1"], state["G2"], state["G3"])
 
     # --- episodes -------------------------------------------------------------------------------
-    def sample(self, u) -> dict:
+    def sample(self, u) -> RegraspParams:
+        """Draw the episode from ``RANDOM_SLOTS`` uniforms; derive the elastic contacts."""
         params = common.draw_observed(self.observed, u)
         n_obs = len(OBSERVED)
         d_lo, d_hi = self.delay_steps
@@ -230,11 +281,20 @@ class RegraspTask:
             u[n_obs + 1], u[n_obs + 2], params["max_force"], self.config["perturbation"]
         )
         xp = SCALAR if isinstance(u[0], float) else NUMPY
-        radius, a_2, (k_n, k_t, k_m) = self._elastic_contacts(params, xp)
-        params.update({"_radius": radius, "_a_2": a_2, "_k_2n": k_n, "_k_2t": k_t, "_k_2m": k_m})
+        radius, a_2, (k_n, k_t, k_m) = self.elastic_contacts(params, xp)
+        params.update(
+            {
+                "effective_radius": radius,
+                "elastic_contact_radius": a_2,
+                "elastic_k_n": k_n,
+                "elastic_k_t": k_t,
+                "elastic_k_m": k_m,
+            }
+        )
         return params
 
-    def initial_state(self, params: dict, xp=NUMPY) -> dict:
+    def initial_state(self, params: dict, xp=NUMPY) -> RegraspState:
+        """Return the start: no decision taken, not lifted, at ``theta.initial``."""
         zero = 0.0 * params["gamma"]
         return {
             "step": zero,
@@ -304,16 +364,16 @@ class RegraspTask:
         r, gamma, mu = params["radius"], params["gamma"], params["friction"]
         m, creep = self.material, self.creep
         cos, sin = (xp.cos(theta), xp.sin(theta)) if cos_sin is None else cos_sin
-        radius, a_2, k2 = self._elastic_contacts(params, xp)
+        radius, a_2, k2 = self.elastic_contacts(params, xp)
         if not _is_one(force_fraction):  # a ~ F^(1/3): K_n, K_t ~ a, K_m ~ a^3
             scale = xp.cbrt(force_fraction)
             a_2, k2 = a_2 * scale, (k2[0] * scale, k2[1] * scale, k2[2] * scale**3)
         force = params["force"] * force_fraction
         force_1 = 2.0 * force * cos
         if xp is SCALAR:
-            g_n, g_t = m._g(t / gamma, creep, xp), m._g(t_lifted / gamma, creep, xp)
+            g_n, g_t = m.g_kernel(t / gamma, creep, xp), m.g_kernel(t_lifted / gamma, creep, xp)
         else:  # both ages in one pass
-            g_n, g_t = m._g(np.stack(np.broadcast_arrays(t, t_lifted)) / gamma, creep, xp)
+            g_n, g_t = m.g_kernel(np.stack(np.broadcast_arrays(t, t_lifted)) / gamma, creep, xp)
         a_1 = contact_radius_from_g(m, creep, force_1, radius, g_n, xp)
         k1 = stiffness_from_contact_radius(m, creep, a_1, g_n, g_t, g_t)
         contacts = (
@@ -323,16 +383,16 @@ class RegraspTask:
         )
         return planar_entries((c[:7] for c in contacts), xp), contacts
 
-    def _elastic_contacts(self, params: dict, xp):
+    def elastic_contacts(self, params: dict, xp):
         """Effective radius, contact radius and stiffness of fingertips 2-3 at the full force.
 
-        Constant over an episode; cached in ``params`` under private keys by :meth:`sample`.
+        Constant over an episode: :meth:`sample` derives them into the episode's parameters.
         """
-        if "_radius" in params:
+        if "effective_radius" in params:
             return (
-                params["_radius"],
-                params["_a_2"],
-                (params["_k_2n"], params["_k_2t"], params["_k_2m"]),
+                params["effective_radius"],
+                params["elastic_contact_radius"],
+                (params["elastic_k_n"], params["elastic_k_t"], params["elastic_k_m"]),
             )
         radius = 1.0 / (1.0 / self.config["fingertip_radius"] + 1.0 / params["radius"])
         a_2 = contact_radius_from_g(self.others, self.creep, params["force"], radius, 1.0, xp)
@@ -351,9 +411,9 @@ class RegraspTask:
         ``forces``, last axis the fingertip.
         """
         m, creep, gamma = self.material, self.creep, params["gamma"]
-        radius = self._elastic_contacts(params, xp)[0]
+        radius = self.elastic_contacts(params, xp)[0]
         forces = np.asarray(forces, dtype=float)
-        g_n, g_t = m._g(t_n / gamma, creep, xp), m._g(t_t / gamma, creep, xp)
+        g_n, g_t = m.g_kernel(t_n / gamma, creep, xp), m.g_kernel(t_t / gamma, creep, xp)
         a_1 = contact_radius_from_g(m, creep, forces[..., :1], radius, g_n, xp)
         k_1 = stiffness_from_contact_radius(m, creep, a_1, g_n, g_t, g_t)
         a_2 = contact_radius_from_g(self.others, creep, forces[..., 1:], radius, 1.0, xp)
@@ -395,10 +455,9 @@ class RegraspTask:
         return metric, self.config["reward"]["survival"] * survived
 
     # --- one decision ---------------------------------------------------------------------------
-    def transition(self, params: dict, state: dict, unit_action, xp=NUMPY):
-        """Apply one decision and advance Δ: ``(state, reward, terminated, truncated, info)``."""
+    def decide(self, params: dict, state: dict, unit_action, xp=NUMPY) -> RegraspDecision:
+        """Return what one decision does: the new state, the events of the interval, its costs."""
         cfg_r = self.config["reward"]
-        scalar = xp is SCALAR
         k, lifted, lift_step = state["step"], state["lifted"], state["lift_step"]
         index, move_left, target = state["theta_index"], state["move_left"], state["target_index"]
         free = 1.0 * (move_left <= 0)
@@ -410,22 +469,50 @@ class RegraspTask:
         regrasp = (
             free * (1.0 - lift) * (command == REGRASP) * (wanted != index) * (self.move_steps > 0)
         )
-        info = {"regrasp_cost": cfg_r["regrasp_cost"] * regrasp}
-        reward = -info["regrasp_cost"]
-
-        hold_fraction = self.config["regrasp"]["hold_fraction"]
+        regrasp_cost = cfg_r["regrasp_cost"] * regrasp
+        reward = -regrasp_cost
 
         lifted_next = lifted + lift
         lift_next = xp.where(lift > 0, k, lift_step)
         move_next = xp.where(regrasp > 0, 1.0 * self.move_steps, move_left)
         target_next = xp.where(regrasp > 0, wanted, target)
-        info["time_cost"] = cfg_r["time_cost"] * self.dt * (1.0 - lifted_next)
-        reward = reward - info["time_cost"]
+        time_cost = cfg_r["time_cost"] * self.dt * (1.0 - lifted_next)
+        reward = reward - time_cost
 
         k_next = k + 1.0
         move_next = xp.maximum(move_next - 1.0, 0.0)
         arrived = 1.0 * (move_next <= 0)
         index_next = xp.where(arrived > 0, target_next, index)
+        new_state = {
+            "step": k_next,
+            "lifted": lifted_next,
+            "lift_step": lift_next,
+            "theta_index": index_next,
+            "move_left": move_next,
+            "target_index": target_next,
+        }
+        return {
+            "state": new_state,
+            "lift": lift,
+            "regrasp": regrasp,
+            "arrived": arrived,
+            # the test comes at the interval's end, unless the object drops first
+            "test": lifted_next * (k_next - lift_next == params["delay"]),
+            "regrasp_cost": regrasp_cost,
+            "time_cost": time_cost,
+            "cost_reward": reward,
+        }
+
+    def measure(self, params: dict, decision: dict, xp=NUMPY) -> dict:
+        """Return the analytic grasp at the interval's end, a drop in a move, the test's outcome.
+
+        While fingertips 2-3 move after the lift, the weakened grasp must carry the weight or
+        the object drops; a test that comes draws survival from the grasp's survived interval.
+        """
+        state = decision["state"]
+        k_next, lift_next, lifted_next = state["step"], state["lift_step"], state["lifted"]
+        arrived = decision["arrived"]
+        hold_fraction = self.config["regrasp"]["hold_fraction"]
         fraction = 1.0 + (1.0 - arrived) * (hold_fraction - 1.0)  # weakened while moving
         since_lift = (k_next - lift_next) * lifted_next
 
@@ -437,17 +524,17 @@ class RegraspTask:
             None,
             fraction,
             xp,
-            cos_sin=self._trig(index_next, xp),
+            cos_sin=self._trig(state["theta_index"], xp),
         )
         g1, g2, g3 = planar_metrics(entries, xp=xp)
 
         # While fingertips 2-3 move after the lift, the weakened grasp must carry the weight.
         in_transit = lifted_next * (1.0 - arrived)
-        drop = 0.0 * k
-        if not scalar or in_transit:
+        drop = 0.0 * k_next
+        if xp is not SCALAR or in_transit:
             weight = (0.0, -params["mass"] * common.GRAVITY, 0.0)
             drop = in_transit * (1.0 - common.holds_load(entries, contacts, weight, xp))
-        event = (1.0 - drop) * lifted_next * (k_next - lift_next == params["delay"])
+        event = (1.0 - drop) * decision["test"]
 
         def test(pick):
             interval = self.survival(pick(params), pick(entries), pick(contacts), xp)
@@ -457,51 +544,102 @@ class RegraspTask:
             }
 
         survived = event * _where_needed(event, test, {"survived": 0.0}, xp)["survived"]
+        return {"G1": g1, "G2": g2, "G3": g3, "dropped": drop, "survived": survived}
+
+    def score(self, params: dict, decision: dict, measured: dict, xp=NUMPY) -> StepResult:
+        """Return the decision's reward: its costs, and the test reward where the test came.
+
+        Measured quantities beyond G1-G3, ``dropped`` and ``survived`` (a simulation's contact
+        ages, displacements, physics steps) pass through to ``info``.
+        """
+        state = decision["state"]
+        k_next, lift_next, lifted_next = state["step"], state["lift_step"], state["lifted"]
+        drop = 1.0 * measured["dropped"]
+        event = (1.0 - drop) * decision["test"]
+        survived = event * measured.get("survived", 0.0)
+        g1, g2, g3 = measured["G1"], measured["G2"], measured["G3"]
         metric, survival = self.test_reward({"G1": g1, "G2": g2, "G3": g3}, survived)
         metric = event * metric
-        reward = reward + metric + survival
+        reward = decision["cost_reward"] + metric + survival
+        terminated = 1.0 * ((event + drop) > 0)
+        t = k_next * self.dt
+        since_lift = (k_next - lift_next) * self.dt * lifted_next
+        info = {
+            "regrasp_cost": decision["regrasp_cost"],
+            "time_cost": decision["time_cost"],
+            "t_n": t,
+            "t_t": since_lift,
+            "t_m": since_lift,
+            "time_used": t,
+            "theta": self.theta(state["theta_index"], xp),
+            "lifted": lifted_next,
+            "regrasped": decision["regrasp"],
+        }
+        info.update(measured)  # a simulation's own ages and measurements win
         info.update(
             {
-                "G1": g1,
-                "G2": g2,
-                "G3": g3,
                 "survived": survived,
                 "metric": metric,
                 "survival": survival,
-            }
-        )
-        info["reward"] = reward
-        terminated = 1.0 * ((event + drop) > 0)
-        new_state = {
-            "step": k_next,
-            "lifted": lifted_next,
-            "lift_step": lift_next,
-            "theta_index": index_next,
-            "move_left": move_next,
-            "target_index": target_next,
-        }
-        t = k_next * self.dt
-        info.update(
-            {
-                "t_n": t,
-                "t_t": (k_next - lift_next) * self.dt * lifted_next,
-                "t_m": (k_next - lift_next) * self.dt * lifted_next,
-                "time_used": t,
-                "theta": self.theta(index_next, xp),
-                "lifted": lifted_next,
-                "regrasped": regrasp,
+                "reward": reward,
                 "dropped": drop,
                 "perturbed": event,
             }
         )
-        if scalar:
+        if xp is SCALAR:
             terminated = bool(terminated)
-            info = {
-                k: (
-                    bool(v)
-                    if k in ("survived", "lifted", "regrasped", "dropped", "perturbed")
-                    else v
-                )
-                for k, v in info.items()
-            }
-        return new_state, reward, terminated, False, info
+            for key in ("survived", "lifted", "regrasped", "dropped", "perturbed"):
+                info[key] = bool(info[key])
+        return state, reward, terminated, False, info
+
+    # --- physics for the simulated pads ---------------------------------------------------------
+    def contact_law(self, params: dict):
+        """Return the pads' law ``(forces, t_n, t_t) -> (K_n, K_t, K_m)`` of an episode."""
+
+        def law(forces, t_n, t_t):
+            return self.pad_stiffness(params, forces, t_n, t_t, NUMPY)
+
+        return law
+
+
+SPEC = TaskSpec(
+    name="regrasp",
+    title="Regrasp",
+    task=RegraspTask,
+    module="visco_gym",
+    scene="visco_gym.sim.regrasp_scene:RegraspScene",
+    frame="visco_gym.envs.schematic:regrasp_schematic",
+    reference="visco_gym.policies.regrasp:optimum",
+    baselines="visco_gym.policies.regrasp:baselines",
+    best_heuristic="never-regrasp",
+    plot_actions="visco_gym.policies.regrasp:plot_actions",
+    episode_keys=("G1", "G2", "G3"),
+    trace_keys={"thetas": "theta"},
+    training_rewards={"expected": "visco_gym.wrappers:ExpectedSurvival"},
+    evaluation_episodes=500,
+    description="""
+Three fingertips hold a sphere (paper §III-C, Fig. 10): fingertip 1 is viscoelastic, 2-3
+elastic; as fingertip 1 creeps, the angle that maximizes the grasp quality drifts away from
+pi/3. Every decision interval: keep, regrasp fingertips 2-3 to a grid angle (a move with a
+weakened grasp) or lift; the perturbation test comes a random number of decisions after the
+lift. Config: ``configs/envs/regrasp.yaml``; docs/envs.md.
+""",
+    observation="""
+``Box(-1, 1, (12,), float32)``: time since the start, lifted flag, time since the lift, current
+angle, remaining move time, target angle, then gamma (log), F, sphere radius, mass, friction,
+P_max (Markov: the optimal policy needs nothing else).
+""",
+    action="""
+``Box(-1, 1, (2,), float32)``: ``(command, angle)``; command < -1/3 keep, in [-1/3, 1/3] regrasp
+to the grid angle nearest ``angle`` (mapped onto ``theta.range``), > 1/3 lift.
+""",
+    rewards="""
+``-c_t Δ`` per decision before the lift, ``-c_r`` per regrasp, and at the test
+``sum_i w_i G_i / G_i_ref + w_s * survived``; every term in ``info``.
+""",
+    episode_end="""
+Terminates at the perturbation test, or when the object drops during a move after the lift.
+Never truncated (the lift is forced after ``timing.max_preload``).
+""",
+    version_history="v0: initial version (visco-gym 0.1).",
+)

@@ -1,4 +1,4 @@
-"""Viscoelastic pads in the simulation: joint forces from the creep model's stiffness.
+"""Viscoelastic pads in PyBullet: joint forces from the creep model's stiffness.
 
 Each pad has four compliant joints (normal, two tangential, torsion; see
 :mod:`visco_gym.sim.gripper`). Every physics step the controller reads their positions and
@@ -18,24 +18,36 @@ from __future__ import annotations
 import numpy as np
 import pybullet
 
-from .gripper import Gripper
-from .simulator import GRAVITY
+from ...constants import GRAVITY
+from ..gripper import Gripper
 
 
 class PadController:
-    """Control of a :class:`Gripper`: pad springs and fingers torqued, lift and arms held."""
+    """Control of a :class:`Gripper`: pad springs and fingers torqued, lift and arms held.
+
+    Parameters
+    ----------
+    sim : Simulator
+        The world the gripper was built in (or its ``client``, as before 0.2).
+    gripper : Gripper
+        The built gripper.
+    damping_ratio : float
+        Damping ratio of every pad joint.
+    pad_inertia : float
+        Moment of inertia (kg m^2) the torsion joint moves.
+    """
 
     def __init__(
         self,
-        client,
+        sim,
         gripper: Gripper,
         damping_ratio: float = 0.7,
         pad_inertia: float = 1e-7,
     ):
         if not damping_ratio >= 0:
             raise ValueError(f"damping_ratio must be >= 0, got {damping_ratio!r}")
-        self.client = client
-        self.client_id = client._client
+        # a Simulator, or (the form before 0.2) its PyBullet client
+        self.client_id = sim.client_id if hasattr(sim, "client_id") else sim._client
         self.gripper = gripper
         self.body = gripper.body
         self.damping_ratio = float(damping_ratio)

@@ -1,4 +1,4 @@
-"""A PyBullet world that owns its own physics client (no global state).
+"""A PyBullet world that owns its own physics client (no global state): the PyBullet backend.
 
 Each :class:`Simulator` connects its own client (``DIRECT`` headless, ``GUI`` for
 ``render_mode="human"``), keeps a name -> body id map of what it built, steps at a fixed time step
@@ -10,19 +10,19 @@ sleeping otherwise carry state from one episode into the next.
 
 from __future__ import annotations
 
-import os
-import sys
+import functools
 
 import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
 
-GRAVITY = 9.81
+from ...constants import GRAVITY
+from ..backend import display_available
+from ._quiet import quiet
 
+__all__ = ["GRAVITY", "Simulator", "display_available"]
 
-def display_available() -> bool:
-    """Whether PyBullet's GUI can open a window here (it aborts the process where it cannot)."""
-    return bool(os.environ.get("DISPLAY")) or not sys.platform.startswith("linux")
+OBJECT_COLOUR = [0.47, 0.59, 0.78, 1]
 
 
 class Simulator:
@@ -53,7 +53,9 @@ class Simulator:
                 "render_mode='human' needs a display (DISPLAY is not set); use 'rgb_array'"
             )
         mode = pybullet.GUI if gui else pybullet.DIRECT
-        self.client = bullet_client.BulletClient(connection_mode=mode)
+        with quiet():  # PyBullet prints argv[0]= on every connection
+            self.client = bullet_client.BulletClient(connection_mode=mode)
+        self.client_id: int = self.client._client  # the physics server this world talks to
         self.bodies: dict[str, int] = {}
         # (every n physics steps, callback(time)): lets a recorder take frames mid-episode
         self.frame_hook: tuple[int, object] | None = None
@@ -62,6 +64,7 @@ class Simulator:
     # --- lifecycle ------------------------------------------------------------------------------
     @property
     def connected(self) -> bool:
+        """Whether the world's physics client is still connected."""
         return self.client is not None and self.client.isConnected()
 
     def _require(self):
@@ -114,6 +117,7 @@ class Simulator:
         return body_id
 
     def add_ground(self, friction: float = 0.5) -> int:
+        """Add the ground plane (``"ground"``) with a friction coefficient."""
         c = self._require()
         ground = c.createMultiBody(0.0, c.createCollisionShape(pybullet.GEOM_PLANE))
         c.changeDynamics(ground, -1, lateralFriction=friction)
@@ -124,7 +128,7 @@ class Simulator:
         c = self._require()
         shape = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=list(half_extents))
         visual = c.createVisualShape(
-            pybullet.GEOM_BOX, halfExtents=list(half_extents), rgbaColor=[0.47, 0.59, 0.78, 1]
+            pybullet.GEOM_BOX, halfExtents=list(half_extents), rgbaColor=OBJECT_COLOUR
         )
         body = c.createMultiBody(mass, shape, visual, list(position))
         c.changeDynamics(
@@ -133,16 +137,37 @@ class Simulator:
         return self.add(name, body)
 
     def add_sphere(self, name: str, radius: float, mass: float, position, friction: float) -> int:
+        """A sphere (``radius`` m, ``mass`` kg) at ``position`` with a friction coefficient."""
         c = self._require()
         shape = c.createCollisionShape(pybullet.GEOM_SPHERE, radius=radius)
-        visual = c.createVisualShape(
-            pybullet.GEOM_SPHERE, radius=radius, rgbaColor=[0.47, 0.59, 0.78, 1]
-        )
+        visual = c.createVisualShape(pybullet.GEOM_SPHERE, radius=radius, rgbaColor=OBJECT_COLOUR)
         body = c.createMultiBody(mass, shape, visual, list(position))
         c.changeDynamics(
             body, -1, lateralFriction=friction, spinningFriction=0.0, rollingFriction=0.0
         )
         return self.add(name, body)
+
+    def add_post(self, name: str, half_extents, position) -> int:
+        """A static box without a visual (a support such as a pedestal) centred at ``position``."""
+        c = self._require()
+        shape = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=list(half_extents))
+        return self.add(name, c.createMultiBody(0.0, shape, -1, list(position)))
+
+    def build_gripper(self, palm_position, fingers, **options):
+        """Build a gripper (see :func:`~visco_gym.sim.pybullet.gripper.build_gripper`)."""
+        from .gripper import build_gripper
+
+        return build_gripper(self, palm_position, fingers, **options)
+
+    def pad_controller(self, gripper):
+        """The control of a built gripper (:class:`~visco_gym.sim.pybullet.pads.PadController`)."""
+        from .pads import PadController
+
+        return PadController(self, gripper)
+
+    def set_spinning_friction(self, body: int, link: int, value: float) -> None:
+        """Set a link's torsional (spinning) friction; Bullet multiplies the two bodies'."""
+        self._require().changeDynamics(body, link, spinningFriction=float(value))
 
     def only_touch(self, body: int, links, other: str) -> None:
         """Let the given links of ``body`` collide with body ``other`` only."""
@@ -164,12 +189,58 @@ class Simulator:
         position, _ = c.getBasePositionAndOrientation(body)
         c.applyExternalForce(body, -1, list(force), position, pybullet.WORLD_FRAME)
 
+    def joint_position(self, body: int, joint: int) -> float:
+        """A joint's position (m or rad)."""
+        return self._require().getJointState(body, joint)[0]
+
+    def set_joint(self, body: int, joint: int, position: float) -> None:
+        """Put a joint at ``position`` (m or rad) at rest (a kinematic move)."""
+        self._require().resetJointState(body, joint, float(position), 0.0)
+
+    def link_positions(self, body: int, links) -> np.ndarray:
+        """World positions (m) of the links' frames, shape (links, 3)."""
+        states = self._require().getLinkStates(body, list(links))
+        return np.array([state[4] for state in states])
+
+    def body_position(self, body: int) -> np.ndarray:
+        """World position (m) of a body's base, by id."""
+        return np.array(self._require().getBasePositionAndOrientation(body)[0])
+
+    def move_body(self, body: int, shift, turn_y: float = 0.0) -> None:
+        """Move a body's base by ``shift`` (m, world), turn it by ``turn_y`` rad about +y; at rest.
+
+        The turn composes with the body's orientation in the world frame.
+        """
+        c = self._require()
+        position, orientation = c.getBasePositionAndOrientation(body)
+        turn = pybullet.getQuaternionFromAxisAngle([0.0, 1.0, 0.0], float(turn_y))
+        _, orientation = pybullet.multiplyTransforms([0, 0, 0], turn, [0, 0, 0], orientation)
+        c.resetBasePositionAndOrientation(body, np.add(position, shift).tolist(), orientation)
+        c.resetBaseVelocity(body, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+
+    def contacts(self, body: int, other: int, link: int) -> list[tuple]:
+        """Contact points of ``body``'s link with ``other``'s base: ``(position, normal, force)``.
+
+        ``position`` (m) on ``other``, ``normal`` the unit normal from ``other`` towards
+        ``body``, ``force`` (N) the normal force.
+        """
+        points = self._require().getContactPoints(body, other, link, -1)
+        return [(point[6], point[7], point[9]) for point in points]
+
     # --- time -----------------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
+        """Step the physics ``n`` times and advance :attr:`time`."""
         c = self._require()
         for _ in range(n):
             c.stepSimulation()
         self.time += n * self.dt
+
+    def step_function(self):
+        """One physics step as a bound no-argument call, for per-step loops (no clock update).
+
+        PyBullet's module function with the client bound: the cheapest call it has.
+        """
+        return functools.partial(pybullet.stepSimulation, physicsClientId=self.client_id)
 
     # --- pictures -------------------------------------------------------------------------------
     def render_object(self, name: str = "gripper", **camera) -> np.ndarray:

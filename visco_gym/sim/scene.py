@@ -1,0 +1,85 @@
+"""The scene base: a task played out in a simulated world, one decision at a time.
+
+A scene owns its world (a :class:`~visco_gym.sim.backend.Backend`, PyBullet's by default) and
+turns the task's decisions into physics. Its API is what the simulated environments call:
+
+- ``reset(params)``: a fresh world for the episode ``params`` (the task's record);
+- ``play(decision) -> measured``: play one decision (:meth:`~visco_gym.tasks.base.Task.decide`)
+  and return what the simulated grasp did: ``G1``-``G3``, ``dropped``, ``survived`` where the
+  perturbation came, and whatever else the scene measures (ages, displacements, physics steps).
+  The task scores it (:meth:`~visco_gym.tasks.base.Task.score`): a scene computes no reward.
+"""
+
+from __future__ import annotations
+
+import abc
+
+import numpy as np
+
+from .backend import Backend, display_available
+
+__all__ = ["Scene", "display_available", "pybullet_world"]
+
+
+def pybullet_world(dt: float, gui: bool) -> Backend:
+    """Return a PyBullet world (the default backend), imported only when a scene needs it."""
+    from .pybullet import Simulator
+
+    return Simulator(dt=dt, gui=gui)
+
+
+class Scene(abc.ABC):
+    """A task played out in its own world; ``close()`` releases it.
+
+    Parameters
+    ----------
+    task : Task
+        The task (its ``timing`` config gives the physics step and the fast-forward).
+    gui : bool
+        Open a window (``render_mode="human"``).
+    preview : bool
+        Build the world at :meth:`reset` already, so that it can be rendered before the first
+        decision (environments that render ask for it).
+    world : callable
+        ``world(dt, gui) -> Backend``: the physics backend (PyBullet's by default).
+    """
+
+    def __init__(self, task, gui: bool = False, preview: bool = False, world=pybullet_world):
+        self.task = task
+        timing = task.config["timing"]
+        self.sim = world(timing["physics_dt"], gui)
+        self.fast_forward = bool(timing["fast_forward"])
+        self.preview = bool(preview)
+        self.params: dict | None = None
+
+    @abc.abstractmethod
+    def reset(self, params: dict) -> None:
+        """Start the episode ``params`` in a fresh world."""
+
+    @abc.abstractmethod
+    def play(self, decision: dict) -> dict:
+        """Play one decision of the task; return what the simulated grasp did."""
+
+    def render(self) -> np.ndarray:
+        """Return an RGB frame of the world, looking at the gripper."""
+        return self.sim.render_object("gripper")
+
+    def record(self, interval: float | None) -> list:
+        """Collect RGB frames every ``interval`` s of simulated time (None: stop).
+
+        Returns the list the frames go to, as ``(time s, frame)`` pairs.
+        """
+        if interval is None:
+            self.sim.frame_hook = None
+            return []
+        if not (isinstance(interval, float | int) and interval > 0):
+            raise ValueError(f"interval must be a time > 0 s, got {interval!r}")
+        frames: list = []
+        sim = self.sim
+        every = max(1, round(interval / sim.dt))
+        sim.frame_hook = (every, lambda t: frames.append((t, sim.render_object("gripper"))))
+        return frames
+
+    def close(self) -> None:
+        """Release the world."""
+        self.sim.close()

@@ -1,0 +1,44 @@
+"""Training-time wrappers (evaluation always uses the environment's own reward).
+
+:class:`ExpectedSurvival` replaces, at the perturbation test of an analytic Regrasp episode,
+the drawn survival outcome (0 or ``w_s``) by its expectation over the perturbation's
+directions and magnitudes, which the model gives exactly. The expected return of every policy
+is unchanged, so is the optimal policy, but the return's variance falls a lot: the survival
+term is the noisiest part of the reward (a Bernoulli outcome worth about as much as all the
+metric terms together). The Regrasp record offers it as the training reward ``"expected"``.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from .optimum.regrasp import expected_test_reward
+from .tasks.regrasp import RegraspTask
+
+
+class ExpectedSurvival(gym.Wrapper):
+    """Analytic Regrasp only: survival reward at the test replaced by its expectation."""
+
+    def __init__(self, env):
+        super().__init__(env)
+        base = env.unwrapped
+        if not isinstance(getattr(base, "task", None), RegraspTask) or base.simulated:
+            raise ValueError(
+                "training_reward 'expected' needs visco_gym/RegraspAnalytic-v0, got "
+                f"{type(base).__name__}"
+            )
+
+    def step(self, action):
+        """Step, then replace a test's drawn survival reward by its expectation."""
+        base = self.env.unwrapped
+        params = base.params
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if info.get("perturbed"):
+            task = base.task
+            moving = base.state["move_left"] > 0  # a test during a move meets the eased grasp
+            fraction = task.config["regrasp"]["hold_fraction"] if moving else 1.0
+            test = expected_test_reward(
+                task, params, info["t_n"], info["t_t"], info["theta"], fraction
+            )
+            reward = reward - info["survival"] + float(test["survival"])
+        return obs, reward, terminated, truncated, info

@@ -78,7 +78,8 @@ def make_vec_env(cfg: dict, seed: int, n_envs: int | None = None, training: bool
         env_id,
         n_envs=n,
         seed=seed,
-        env_kwargs=dict(cfg["env_config"]),
+        # SB3 asks for rgb_array frames unless told otherwise: training renders nothing
+        env_kwargs={"render_mode": None, **cfg["env_config"]},
         vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv,
         wrapper_class=wrapper,
     )

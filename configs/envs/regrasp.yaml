@@ -30,7 +30,7 @@ theta:
 regrasp:
   # time a regrasp takes (a whole number of decisions) [s]; admissible 0 .. 100
   duration: 0.5
-  # force fraction of fingertips 2-3 while they move; admissible 0 .. 1
+  # force fraction of fingertips 2-3 while they move (> 0); admissible > 0 .. 1
   hold_fraction: 0.3
 perturbation:
   # P_max, the largest magnitude, drawn per episode [N]; number or [low, high], uniform; admissible 0 .. 10000

@@ -11,7 +11,8 @@ from gymnasium.utils.env_checker import check_env
 
 def check_env_without_warnings(env_id: str) -> None:
     """Gymnasium's checker, headless render modes included, reports no warning at all."""
-    for render_mode in (None, "rgb_array"):
+    advertised = gym.make(env_id).unwrapped.metadata["render_modes"]  # what the class renders
+    for render_mode in (None, *(m for m in ("rgb_array",) if m in advertised)):
         env = gym.make(env_id, render_mode=render_mode)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -24,7 +25,10 @@ def check_runs_in_worker_processes(env_id: str, workers: int = 2) -> None:
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
-    spawnable = f"visco_gym:{env_id}"  # worker processes import visco_gym through the prefix
+    from visco_gym.registration import spec_of
+
+    # worker processes import the module that registers the task through the prefix
+    spawnable = f"{spec_of(env_id).module}:{env_id}"
     env = gym.vector.AsyncVectorEnv(
         [lambda: gym.make(spawnable) for _ in range(workers)], context="spawn"
     )
@@ -33,7 +37,13 @@ def check_runs_in_worker_processes(env_id: str, workers: int = 2) -> None:
     assert obs.shape == (workers, *env.single_observation_space.shape)
     assert np.isfinite(reward).all()
     env.close()
-    sb3 = make_vec_env(spawnable, n_envs=workers, seed=0, vec_env_cls=SubprocVecEnv)
+    sb3 = make_vec_env(
+        spawnable,
+        n_envs=workers,
+        seed=0,
+        vec_env_cls=SubprocVecEnv,
+        env_kwargs={"render_mode": None},  # SB3 asks for frames otherwise
+    )
     sb3.reset()
     shape = (workers, *sb3.action_space.shape)
     obs, reward, _done, _ = sb3.step(np.zeros(shape, dtype=np.float32))

@@ -38,8 +38,10 @@ class SimulatedEnv(TaskEnv):
             self.task, gui=self.render_mode == "human", preview=self.render_mode is not None
         )
 
-    # Environments pickle: the simulator is rebuilt on the other side, and an episode under
-    # way restarts from the reset (worlds are rebuilt at every reset anyway).
+    # Environments pickle: the simulator is rebuilt on the other side, and an episode under way
+    # is replayed there, decision by decision, in a fresh world. The physics is deterministic
+    # (the same calls in a fresh world give the same states), so the copy goes on exactly as
+    # the original would.
     def __getstate__(self):
         """Return the state to pickle: everything but the scene (its simulator is a process)."""
         state = self.__dict__.copy()
@@ -47,16 +49,22 @@ class SimulatedEnv(TaskEnv):
         return state
 
     def __setstate__(self, state):
-        """Restore a pickled environment with a new scene."""
+        """Restore a pickled environment: a new scene, the episode under way replayed in it."""
         self.__dict__.update(state)
         self.scene = self._new_scene()
+        if self._params is not None:
+            self.scene.reset(self._params)
+            for decision in self._decisions:
+                self.scene.play(decision)
 
     def begin(self, params: dict) -> None:
         """Start the episode in the scene (a fresh world)."""
+        self._decisions: list[dict] = []  # what the scene has played, to replay after pickling
         self.scene.reset(params)
 
     def measure(self, decision: dict) -> dict:
         """Play the decision in the scene: what the simulated grasp did."""
+        self._decisions.append(decision)
         return self.scene.play(decision)
 
     def render(self):

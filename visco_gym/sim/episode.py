@@ -213,7 +213,7 @@ class GraspEpisode:
             for b, f, pad, k0 in zip(base, self.forces, gains, reference_k_n, strict=True)
         ]
 
-    def _contacts(self):
+    def contacts(self) -> list:
         """Touching pads: ``[(pad, position rel. centre (3,), inward normal (x, z), N)]``."""
         sim = self.sim
         centre = sim.body_position(self.obj)
@@ -249,7 +249,7 @@ class GraspEpisode:
         forces = self.forces[None, :]
         old = [k[0] for k in self._stiffness(forces, np.array([now]))]
         new = [k[0] for k in self._stiffness(forces, np.array([now + duration]))]
-        contacts = self._contacts()
+        contacts = self.contacts()
         d = np.zeros(3)
         if self.lifted_at is not None and len(contacts) >= 2:
             weight = (0.0, -self.mass * GRAVITY, 0.0)
@@ -388,7 +388,7 @@ class GraspEpisode:
         two touching pads hold nothing (``held`` False, G = 0).
         """
         t_n, t_t = self.ages()
-        contacts = self._contacts()
+        contacts = self.contacts()
         forces = np.zeros(len(self.forces))
         for p, _, _, f in contacts:
             forces[p] = f

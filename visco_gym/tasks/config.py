@@ -46,6 +46,7 @@ class Param:
     choices: tuple = ()
     length: int = 0
     log: bool = False
+    open_low: bool = False  # the lower bound itself is not admissible
 
 
 def _is_number(value) -> bool:
@@ -59,9 +60,12 @@ def _check_number(key: str, value, param: Param) -> float:
     value = float(value)
     if not math.isfinite(value):
         raise ValueError(f"config key {key!r}: must be finite, got {value!r}")
-    if not param.low <= value <= param.high:
+    below = value <= param.low if param.open_low else value < param.low
+    if below or value > param.high:
+        bracket = "(" if param.open_low else "["
         raise ValueError(
-            f"config key {key!r}: must lie in [{param.low:g}, {param.high:g}], got {value!r}"
+            f"config key {key!r}: must lie in {bracket}{param.low:g}, {param.high:g}], "
+            f"got {value!r}"
         )
     return value
 
@@ -210,7 +214,8 @@ def to_yaml(schema: Mapping, title: str, name: str) -> str:
                     "number or [low, high]" + (", log-uniform" if value.log else ", uniform")
                 )
             if math.isfinite(value.low) or math.isfinite(value.high):
-                notes.append(f"admissible {value.low:g} .. {value.high:g}")
+                low = f"> {value.low:g}" if value.open_low else f"{value.low:g}"
+                notes.append(f"admissible {low} .. {value.high:g}")
             if value.choices:
                 notes.append("one of " + ", ".join(map(str, value.choices)))
             lines.append(f"{pad}# {'; '.join(notes)}")

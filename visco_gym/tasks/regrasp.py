@@ -81,8 +81,15 @@ SCHEMA = {
         "duration": Param(
             "float", 0.5, "time a regrasp takes (a whole number of decisions)", "s", 0.0, 100.0
         ),
+        # > 0: a grasp let go entirely while it moves has no stiffness to measure
         "hold_fraction": Param(
-            "float", 0.3, "force fraction of fingertips 2-3 while they move", "", 0.0, 1.0
+            "float",
+            0.3,
+            "force fraction of fingertips 2-3 while they move (> 0)",
+            "",
+            0.0,
+            1.0,
+            open_low=True,
         ),
     },
     "perturbation": common.perturbation_schema(

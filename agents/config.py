@@ -57,13 +57,14 @@ RESERVED = {"policy", "env", "seed", "tensorboard_log", "verbose", "device", "_i
 
 
 def algorithm_class(name: str):
+    """Return the SB3 class of an algorithm name."""
     from stable_baselines3 import PPO, SAC, TD3
 
     return {"ppo": PPO, "sac": SAC, "td3": TD3}[name]
 
 
 def load(config=None, **overrides) -> dict:
-    """The resolved agent config from a YAML path or mapping, with overrides (validated)."""
+    """Return the resolved agent config from a YAML path or mapping, with overrides (validated)."""
     if isinstance(config, str | Path) and not Path(config).is_file():
         raise ValueError(f"agent config file not found: {str(config)!r}")
     cfg = resolve(SCHEMA, load_mapping(config), **overrides)
@@ -114,4 +115,5 @@ def _check_hyperparameters(algorithm: str, hyperparameters: dict) -> None:
 
 
 def default_yaml() -> str:
+    """Return the agent config's defaults as commented YAML."""
     return to_yaml(SCHEMA, "Agent configuration (all keys; see agents/config.py).", "agent")

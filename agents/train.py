@@ -44,8 +44,10 @@ TB_NAME = "run"  # TensorBoard run name inside tb/
 
 
 class SameTasksEvalCallback(EvalCallback):
-    """SB3's EvalCallback, on the same seeded tasks (from ``task_seed``) at every evaluation,
-    so that a learning curve compares policies rather than task draws."""
+    """SB3's EvalCallback, on the same seeded tasks (from ``task_seed``) at every evaluation.
+
+    A learning curve then compares policies rather than task draws.
+    """
 
     def __init__(self, task_seed: int, *args, **kwargs):
         super().__init__(*args, **kwargs)
@@ -58,7 +60,7 @@ class SameTasksEvalCallback(EvalCallback):
 
 
 def make_vec_env(cfg: dict, seed: int, n_envs: int | None = None, training: bool = True):
-    """The config's environment as an SB3 VecEnv (Monitor-wrapped), seeded with ``seed``.
+    """Return the config's environment as an SB3 VecEnv (Monitor-wrapped), seeded with ``seed``.
 
     ``training`` applies the config's ``training_reward``; evaluations use the environment's.
     """
@@ -129,6 +131,7 @@ def _model(cfg: dict, venv, seed: int, tensorboard_log):
 
 
 def run_folder(out: str | Path, seed: int) -> Path:
+    """Return the folder of one seed's run under ``out``."""
     return Path(out) / f"seed_{seed}"
 
 
@@ -153,7 +156,7 @@ def _checkpoint_files(run: Path, steps: int) -> dict:
 
 
 def _save_checkpoint(model, run: Path, wall_time: float) -> None:
-    """What SB3's CheckpointCallback saves, plus the wall-clock time so far."""
+    """Return what SB3's CheckpointCallback saves, plus the wall-clock time so far."""
     files = _checkpoint_files(run, model.num_timesteps)
     files["model"].parent.mkdir(parents=True, exist_ok=True)
     model.save(files["model"])
@@ -311,7 +314,7 @@ def _plain(value):
 
 
 def load_run(run: str | Path):
-    """The trained model, its config and its normalization (or None) from a run folder."""
+    """Return the trained model, its config and its normalization (or None) from a run folder."""
     from stable_baselines3.common.vec_env import VecNormalize
 
     run = Path(run)

@@ -24,13 +24,16 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import json  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
-import pybullet  # noqa: E402
 
 import visco_gym  # noqa: E402
+import visco_gym.sim.pybullet  # noqa: E402  (imports PyBullet, quietly)
+
+pybullet = sys.modules["pybullet"]  # its stepSimulation is timed call by call below
 
 GOALS = {
     "single_steps_per_s": 20_000,
@@ -147,10 +150,8 @@ def main(argv=None) -> dict:
     args = parser.parse_args(argv)
     results = {}
     n = args.num_envs
-    for name in visco_gym.ENVIRONMENTS:
-        if "Analytic" not in name:
-            continue
-        env_id = f"visco_gym/{name}"
+    specs = visco_gym.TASKS.values()  # every registered task's record
+    for env_id in (spec.analytic_id for spec in specs):
         single = bench_single(env_id, 4000, args.repeats)
         same = bench_vector(env_id, args.num_envs, 100, args.repeats, "SameStep")
         nxt = bench_vector(env_id, args.num_envs, 100, args.repeats, "NextStep")
@@ -164,8 +165,7 @@ def main(argv=None) -> dict:
         print(f"  single (gym.make)        {single:12,.0f} steps/s      goal {goal_single:,}")
         print(f"  vector x{n} SameStep    {same:12,.0f} env-steps/s  goal {goal_vector:,}")
         print(f"  vector x{n} NextStep    {nxt:12,.0f} env-steps/s")
-    for name in visco_gym.SIMULATED:
-        env_id = f"visco_gym/{name}"
+    for env_id in (spec.simulated_id for spec in specs if spec.simulated_id is not None):
         results[env_id] = {}
         print(f"{env_id}")
         for fast_forward, episodes in ((True, 40), (False, 12)):

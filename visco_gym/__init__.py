@@ -12,8 +12,13 @@
 
 Each task is one record (:class:`~visco_gym.tasks.base.TaskSpec`); its environment classes and
 ids are generated from it by :func:`~visco_gym.registration.register_task`, which a package of
-its own calls for a new task (``docs/custom_task.md``).
+its own calls for a new task (``docs/custom_task.md``). Such a package that declares its module
+under the entry-point group ``visco_gym.tasks`` is imported here too, so its ids work wherever
+visco-gym's do (the ``visco-gym`` command, worker processes).
 """
+
+import warnings
+from importlib.metadata import entry_points
 
 from .registration import TASKS, env_ids, register_task, spec_of
 from .tasks import BUILTIN
@@ -29,5 +34,22 @@ ENVIRONMENTS = {
     for spec in BUILTIN
 }
 SIMULATED = {spec.simulated_id.split("/")[1]: f"{spec.title}Env" for spec in BUILTIN if spec.scene}
+
+
+def _load_task_plugins() -> None:
+    """Import the modules of the entry-point group ``visco_gym.tasks`` (they register tasks)."""
+    for entry in entry_points(group="visco_gym.tasks"):
+        try:
+            entry.load()
+        except Exception as error:  # a broken plugin must not break visco_gym: say so
+            warnings.warn(
+                f"visco_gym: the task plugin {entry.name!r} ({entry.value}) failed to load: "
+                f"{error!r}",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+
+
+_load_task_plugins()
 
 __all__ = ["TASKS", "env_ids", "register_task", "spec_of"]

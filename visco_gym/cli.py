@@ -18,7 +18,7 @@ from .model.cases import LOADINGS, single_finger, three_finger, two_finger
 
 
 def _load_material(spec: str | None) -> Material:
-    """A material from a YAML file path, or VHB 4910 by default."""
+    """Return a material from a YAML file path, or VHB 4910 by default."""
     if spec is None:
         return VHB4910
     import yaml
@@ -196,6 +196,7 @@ def _floats(text: str) -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """Return the parser of the ``visco-gym`` command."""
     parser = argparse.ArgumentParser(
         prog="visco-gym",
         description="Time-aware grasping with viscoelastic fingertips (Li & Ma model).",
@@ -307,6 +308,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the ``visco-gym`` command; errors in the input exit with status 2 and one line."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -282,7 +282,7 @@ def fig10a(creep: str = "exact") -> Figure:
 def optimal_theta(
     t, metric: int, gamma: float = 1.0, creep: str = "exact", loading: str = "loaded"
 ) -> float:
-    """The angle theta (rad) maximising metric ``G{metric+1}`` in the mismatch case at time ``t``.
+    """Return the theta (rad) maximising ``G{metric+1}`` in the mismatch case at time ``t``.
 
     A grid over (0, pi/2] brackets the maximum, then a bounded scalar search refines it.
     """

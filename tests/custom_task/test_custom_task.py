@@ -126,3 +126,29 @@ def test_train_with_ppo_and_evaluate_against_the_reference_from_the_command_line
 def test_the_config_command_prints_the_new_task_schema(capsys):
     assert cli.main(["config", "press"]) == 0
     assert "max_hold" in capsys.readouterr().out
+
+
+def test_a_package_declaring_the_entry_point_is_registered_on_import(tmp_path):
+    """A distribution with a ``visco_gym.tasks`` entry point: the command line knows its task."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    info = tmp_path / "press_plugin-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: press-plugin\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(
+        "[visco_gym.tasks]\npress = tests.custom_task.press_task\n"
+    )
+    root = Path(__file__).resolve().parents[2]
+    done = subprocess.run(
+        [sys.executable, "-m", "visco_gym.cli", "config", "press"],
+        capture_output=True,
+        text=True,
+        cwd=root,
+        env={"PYTHONPATH": f"{tmp_path}:{root}", "PATH": ""},
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "max_hold" in done.stdout and done.stderr == ""

@@ -27,7 +27,7 @@ TWINS = {s.simulated_id.split("/")[1]: s.analytic_id.split("/")[1] for s in BUIL
 
 
 def play_episode(env, seed: int) -> dict:
-    """The last ``info`` of an episode on task ``seed``, random actions seeded by ``seed``."""
+    """Return the last ``info`` of an episode on task ``seed`` (random actions seeded by it)."""
     rng = np.random.default_rng(seed)
     env.reset(seed=seed)
     while True:
@@ -38,13 +38,16 @@ def play_episode(env, seed: int) -> dict:
 
 
 def reached_test(info: dict) -> bool:
-    """The episode reached the perturbation test (a Preload episode tests what it holds)."""
+    """Return whether an episode reached the test (a Preload episode tests what it holds)."""
     return not info["dropped"] and info.get("perturbed", True)
 
 
 def same_outcome(a: dict, b: dict, rtol: float = 0.10) -> bool:
-    """Both dropped the object, or both reached the test with G1-G3 within ``rtol`` of ``b``'s
-    and the same survival."""
+    """Return whether two episodes agree.
+
+    They agree when both dropped the object, or both reached the test with G1-G3 within
+    ``rtol`` of ``b``'s and the same survival.
+    """
     if a["dropped"] and b["dropped"]:
         return True
     if not (reached_test(a) and reached_test(b)):

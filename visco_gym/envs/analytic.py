@@ -259,7 +259,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         return params, self.task.initial_state(params, NUMPY)
 
     def _restart(self, index: np.ndarray) -> None:
-        """New episodes in the environments ``index`` (their episode counters already advanced)."""
+        """Start new episodes in the environments ``index`` (their counters advanced already)."""
         params, state = self._sample(index)
         for store, new in ((self._params, params), (self._state, state)):
             for key, value in new.items():
@@ -285,6 +285,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         return obs
 
     def reset(self, *, seed=None, options: dict | None = None):
+        """Start every episode (``seed``: an int for seeds s, s + 1, ..., or a list)."""
         super().reset(seed=seed)
         if seed is None:
             self._keys = np.array(
@@ -309,6 +310,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         return self._observation(), {"task": dict(self._params)}
 
     def step(self, actions):
+        """Take one decision in every environment (autoreset as ``autoreset_mode`` says)."""
         if self._params is None:
             raise RuntimeError("call reset() before step()")
         unit, clipped = check_action(actions, self.single_action_space, self.num_envs)
@@ -347,4 +349,5 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         return obs, reward.astype(np.float64), terminated.copy(), truncated.copy(), info
 
     def close(self, **kwargs: Any) -> None:
+        """End the episodes."""
         self._params = None

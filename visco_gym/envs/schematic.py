@@ -27,9 +27,11 @@ class Canvas:
         self.centre = (HEIGHT // 2, WIDTH // 2 - 30)
 
     def pixel(self, x: float, z: float) -> tuple[float, float]:
+        """Return the pixel (column, row) of a point (m) of the grasp plane."""
         return self.centre[0] - z * SCALE, self.centre[1] + x * SCALE
 
     def box(self, x0: float, z0: float, x1: float, z1: float, colour) -> None:
+        """Fill an axis-aligned box between two corners (m)."""
         x0, x1 = min(x0, x1), max(x0, x1)
         z0, z1 = min(z0, z1), max(z0, z1)
         r0, c0 = self.pixel(x0, z1)
@@ -38,11 +40,13 @@ class Canvas:
         self.image[mask] = colour
 
     def disc(self, x: float, z: float, radius: float, colour) -> None:
+        """Fill a disc (centre and radius in m)."""
         r, c = self.pixel(x, z)
         mask = (self.rows - r) ** 2 + (self.cols - c) ** 2 <= (radius * SCALE) ** 2
         self.image[mask] = colour
 
     def arrow(self, direction: float, length_px: float = 45.0) -> None:
+        """Draw the perturbation's direction (rad) as an arrow from the centre."""
         r, c = self.centre
         for s in np.linspace(0.0, 1.0, 60):
             rr = round(r - s * length_px * np.sin(direction))
@@ -90,10 +94,10 @@ def regrasp_frame(params: dict, theta: float, result: dict | None, reference) ->
 
 
 def preload_schematic(task, params: dict, state: dict, info: dict | None) -> np.ndarray:
-    """The Preload record's renderer: :func:`preload_frame` with the task's reference grasp."""
+    """Return the Preload record's frame: :func:`preload_frame` with the reference grasp."""
     return preload_frame(params, info, task.reference)
 
 
 def regrasp_schematic(task, params: dict, state: dict, info: dict | None) -> np.ndarray:
-    """The Regrasp record's renderer: :func:`regrasp_frame` at the state's angle."""
+    """Return the Regrasp record's renderer: :func:`regrasp_frame` at the state's angle."""
     return regrasp_frame(params, float(task.theta(state["theta_index"])), info, task.reference)

@@ -1,5 +1,4 @@
-"""The viscoelastic grasp model of Li & Ma, "Evaluation of Viscoelastic Contact Effects on
-Grasping".
+"""The viscoelastic grasp model of Li & Ma (Evaluation of Viscoelastic Contact Effects on Grasping).
 
 Pure numpy/scipy; no simulator. Layers, each a module:
 

@@ -42,7 +42,7 @@ def as_array(name: str, value, *, allow_inf: bool = False) -> np.ndarray:
 
 
 def positive(name: str, value, *, allow_inf: bool = False) -> np.ndarray:
-    """A finite (or +inf if allowed), strictly positive array."""
+    """Return a finite (or +inf if allowed), strictly positive array."""
     arr = as_array(name, value, allow_inf=allow_inf)
     bad = arr <= 0
     if bad.any():
@@ -51,7 +51,7 @@ def positive(name: str, value, *, allow_inf: bool = False) -> np.ndarray:
 
 
 def non_negative(name: str, value) -> np.ndarray:
-    """A finite array with every element >= 0 (ages, durations)."""
+    """Return a finite array with every element >= 0 (ages, durations)."""
     arr = as_array(name, value)
     bad = arr < 0
     if bad.any():
@@ -78,5 +78,5 @@ def choice(name: str, value, options: Iterable[str]) -> str:
 
 
 def creep_definition(value) -> str:
-    """The name of a creep-modulus definition (MODEL.md §2)."""
+    """Return the name of a creep-modulus definition (MODEL.md §2)."""
     return choice("creep", value, CREEP_DEFINITIONS)

@@ -39,17 +39,17 @@ class _Scalar:
 
     @staticmethod
     def safe_divide(num, den):
-        """num / den, and 0 where den == 0."""
+        """Return num / den, and 0 where den == 0."""
         return num / den if den != 0 else 0.0
 
     @staticmethod
     def divide_or_inf(num, den):
-        """num / den for den > 0, inf for den == 0 (callers rule out 0 / 0)."""
+        """Return num / den for den > 0, inf for den == 0 (callers rule out 0 / 0)."""
         return num / den if den > 0 else math.inf
 
     @staticmethod
     def feasible_interval(constraints):
-        """The s with ``a + b s >= 0`` for every ``(a, b)``: (low, high), empty if low > high."""
+        """Return the s with ``a + b s >= 0`` for all ``(a, b)``: (low, high), empty if low>high."""
         low, high = -math.inf, math.inf
         for a, b in constraints:
             if b > 0:

@@ -90,7 +90,7 @@ def contact_stiffness(
     creep: str = "exact",
     gamma=1.0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Normal, tangential and torsional stiffness ``(K_n, K_t, K_m)`` of one contact (Eqs. 13-20).
+    """Return the normal, tangential, torsional stiffness ``(K_n, K_t, K_m)`` (Eqs. 13-20).
 
     Parameters
     ----------

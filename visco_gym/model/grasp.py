@@ -111,7 +111,7 @@ def planar_entries(contacts, xp=NUMPY) -> PlanarEntries:
 
 
 def planar_matrix(entries: PlanarEntries) -> np.ndarray:
-    """The (..., 3, 3) matrix of six planar entries."""
+    """Return the (..., 3, 3) matrix of six planar entries."""
     k00, k01, k02, k11, k12, k22 = np.broadcast_arrays(
         *(np.asarray(e, dtype=float) for e in entries)
     )
@@ -204,7 +204,7 @@ def planar_metrics(entries: PlanarEntries, pivots=None, xp=NUMPY):
 
 
 def is_zero(value) -> bool:
-    """True for a plain number equal to 0 (a structural zero); arrays are never skipped."""
+    """Return True for a plain number equal to 0 (a structural zero); arrays are never skipped."""
     return isinstance(value, int | float) and value == 0
 
 

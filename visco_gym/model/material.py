@@ -139,6 +139,7 @@ class Material:
     name: str = field(default="custom", compare=False)
 
     def __post_init__(self) -> None:
+        """Validate the moduli and times."""
         e_inf = _checks.positive("e_inf", self.e_inf)
         if e_inf.ndim != 0:
             raise ValueError(f"e_inf must be a scalar, got shape {e_inf.shape}")
@@ -168,7 +169,7 @@ class Material:
 
     @classmethod
     def elastic(cls, e, nu=0.48, name: str = "elastic") -> Material:
-        """A purely elastic material of Young's modulus ``e`` (Pa): no branches, ``g(t) = 1``."""
+        """Return an elastic material of Young's modulus ``e`` (Pa): no branches, ``g(t) = 1``."""
         return cls(e, (), (), nu, name)
 
     @classmethod
@@ -226,7 +227,7 @@ class Material:
         return material if gamma is None else material.scaled(gamma)
 
     def to_dict(self) -> dict:
-        """The Young's-modulus form of :meth:`from_dict` (round-trips exactly)."""
+        """Return the Young's-modulus form of :meth:`from_dict` (round-trips exactly)."""
         return {
             "name": self.name,
             "nu": self.nu,
@@ -363,7 +364,7 @@ class Material:
         return self.e_inf / self.e_glassy if creep == "exact" else 0.5
 
     def kelvin_chain(self, eta0: float | None = None) -> KelvinChain:
-        """The equivalent generalized Kelvin chain (Eqs. 6-8, after Huang et al.).
+        """Return the equivalent generalized Kelvin chain (Eqs. 6-8, after Huang et al.).
 
         With ``eta0`` given (Pa s): the literal conversion. A dashpot ``eta0`` is put in parallel
         (Eq. 4); the ``m + 1`` roots ``alpha_i`` of Eq. 7 and the ``beta_i`` of Eq. 8 give
@@ -405,7 +406,7 @@ PRESETS: dict[str, Material] = {"VHB 4910": VHB4910}
 
 
 def instantaneous_elastic(material: Material, creep: str = "exact") -> Material:
-    """An elastic material with ``material``'s initial modulus ``E(0)`` under ``creep``.
+    """Return an elastic material with ``material``'s initial modulus ``E(0)`` under ``creep``.
 
     This is the elastic fingertip of the paper's viscosity-mismatch case (Fig. 10): at t = 0 it
     is indistinguishable from ``material``.

@@ -74,7 +74,7 @@ def optimal_preload(
     grid: tuple[int, int, int] = (41, 9, 15),
     refine: int = 3,
 ) -> PreloadOptimum:
-    """The action maximizing the expected reward of one Preload episode.
+    """Return the action maximizing the expected reward of one Preload episode.
 
     Parameters
     ----------

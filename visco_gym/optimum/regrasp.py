@@ -57,11 +57,11 @@ class RegraspSolution:
         return (KEEP if code == n_theta else LIFT), theta_index
 
     def unit_action(self, command: int, target: int) -> np.ndarray:
-        """The environment action in [-1, 1]^2 that performs a decision."""
+        """Return the environment action in [-1, 1]^2 that performs a decision."""
         return self.task.unit_action(command, target)
 
     def __call__(self, observation) -> np.ndarray:
-        """The optimal action for an observation of this episode."""
+        """Return the optimal action for an observation of this episode."""
         step, lifted, lift_step, index, moving = decode_state(self.task, observation)
         if moving:
             return self.unit_action(KEEP, index)  # decisions are ignored during a move
@@ -80,7 +80,7 @@ def decode_state(task: RegraspTask, observation) -> tuple[int, bool, int, int, b
 
 
 def expected_test_reward(task: RegraspTask, params: dict, t, t_lifted, theta, fraction) -> dict:
-    """The perturbation test of a grasp, in expectation over the perturbation's draws.
+    """Return the perturbation test of a grasp, in expectation over the perturbation's draws.
 
     ``t``, ``t_lifted`` (s) and ``theta`` (rad) broadcast; ``fraction`` is the force fraction
     (1, or the hold fraction during a move). Returns ``metric`` (the metric reward),
@@ -108,7 +108,7 @@ def expected_test_reward(task: RegraspTask, params: dict, t, t_lifted, theta, fr
 
 
 def _test_tables(task: RegraspTask, params: dict, k_max: int, l_max: int):
-    """Expected test rewards and weight-holding flags for every (k, L, i), full and weak grasp."""
+    """Return the expected test rewards and weight-holding flags for every (k, L, i)."""
     k = np.arange(k_max + 1.0)[:, None, None]
     lift = np.arange(l_max + 1.0)[None, :, None]
     theta = task.thetas[None, None, :]
@@ -236,6 +236,7 @@ class OptimalRegraspPolicy:
         self.cache_size = cache_size
 
     def params_of(self, observation) -> dict:
+        """Return the episode's parameters decoded from an observation."""
         obs = np.asarray(observation, dtype=np.float64)[6:]
         params = {}
         for u, (name, bounds, log) in zip(obs, self.task.observed, strict=True):
@@ -249,6 +250,7 @@ class OptimalRegraspPolicy:
         return params
 
     def solution(self, observation) -> RegraspSolution:
+        """Return the (cached) solution of the episode an observation belongs to."""
         key = tuple(np.asarray(observation, dtype=np.float32)[6:].tolist())
         if key not in self.cache:
             if len(self.cache) >= self.cache_size:
@@ -257,4 +259,5 @@ class OptimalRegraspPolicy:
         return self.cache[key]
 
     def __call__(self, observation) -> np.ndarray:
+        """Return the optimal action for an observation of any episode."""
         return self.solution(observation)(observation)

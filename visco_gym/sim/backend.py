@@ -41,7 +41,7 @@ class PadControl(Protocol):
         """Pad joint positions and velocities, each (pads, 4): normal, t1, t2, torsion."""
 
     def set_axes(self, axes) -> None:
-        """The pads' world ``(normal, t1, t2)`` after their arms turned."""
+        """Set the pads' world ``(normal, t1, t2)`` after their arms turned."""
 
     def hold_lift(self, height: float) -> None:
         """Hold the palm ``height`` m above its start."""
@@ -108,7 +108,7 @@ class Backend(Protocol):
         """World position (m) of a body's base."""
 
     def joint_position(self, body: int, joint: int) -> float:
-        """A joint's position."""
+        """Return a joint's position."""
 
     def link_positions(self, body: int, links) -> np.ndarray:
         """World positions of links, (links, 3)."""

@@ -128,12 +128,12 @@ class GraspEpisode:
         return float(reference[2] - position[2])
 
     def kept(self, position: np.ndarray | None = None) -> bool:
-        """The object has not slipped out of the hand (sag below ``DROP_DISTANCE``)."""
+        """Return whether the object is still in the hand (sag below ``DROP_DISTANCE``)."""
         position = self.in_hand() if position is None else position
         return bool(position[2] - self.taken[2] > -DROP_DISTANCE)
 
     def trajectory(self) -> dict:
-        """Recorded ``time`` (s) and in-hand ``sag`` (m) of every physics step."""
+        """Return recorded ``time`` (s) and in-hand ``sag`` (m) of every physics step."""
         return {"time": np.array(self._times), "sag": np.array(self._sag)}
 
     def _stiffness(self, forces: np.ndarray, times: np.ndarray):
@@ -368,7 +368,7 @@ class GraspEpisode:
                 return pulled
 
     def slipped(self, reference: np.ndarray) -> bool:
-        """The object has slid over a pad by more than ``SLIP_DISTANCE`` since ``reference``.
+        """Return whether the object slid over a pad by more than ``SLIP_DISTANCE`` since then.
 
         ``reference`` is :meth:`pad_offsets` of the moment to compare with. The pads' elastic
         deflection moves pad and object together and does not count.

@@ -72,6 +72,7 @@ class Gripper:
 
     @property
     def joints(self) -> list[int]:
+        """Every joint: the lift, the fingers, then the pads'."""
         return [self.lift, *self.fingers, *self.pad_joints]
 
     def pad_axes(self, arm_angles=None) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:

@@ -59,7 +59,7 @@ class PreloadScene(Scene):
 
     # --- an episode -----------------------------------------------------------------------------
     def build(self, params: dict, offset: float = 0.0, force: float = 5.0):
-        """A fresh world: ground, the episode's object, the open gripper at the grasp height."""
+        """Build a fresh world: ground, the episode's object, the open gripper at grasp height."""
         sim = self.sim
         sim.reset_world()
         w, mass = params["half_width"], params["mass"]
@@ -85,7 +85,7 @@ class PreloadScene(Scene):
         return obj, gripper
 
     def episode(self, params: dict, offset: float, force: float, record: bool = False):
-        """A fresh world and a :class:`GraspEpisode` in it for one grasp of ``force`` N."""
+        """Build a fresh world and a :class:`GraspEpisode` in it for one grasp of ``force`` N."""
         obj, gripper = self.build(params, offset, force)
         return GraspEpisode(
             self.sim,
@@ -134,7 +134,7 @@ class PreloadScene(Scene):
         rate: float = 20.0,
         limit: float = 200.0,
     ) -> dict:
-        """The paper's experiment (§IV-C, Fig. 14): pull down on the object until it slips.
+        """Run the paper's experiment (§IV-C, Fig. 14): pull down on the object until it slips.
 
         Close with ``force`` (N), preload ``preload`` s, lift, hold ``params["hold_time"]`` s
         (t_2), then ramp a downward force through the centre of mass at ``rate`` N/s until the

@@ -66,7 +66,7 @@ class RegraspScene(Scene):
 
     # --- the scene API --------------------------------------------------------------------------
     def reset(self, params: dict) -> None:
-        """A fresh world with the sphere grasped at the task's first angle (:meth:`start`)."""
+        """Start a fresh world with the sphere grasped at the task's first angle (:meth:`start`)."""
         self.params = params
         self.start(params, float(self.task.thetas[self.task.initial_index]))
 
@@ -84,7 +84,7 @@ class RegraspScene(Scene):
 
     # --- an episode -----------------------------------------------------------------------------
     def start(self, params: dict, theta: float) -> GraspEpisode:
-        """A fresh world: the sphere on its pedestal, grasped at ``theta`` and settled."""
+        """Build a fresh world: the sphere on its pedestal, grasped at ``theta`` and settled."""
         sim, task = self.sim, self.task
         sim.reset_world()
         r = params["radius"]

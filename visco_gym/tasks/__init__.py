@@ -1,5 +1,6 @@
-"""Task definitions shared by every environment of a task: config schema, sampling, spaces,
-decisions, measurement and score (docs/envs.md), behind the interface of :mod:`.base`.
+"""Task definitions shared by every environment of a task, behind the interface of :mod:`.base`.
+
+Config schema, sampling, spaces, decisions, measurement and score (docs/envs.md).
 
 ``BUILTIN`` holds the records of the tasks that ship with visco-gym; ``import visco_gym``
 registers them. ``TASKS`` maps their names to their task classes (the table before 0.2).

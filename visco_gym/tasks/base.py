@@ -50,7 +50,8 @@ class StiffnessLaw(Protocol):
     tangential one wherever a task loads torsion.
     """
 
-    def __call__(self, forces: np.ndarray, t_n: np.ndarray, t_t: np.ndarray) -> tuple: ...
+    def __call__(self, forces: np.ndarray, t_n: np.ndarray, t_t: np.ndarray) -> tuple:
+        """Return ``(K_n, K_t, K_m)`` at the forces and ages."""
 
 
 # One step's result: (state, reward, terminated, truncated, info).
@@ -245,6 +246,7 @@ class TaskSpec:
     namespace: str = "visco_gym"
 
     def __post_init__(self):
+        """Validate the record's names."""
         if not (self.name and self.name == self.name.lower() and self.name.isidentifier()):
             raise ValueError(f"TaskSpec name must be a lower-case identifier, got {self.name!r}")
         if not (self.title and self.title[0].isupper() and self.title.isidentifier()):

@@ -27,10 +27,12 @@ FRICTION = Param("range", [0.5, 1.0], "pad-object friction coefficient", "", 0.0
 
 
 def material_param(doc: str) -> Param:
+    """Return the schema entry of a fingertip material."""
     return Param("material", {"preset": "VHB 4910"}, doc)
 
 
 def gamma_param(doc: str) -> Param:
+    """Return the schema entry of a viscosity coefficient drawn per episode (log-uniform)."""
     return Param("range", [0.25, 4.0], doc, "", 1e-3, 1e3, log=True)
 
 
@@ -52,6 +54,7 @@ def perturbation_schema(max_force: list, spread: float, **extra) -> dict:
 
 
 def tolerance_schema() -> dict:
+    """Return the schema of the perturbation test's tolerances."""
     return {
         "translation": Param(
             "float", 2e-4, "largest perturbation displacement survived", "m", 1e-6, 1.0
@@ -63,6 +66,7 @@ def tolerance_schema() -> dict:
 
 
 def simulation_timing_schema() -> dict:
+    """Return the schema of the simulated environments' timing."""
     return {
         "physics_dt": Param(
             "float", 1e-3, "physics time step (simulated environments)", "s", 1e-5, 0.1
@@ -72,6 +76,7 @@ def simulation_timing_schema() -> dict:
 
 
 def reward_schema(**extra) -> dict:
+    """Return the schema of the reward terms both tasks share, and ``extra``."""
     return {
         "metric_weights": Param(
             "floats", [0.3, 0.3, 0.05], "w_1..w_3 of G1..G3 / reference", "", 0.0, 1e3, length=3
@@ -97,7 +102,7 @@ def resolve_observed(config: dict, observed) -> list:
 
 
 def draw_observed(observed: list, u) -> dict:
-    """The observed quantities of an episode from the first uniforms of ``u``."""
+    """Return the observed quantities of an episode from the first uniforms of ``u``."""
     return {name: draw(u[i], bounds, log) for i, (name, bounds, log) in enumerate(observed)}
 
 
@@ -110,7 +115,7 @@ def draw_perturbation(u_direction, u_magnitude, max_force, config: dict):
 
 
 def observe_quantities(observed: list, params: dict, xp=NUMPY) -> list:
-    """Normalized observation entries (each in [-1, 1]) of the observed quantities."""
+    """Return normalized observation entries (each in [-1, 1]) of the observed quantities."""
     return [to_unit(params[name], bounds, log, xp) for name, bounds, log in observed]
 
 
@@ -134,7 +139,7 @@ def from_unit(u, bounds: tuple[float, float]):
 
 
 def draw(u, bounds: tuple[float, float], log: bool = False):
-    """A uniform (or log-uniform) draw in ``bounds`` from a uniform ``u`` in [0, 1)."""
+    """Return a uniform (or log-uniform) draw in ``bounds`` from a uniform ``u`` in [0, 1)."""
     low, high = bounds
     if log and high > low:
         return low * (high / low) ** u
@@ -145,7 +150,7 @@ def draw(u, bounds: tuple[float, float], log: bool = False):
 
 
 def _deformation(x, z, nx, nz, displacement):
-    """Normal, tangential and rotational deformation of a contact for an object displacement."""
+    """Return the normal, tangential and rotational deformation of a contact for a displacement."""
     dx, dz, dtheta = displacement
     ux = dx + dtheta * z
     uz = dz - dtheta * x

@@ -129,7 +129,7 @@ def _check_leaf(key: str, value, param: Param):
 
 
 def defaults(schema: Mapping) -> dict:
-    """The schema's default configuration (a nested dict of plain values)."""
+    """Return the schema's default configuration (a nested dict of plain values)."""
     return {
         k: defaults(v) if isinstance(v, Mapping) else copy.deepcopy(v.default)
         for k, v in schema.items()
@@ -166,7 +166,7 @@ def _validate(config: dict, schema: Mapping, prefix: str = "") -> dict:
 
 
 def load_mapping(config) -> dict:
-    """A config given as a path to a YAML file, a mapping or None (empty)."""
+    """Load a config given as a path to a YAML file, a mapping or None (empty)."""
     if config is None:
         return {}
     if isinstance(config, str | Path):
@@ -198,7 +198,7 @@ def resolve(schema: Mapping, config=None, **overrides) -> dict:
 
 
 def to_yaml(schema: Mapping, title: str, name: str) -> str:
-    """The default configuration as commented YAML (doc, unit and admissible range per key)."""
+    """Return the default configuration as commented YAML (doc, unit, admissible range per key)."""
     lines = [f"# {title}", f"# Generated from the task schema by `visco-gym config {name}`.", ""]
 
     def emit(node: Mapping, indent: int) -> None:

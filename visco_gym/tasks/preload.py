@@ -183,7 +183,7 @@ class PreloadTask(Task):
         return []
 
     def observe_episode(self, params: dict, xp=NUMPY) -> list:
-        """Normalized observation entries (each in [-1, 1]) of the observed quantities."""
+        """Return normalized observation entries (each in [-1, 1]) of the observed quantities."""
         return common.observe_quantities(self.observed, params, xp)
 
     def observe(self, params: dict, state: dict | None = None, xp=NUMPY) -> list:
@@ -316,7 +316,7 @@ class PreloadTask(Task):
     def expected_reward(
         self, params: dict, preload, offset, force, score_dropped=False
     ) -> np.ndarray:
-        """Expected reward over the perturbation (direction and magnitude) for given actions.
+        """Return expected reward over the perturbation (direction and magnitude) for given actions.
 
         ``params`` holds one episode's observed quantities (scalars); the actions broadcast.
         """

@@ -313,7 +313,7 @@ class RegraspTask(Task):
         }
 
     def observe_state(self, state: dict, xp=NUMPY) -> list:
-        """The progress entries of the observation (normalized to [-1, 1])."""
+        """Return the progress entries of the observation (normalized to [-1, 1])."""
         n_theta = len(self.thetas) - 1
         since_lift = (state["step"] - state["lift_step"]) * state["lifted"]
         return [
@@ -326,15 +326,15 @@ class RegraspTask(Task):
         ]
 
     def observe_episode(self, params: dict, xp=NUMPY) -> list:
-        """The entries describing the episode, constant over it (normalized to [-1, 1])."""
+        """Return the entries describing the episode, constant over it (normalized to [-1, 1])."""
         return common.observe_quantities(self.observed, params, xp)
 
     def observe(self, params: dict, state: dict, xp=NUMPY) -> list:
-        """The whole observation: progress entries, then episode entries."""
+        """Return the whole observation: progress entries, then episode entries."""
         return self.observe_state(state, xp) + self.observe_episode(params, xp)
 
     def theta_index_of(self, unit_angle):
-        """The grid index nearest to a normalized angle in [-1, 1]."""
+        """Return the grid index nearest to a normalized angle in [-1, 1]."""
         n = len(self.thetas) - 1
         position = 0.5 * (unit_angle + 1.0) * n
         return (
@@ -342,7 +342,7 @@ class RegraspTask(Task):
         ) * 1.0
 
     def unit_action(self, command: int, index: int) -> np.ndarray:
-        """The action in [-1, 1]^2 that performs ``command`` toward grid angle ``index``."""
+        """Return the action in [-1, 1]^2 that performs ``command`` toward grid angle ``index``."""
         angle = 2.0 * index / (len(self.thetas) - 1) - 1.0
         return np.array([{KEEP: -1.0, REGRASP: 0.0, LIFT: 1.0}[command], angle], dtype=np.float32)
 
@@ -360,6 +360,7 @@ class RegraspTask(Task):
         return self._cos_grid[i], self._sin_grid[i]
 
     def theta(self, index, xp=NUMPY):
+        """Return the grid angle (rad) of an index."""
         low, high = self.config["theta"]["range"]
         return low + index * (high - low) / (len(self.thetas) - 1)
 
@@ -455,6 +456,7 @@ class RegraspTask(Task):
         return 1.0 * (state["survival_low"] <= 0.0) * (state["survival_high"] >= 0.0)
 
     def test_reward(self, grasp: dict, survived):
+        """Return the test's ``(metric, survival)`` reward terms of a grasp."""
         weights = self.config["reward"]["metric_weights"]
         metric = common.metric_term(
             (grasp["G1"], grasp["G2"], grasp["G3"]), self.reference, weights

@@ -58,5 +58,5 @@ def uniforms_array(seeds: np.ndarray, episodes: np.ndarray, count: int) -> np.nd
 
 
 def seed_from_generator(rng: np.random.Generator) -> int:
-    """A 63-bit seed drawn from a Gymnasium ``np_random`` generator (for unseeded resets)."""
+    """Return a 63-bit seed drawn from a Gymnasium ``np_random`` generator (for unseeded resets)."""
     return int(rng.integers(0, 2**63 - 1))

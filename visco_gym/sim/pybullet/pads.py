@@ -62,7 +62,7 @@ class PadController:
         self._torque_joints: dict[tuple, list[int]] = {}
 
     def set_axes(self, axes) -> None:
-        """The pads' world ``(normal, t1, t2)`` now (they turn with their arms).
+        """Set the pads' world ``(normal, t1, t2)`` now (they turn with their arms).
 
         The model's pad is massless: the controller carries the pad links' own weight, so that
         the springs deflect under contact loads only (the torsion axis is the normal), and a

@@ -94,12 +94,15 @@ class Simulator:
             self.client = None
 
     def __enter__(self) -> Simulator:
+        """Return the world (closed at the block's end)."""
         return self
 
     def __exit__(self, *exc) -> None:
+        """Close the world."""
         self.close()
 
     def __del__(self):  # a forgotten simulator must not leak its physics server
+        """Close a forgotten world."""
         try:
             self.close()
         except Exception:
@@ -124,7 +127,7 @@ class Simulator:
         return self.add("ground", ground)
 
     def add_box(self, name: str, half_extents, mass: float, position, friction: float) -> int:
-        """A box (``half_extents`` m, ``mass`` kg) at ``position`` with a friction coefficient."""
+        """Add a box (``half_extents`` m, ``mass`` kg) at ``position`` with a friction."""
         c = self._require()
         shape = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=list(half_extents))
         visual = c.createVisualShape(
@@ -137,7 +140,7 @@ class Simulator:
         return self.add(name, body)
 
     def add_sphere(self, name: str, radius: float, mass: float, position, friction: float) -> int:
-        """A sphere (``radius`` m, ``mass`` kg) at ``position`` with a friction coefficient."""
+        """Add a sphere (``radius`` m, ``mass`` kg) at ``position`` with a friction."""
         c = self._require()
         shape = c.createCollisionShape(pybullet.GEOM_SPHERE, radius=radius)
         visual = c.createVisualShape(pybullet.GEOM_SPHERE, radius=radius, rgbaColor=OBJECT_COLOUR)
@@ -148,7 +151,7 @@ class Simulator:
         return self.add(name, body)
 
     def add_post(self, name: str, half_extents, position) -> int:
-        """A static box without a visual (a support such as a pedestal) centred at ``position``."""
+        """Add a static box without a visual (a support, such as a pedestal) at ``position``."""
         c = self._require()
         shape = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=list(half_extents))
         return self.add(name, c.createMultiBody(0.0, shape, -1, list(position)))
@@ -160,7 +163,7 @@ class Simulator:
         return build_gripper(self, palm_position, fingers, **options)
 
     def pad_controller(self, gripper):
-        """The control of a built gripper (:class:`~visco_gym.sim.pybullet.pads.PadController`)."""
+        """Return the control of a built gripper (:class:`.pads.PadController`)."""
         from .pads import PadController
 
         return PadController(self, gripper)
@@ -190,7 +193,7 @@ class Simulator:
         c.applyExternalForce(body, -1, list(force), position, pybullet.WORLD_FRAME)
 
     def joint_position(self, body: int, joint: int) -> float:
-        """A joint's position (m or rad)."""
+        """Return a joint's position (m or rad)."""
         return self._require().getJointState(body, joint)[0]
 
     def set_joint(self, body: int, joint: int, position: float) -> None:
@@ -257,7 +260,7 @@ class Simulator:
         yaw: float = 15.0,
         pitch: float = -12.0,
     ) -> np.ndarray:
-        """An RGB frame (height, width, 3) from TinyRenderer: works without a display."""
+        """Return an RGB frame (height, width, 3) from TinyRenderer: works without a display."""
         c = self._require()
         view = c.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0.0, 2)
         projection = c.computeProjectionMatrixFOV(50.0, width / height, 0.01, 5.0)

@@ -5,7 +5,10 @@ are played with fast-forward, with full stepping and by the analytic twin; print
 fraction of tasks on which the simulation agrees with its twin (both drop the object, or both
 reach the test with G1-G3 within 10 % and the same survival), on which fast-forward and full
 stepping reach the same survival, and on which their in-hand sags at the test differ by at most
-5 % (median difference too). ``tests/envs/test_pybullet_agreement.py`` asserts the thresholds.
+5 % (median difference too); the agreement among the tasks both the simulation and the twin
+carry to the test, the survival and drop rates; and for 10 seeds played with the optimum's
+actions (firm grasps) the largest relative G1-G3 difference from the twin and the number with
+the same survival. ``tests/envs/test_pybullet_agreement.py`` asserts the thresholds.
 
 Run:  python benchmarks/agreement.py [--tasks 200] [--json out.json]
 """
@@ -21,7 +24,14 @@ import gymnasium as gym
 import numpy as np
 
 import visco_gym  # noqa: F401
-from visco_gym.envs.agreement import TWINS, play_episode, reached_test, same_outcome
+from visco_gym.envs.agreement import (
+    TWINS,
+    play_episode,
+    play_policy,
+    reached_test,
+    same_outcome,
+)
+from visco_gym.policies import OptimalPolicy
 
 
 def main(argv=None) -> dict:
@@ -41,6 +51,14 @@ def main(argv=None) -> dict:
             {k: play_episode(env, seed) for k, env in envs.items()} for seed in range(args.tasks)
         ]
         both = [r for r in rows if reached_test(r["fast"]) and reached_test(r["stepped"])]
+        tested = [r for r in rows if reached_test(r["fast"]) and reached_test(r["twin"])]
+        firm = [
+            (
+                play_policy(envs["fast"], OptimalPolicy(), s),
+                play_policy(envs["twin"], OptimalPolicy(), s),
+            )
+            for s in range(10)
+        ]
         sag = np.array([abs(r["fast"]["sag"] / r["stepped"]["sag"] - 1) for r in both])
         out = {
             "fast_agrees_with_twin": float(
@@ -57,6 +75,18 @@ def main(argv=None) -> dict:
             "tested_in_both": len(both),
             "survival_rate_sim": float(np.mean([r["fast"]["survived"] for r in rows])),
             "survival_rate_twin": float(np.mean([r["twin"]["survived"] for r in rows])),
+            "drop_rate_sim": float(np.mean([bool(r["fast"]["dropped"]) for r in rows])),
+            "drop_rate_twin": float(np.mean([bool(r["twin"]["dropped"]) for r in rows])),
+            "tested_in_sim_and_twin": len(tested),
+            "fast_agrees_with_twin_among_tested": float(
+                np.mean([same_outcome(r["fast"], r["twin"]) for r in tested])
+            ),
+            "firm_largest_g_difference": float(
+                max(abs(a[k] / b[k] - 1) for a, b in firm for k in ("G1", "G2", "G3"))
+            ),
+            "firm_same_survival": int(
+                sum(bool(a["survived"]) == bool(b["survived"]) for a, b in firm)
+            ),
             "seconds": time.perf_counter() - start,
         }
         results[family] = out

@@ -2,12 +2,24 @@
 
 Runs ``benchmarks/bench_envs.py --json`` of each tree in turn, ``--rounds`` times alternately
 (A, B, A, B, ...), each in a fresh process with that tree first on ``sys.path``, so both see
-the same machine load; reports per environment and mode the median over the rounds and the ratio
-this tree / the other (> 1: faster here). The shared machines are noisy: read the ratios, not
-the absolute numbers.
+the same machine load; reports per environment and mode the median over the rounds of each tree
+and the median of the paired ratios this tree / the other over the rounds (> 1: faster here;
+a pair ran back to back, so a load that comes and goes cancels out of it). The shared machines
+are noisy: read the paired ratios, not the absolute numbers.
+
+``--focus ID`` measures one simulated id instead, by the episodes per second of *CPU* time
+(``time.process_time``) of 20 seeded episodes with random actions, ``--rounds`` pairs: the CPU
+time of the process is far less sensitive than the wall clock to what else the machine runs.
+
+``--instructions`` counts instructions instead (valgrind's callgrind, ``PYTHONHASHSEED=0``): each
+workload (2000 single steps, 40 steps of 1024 vector environments, 3 or 2 seeded PyBullet
+episodes) minus the same process without the work. Counts do not depend on the machine's load;
+what is left varies by about 1 % (memory layout).
 
 Run:  git worktree add /tmp/previous HEAD~1
       python benchmarks/compare_envs.py --against /tmp/previous [--rounds 3] [--json out.json]
+      python benchmarks/compare_envs.py --against /tmp/previous --focus visco_gym/Regrasp-v0
+      python benchmarks/compare_envs.py --against /tmp/previous --instructions
 """
 
 from __future__ import annotations
@@ -15,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -40,6 +53,106 @@ def _run(tree: Path, repeats: int) -> dict:
         return json.loads(out.read_text())
 
 
+WORKLOAD = """
+import sys, time, numpy as np, gymnasium as gym, visco_gym
+kind, env_id, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
+rng = np.random.default_rng(0)
+
+
+def episodes(env, seeds):
+    for seed in seeds:
+        env.reset(seed=seed)
+        rng = np.random.default_rng(seed)
+        while True:
+            action = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+            *_, done, cut, _ = env.step(action)
+            if done or cut:
+                break
+
+
+if kind == "vector":
+    env = gym.make_vec(env_id, num_envs=1024, vectorization_mode="vector_entry_point")
+    actions = rng.uniform(-1, 1, (n, *env.action_space.shape)).astype(np.float32)
+    env.reset(seed=0)
+    for a in actions:
+        env.step(a)
+elif kind == "single":
+    env = gym.make(env_id)
+    actions = rng.uniform(-1, 1, (n, *env.action_space.shape)).astype(np.float32)
+    env.reset(seed=0)
+    for a in actions:
+        *_, done, cut, _ = env.step(a)
+        if done or cut:
+            env.reset()
+else:  # "fast-forward" or "full stepping", "... cpu": print episodes per CPU second
+    env = gym.make(env_id, timing={"fast_forward": kind.startswith("fast-forward")})
+    episodes(env, [99])
+    if kind.endswith("cpu"):
+        times = []
+        for _ in range(3):
+            start = time.process_time()
+            episodes(env, range(n))
+            times.append(time.process_time() - start)
+        print(n / float(np.median(times)))
+    else:
+        episodes(env, range(n))
+"""
+WORKLOADS = (
+    ("single", "visco_gym/PreloadAnalytic-v0", 2000),
+    ("single", "visco_gym/RegraspAnalytic-v0", 2000),
+    ("vector", "visco_gym/PreloadAnalytic-v0", 40),
+    ("vector", "visco_gym/RegraspAnalytic-v0", 40),
+    ("fast-forward", "visco_gym/Preload-v0", 3),
+    ("full stepping", "visco_gym/Preload-v0", 2),
+    ("fast-forward", "visco_gym/Regrasp-v0", 3),
+    ("full stepping", "visco_gym/Regrasp-v0", 2),
+)
+
+
+def _instructions(tree: Path, kind: str, env_id: str, n: int) -> int:
+    env = {**os.environ, "PYTHONPATH": str(tree), "PYTHONHASHSEED": "0"}
+    done = subprocess.run(
+        [
+            *("valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null"),
+            *(sys.executable, "-c", WORKLOAD, kind, env_id, str(n)),
+        ],
+        cwd=tree,
+        env=env,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    return int(re.search(r"Collected : (\d+)", done.stderr).group(1))
+
+
+def _count_all(other: Path) -> dict:
+    out = {}
+    print(f"{'workload':58s} {'here':>14s} {'other':>14s} {'ratio':>7s}")
+    for kind, env_id, n in WORKLOADS:
+        counts = [
+            _instructions(tree, kind, env_id, n) - _instructions(tree, kind, env_id, 0)
+            for tree in (HERE, other)
+        ]
+        key = f"{env_id} {kind} x{n}"
+        out[key] = {"here": counts[0], "other": counts[1], "ratio": counts[0] / counts[1]}
+        print(f"{key:58s} {counts[0]:14,d} {counts[1]:14,d} {counts[0] / counts[1]:7.3f}")
+    return out
+
+
+def _focus(tree: Path, env_id: str, fast_forward: bool) -> float:
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    kind = "fast-forward cpu" if fast_forward else "full stepping cpu"
+    done = subprocess.run(
+        [sys.executable, "-c", WORKLOAD, kind, env_id, "20"],
+        cwd=tree,
+        env=env,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    return float(done.stdout.split()[-1])
+
+
 def _flatten(results: dict) -> dict[str, float]:
     flat = {}
     for env_id, values in results.items():
@@ -60,21 +173,42 @@ def main(argv=None) -> dict:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--repeats", type=int, default=7, help="bench_envs.py --repeats")
     parser.add_argument("--json", help="also write the results to this file")
+    parser.add_argument("--focus", help="one simulated id, timed by CPU time (see above)")
+    parser.add_argument(
+        "--instructions", action="store_true", help="count instructions (callgrind, see above)"
+    )
     args = parser.parse_args(argv)
+    if args.instructions:  # "ratio" is here / other: < 1 means fewer instructions here
+        out = _count_all(args.against.resolve())
+        if args.json:
+            Path(args.json).write_text(json.dumps(out, indent=2))
+        return out
     here, other = [], []
     for i in range(args.rounds):
         print(f"round {i + 1}/{args.rounds}", file=sys.stderr, flush=True)
+        if args.focus:
+            for tree, store in ((HERE, here), (args.against.resolve(), other)):
+                store.append(
+                    {
+                        f"{args.focus} {label} episodes/CPU-s": _focus(tree, args.focus, fast)
+                        for fast, label in ((True, "fast-forward"), (False, "full stepping"))
+                    }
+                )
+            continue
         here.append(_flatten(_run(HERE, args.repeats)))
         other.append(_flatten(_run(args.against.resolve(), args.repeats)))
     out = {}
-    print(f"{'metric':62s} {'here':>12s} {'other':>12s} {'ratio':>7s}")
+    print(f"{'metric':58s} {'here':>12s} {'other':>12s} {'paired ratio':>13s} {'range':>13s}")
     for key in here[0]:
         if key not in other[0]:
             continue
         a = float(np.median([r[key] for r in here]))
         b = float(np.median([r[key] for r in other]))
-        out[key] = {"here": a, "other": b, "ratio": a / b}
-        print(f"{key:62s} {a:12,.1f} {b:12,.1f} {a / b:7.3f}")
+        ratios = [x[key] / y[key] for x, y in zip(here, other, strict=True)]
+        ratio = float(np.median(ratios))
+        out[key] = {"here": a, "other": b, "ratio": ratio, "ratios": ratios}
+        spread = f"{min(ratios):.2f}-{max(ratios):.2f}"
+        print(f"{key:58s} {a:12,.1f} {b:12,.1f} {ratio:13.3f} {spread:>13s}")
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=2))
     return out

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import gymnasium as gym
 import numpy as np
 import pytest
 from stable_baselines3.common.callbacks import BaseCallback
@@ -127,18 +128,95 @@ def test_evaluation_report(tmp_path):
         "greedy",
         "optimum",
     }
-    assert summary["optimum"]["gap"] == 0.0
+    # the summary's numbers recomputed from the episodes it reports, by hand
+    from scipy import stats
+
+    detail = json.loads((tmp_path / "report" / "report.json").read_text())["episodes_detail"]
+    optimum = np.mean([e["return"] for e in detail["optimum"]])
     for name, row in summary.items():
-        if name != "optimum":  # the optimum is best in expectation; on 6 tasks allow noise
-            assert row["mean_return"] <= summary["optimum"]["mean_return"] + 3 * row["ci95"]
+        returns = np.array([e["return"] for e in detail[name]])
+        assert len(returns) == 6 and [e["seed"] for e in detail[name]] == list(
+            range(2_000_000, 2_000_006)
+        )
+        assert row["mean_return"] == pytest.approx(returns.mean(), rel=1e-12)
+        half = stats.t.ppf(0.975, 5) * returns.std(ddof=1) / np.sqrt(6)
+        assert row["ci95"] == pytest.approx(half, rel=1e-9)
+        assert row["gap"] == pytest.approx((optimum - returns.mean()) / abs(optimum), abs=1e-12)
+        assert row["survival_rate"] == np.mean([e["survived"] for e in detail[name]])
+    # the same tasks for every policy: the optimum's preload is the analytic optimum's
+    from visco_gym.optimum import optimal_preload
+    from visco_gym.tasks.preload import PreloadTask
+
+    env = gym.make("visco_gym/PreloadAnalytic-v0")
+    _, info = env.reset(seed=2_000_000)
+    best = optimal_preload(PreloadTask(), info["task"])
+    # (the environment takes the action as float32: 1e-6 of the range)
+    assert detail["optimum"][0]["preload"] == pytest.approx(best.physical["preload"], abs=1e-5)
     for name in ("report.md", "report.json", "returns.png", "actions.png"):
         assert (tmp_path / "report" / name).stat().st_size > 0
     assert "| optimum |" in (tmp_path / "report" / "report.md").read_text()
 
 
-def test_training_on_the_expected_survival_runs_and_evaluates_on_the_real_reward(tmp_path):
+def _wrappers(venv) -> list[type]:
+    env, chain = venv.envs[0], []
+    while hasattr(env, "env"):
+        chain.append(type(env))
+        env = env.env
+    return chain
+
+
+def test_training_on_the_expected_survival_runs_and_evaluates_on_the_real_reward(
+    tmp_path, monkeypatch
+):
+    from agents import train as train_module
+    from agents.wrappers import ExpectedSurvival
+
+    made = []  # every vector env train() builds: (training flag, its wrappers)
+    build = train_module.make_vec_env
+
+    def spy(cfg, seed, n_envs=None, training=True):
+        venv = build(cfg, seed, n_envs, training)
+        made.append((training, _wrappers(venv)))
+        return venv
+
+    monkeypatch.setattr(train_module, "make_vec_env", spy)
     cfg = _config("ppo", "visco_gym/RegraspAnalytic-v0", training_reward="expected")
     metrics = train(cfg, tmp_path, 0, progress_bar=False)
     assert metrics["timesteps"] >= 2000 and metrics["evaluations"]
+    assert [training for training, _ in made] == [True, False]  # the training, the evaluation env
+    assert ExpectedSurvival in made[0][1]  # trained on the expectation
+    assert ExpectedSurvival not in made[1][1]  # evaluated on the environment's own reward
     with pytest.raises(ValueError, match="config key 'training_reward': 'expected' needs env"):
         _config("ppo", training_reward="expected")  # Preload: not offered
+
+
+def test_learning_happens_ppo_beats_random_on_preload(tmp_path):
+    """A short PPO run on the default Preload task beats random actions by a wide margin."""
+    cfg = _config(
+        "ppo",
+        timesteps=16_384,
+        n_envs=8,
+        hyperparameters={
+            "n_steps": 256,
+            "batch_size": 256,
+            "n_epochs": 10,
+            "gamma": 0.0,
+            "gae_lambda": 0.0,
+            "learning_rate": 1e-3,
+        },
+        evaluation={"every": 100_000, "episodes": 5},
+        checkpoint_every=100_000,
+    )
+    train(cfg, tmp_path, 0, progress_bar=False)
+    from agents.evaluate import paired_margin, play
+    from agents.policies import LearnedPolicy, RandomPolicy
+
+    model, _, normalization = load_run(tmp_path / "seed_0")
+    env = gym.make("visco_gym/PreloadAnalytic-v0")
+    seeds = range(2_000_000, 2_000_100)  # held out
+    results = {
+        "learned": play(env, LearnedPolicy(model, normalization), seeds),
+        "random": play(env, RandomPolicy(0), seeds),
+    }
+    mean, half = paired_margin(results, "learned", "random")
+    assert mean - half > 0.25, (mean, half)  # measured: +0.49 +- 0.12 (random 0.77, PPO 1.25)

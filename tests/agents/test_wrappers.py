@@ -8,12 +8,14 @@ import pytest
 
 import visco_gym  # noqa: F401
 from agents.wrappers import ExpectedSurvival
+from visco_gym.model.backend import NUMPY
+from visco_gym.tasks import common
 
 
 def _lift_and_wait(env, seed):
-    """Lift at once, keep until the test; the rewards of the episode."""
-    env.reset(seed=seed)
-    rewards, infos = [], []
+    """Lift at once, keep until the test; the rewards and infos of the episode."""
+    _, start = env.reset(seed=seed)
+    rewards, infos = [], [start]
     action = np.array([1.0, 0.0], dtype=np.float32)
     while True:
         _, reward, terminated, truncated, info = env.step(action)
@@ -24,22 +26,52 @@ def _lift_and_wait(env, seed):
             return rewards, infos
 
 
-def test_expected_survival_is_the_mean_of_the_drawn_outcomes():
-    """Same task and actions: only the test's survival term changes, to its mean over draws."""
-    plain = gym.make("visco_gym/RegraspAnalytic-v0", perturbation={"max_force": [3.0, 3.0]})
-    wrapped = ExpectedSurvival(
-        gym.make("visco_gym/RegraspAnalytic-v0", perturbation={"max_force": [3.0, 3.0]})
+# Magnitudes uniform on [0, 4 N]: the grasp lifted at once survives about half of the
+# perturbations, on every task (measured: mean 0.53, each of 24 tasks between 0.43 and 0.63)
+CONFIG = {"perturbation": {"max_force": [4.0, 4.0], "spread": 1.0}}
+DRAWS = 4000  # Monte Carlo draws of the perturbation per task
+
+
+def _monte_carlo_survival(task, params: dict, info: dict, rng) -> float:
+    """Survival frequency of the test's grasp over fresh draws of the perturbation.
+
+    Directions uniform over the configured ones, magnitudes uniform on [(1 - spread) P_max,
+    P_max], each draw judged by the grasp's survived interval in its own direction: the
+    sampling the environment does once per episode, repeated, not the wrapper's closed form.
+    """
+    entries, contacts = task.contacts(params, info["t_n"], info["t_t"], info["theta"], 1.0, NUMPY)
+    u_dir, u_mag = rng.uniform(size=(2, DRAWS))
+    psi, p = common.draw_perturbation(
+        u_dir, u_mag, params["max_force"], task.config["perturbation"]
     )
-    expected, drawn = [], []
-    for seed in range(400):  # the same grasp at the test, perturbations drawn per seed
+    test = task.survival(params, entries, contacts, NUMPY, direction=psi)
+    return float(np.mean((p >= test["survival_low"]) & (p <= test["survival_high"])))
+
+
+def test_expected_survival_is_the_mean_of_the_drawn_outcomes():
+    """Per task, the wrapper's survival reward is the Monte Carlo mean of the drawn outcomes.
+
+    The config puts survival near one half (a wrapper returning 0 or 1 fails), and only the
+    test's survival term changes: the rest of the episode's rewards are the plain ones.
+    """
+    plain = gym.make("visco_gym/RegraspAnalytic-v0", **CONFIG)
+    wrapped = ExpectedSurvival(gym.make("visco_gym/RegraspAnalytic-v0", **CONFIG))
+    task, rng = plain.unwrapped.task, np.random.default_rng(0)
+    expected = []
+    for seed in range(24):
         r_plain, infos = _lift_and_wait(plain, seed)
         r_wrapped, _ = _lift_and_wait(wrapped, seed)
         assert r_plain[:-1] == r_wrapped[:-1]  # nothing changes before the test
-        assert infos[-1]["perturbed"]
-        expected.append(r_wrapped[-1] - r_plain[-1] + infos[-1]["survival"])
-        drawn.append(infos[-1]["survival"])
-    assert np.ptp(expected) < 0.2  # a probability per task, not a coin toss
-    assert np.mean(drawn) == pytest.approx(np.mean(expected), abs=0.06)  # ~3 standard errors
+        last = infos[-1]
+        assert last["perturbed"] and not last["dropped"]
+        p = (r_wrapped[-1] - r_plain[-1] + last["survival"]) / task.config["reward"]["survival"]
+        mc = _monte_carlo_survival(task, infos[0]["task"], last, rng)
+        sigma = np.sqrt(max(mc * (1 - mc), 1.0 / DRAWS) / DRAWS)
+        assert abs(p - mc) <= 4 * sigma + 1e-3, (seed, p, mc)
+        expected.append(p)
+
+    assert 0.3 <= np.mean(expected) <= 0.7  # survival is a real coin toss here
+    assert sum(0.2 < p < 0.8 for p in expected) >= 20  # and uncertain on (nearly) every task
 
 
 def test_expected_survival_needs_the_analytic_regrasp_task():

@@ -10,8 +10,13 @@ import numpy as np
 import pytest
 
 import visco_gym
+from visco_gym.model.backend import SCALAR
 
-from .contract import check_env_without_warnings, check_runs_in_worker_processes
+from .contract import (
+    check_env_without_warnings,
+    check_info_and_reward_terms,
+    check_runs_in_worker_processes,
+)
 
 ANALYTIC_IDS = [f"visco_gym/{name}" for name in visco_gym.ENVIRONMENTS if "Analytic" in name]
 
@@ -71,13 +76,32 @@ def test_same_seed_same_rollout_bitwise(env_id):
     assert not np.array_equal(a[0], c[0])
 
 
+def _play_on(env, actions) -> list[tuple]:
+    """Step through ``actions``, resetting (unseeded) after each episode's end."""
+    out = []
+    for action in actions:
+        obs, reward, terminated, truncated, _ = env.step(action)
+        out.append((obs, reward, terminated))
+        if terminated or truncated:
+            out.append((env.reset()[0], 0.0, False))
+    return out
+
+
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)
 def test_environment_pickles_mid_episode(env_id):
+    """Pickled after its first decision (Preload: before it, its only one), the copy plays the
+    rest of the episode and the next ones (unseeded resets) exactly as the original."""
     env = gym.make(env_id)
     env.reset(seed=5)
+    actions = np.random.default_rng(0).uniform(-1, 1, (60, *env.action_space.shape))
+    actions = actions.astype(np.float32)
+    if env.unwrapped.task.observe_state(env.unwrapped.state, SCALAR):  # a multi-step task
+        assert not env.step(actions[0])[2]
     clone = pickle.loads(pickle.dumps(env))
-    action = np.zeros(env.action_space.shape, dtype=np.float32)
-    assert np.array_equal(env.step(action)[0], clone.step(action)[0])
+    a, b = _play_on(env, actions[1:]), _play_on(clone, actions[1:])
+    assert len(a) == len(b) > 60
+    for (obs_a, r_a, done_a), (obs_b, r_b, done_b) in zip(a, b, strict=True):
+        assert np.array_equal(obs_a, obs_b) and r_a == r_b and done_a == done_b
 
 
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)
@@ -121,6 +145,7 @@ def test_info_carries_metrics_survival_ages_and_reward_terms(env_id):
     ):
         assert key in info
     assert np.isfinite([info["G1"], info["G2"], info["G3"]]).all()
+    check_info_and_reward_terms(env_id)
 
 
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)

@@ -15,9 +15,26 @@ import numpy as np
 import pytest
 
 import visco_gym  # noqa: F401  (registers the ids)
-from visco_gym.envs.agreement import TWINS, play_episode, reached_test, same_outcome
+from visco_gym.envs.agreement import (
+    TWINS,
+    play_episode,
+    play_policy,
+    reached_test,
+    same_outcome,
+)
+from visco_gym.policies import OptimalPolicy
 
 TASKS = 200
+FIRM_SEEDS = range(10)
+# Fast-forwarded physics steps / fully stepped, median: Preload jumps over the whole preload and
+# hold (measured 0.11); Regrasp steps every move and lift transient (measured 0.43).
+STEP_RATIO = {"Preload-v0": 0.25, "Regrasp-v0": 0.6}
+# Share of random-action episodes that reach the test in both (measured 0.885 and 0.875)
+MIN_TESTED = {"Preload-v0": 0.8, "Regrasp-v0": 0.8}
+# Drop rates, simulation against twin, may differ by this much: measured 11.5 / 8.5 % (Preload),
+# 6.5 / 12.5 % (Regrasp: the simulated eased grasp holds through some moves that the
+# quasi-static twin drops); survival rates must agree within 5 % (46 / 49.5 %, 5 / 5 %).
+DROP_RATE_GAP, SURVIVAL_RATE_GAP = 0.08, 0.05
 
 
 @pytest.fixture(scope="module", params=list(TWINS))
@@ -39,6 +56,33 @@ def test_agrees_with_its_analytic_twin(outcomes, mode):
     family, rows = outcomes
     agree = np.mean([same_outcome(row[mode], row["twin"]) for row in rows])
     assert agree >= 0.90, f"{family}: {agree:.3f}"
+    # where both reach the test (a drop in both would count as agreement above)
+    tested = [r for r in rows if reached_test(r[mode]) and reached_test(r["twin"])]
+    assert len(tested) >= MIN_TESTED[family] * TASKS, f"{family}: {len(tested)} tested"
+    agree_tested = np.mean([same_outcome(r[mode], r["twin"]) for r in tested])
+    assert agree_tested >= 0.90, f"{family}: {agree_tested:.3f} of the tested"
+    # the survival and drop rates themselves
+    for key, gap in (("survived", SURVIVAL_RATE_GAP), ("dropped", DROP_RATE_GAP)):
+        sim_rate = np.mean([bool(r[mode][key]) for r in rows])
+        twin_rate = np.mean([bool(r["twin"][key]) for r in rows])
+        assert abs(sim_rate - twin_rate) <= gap, f"{family} {key}: {sim_rate} vs {twin_rate}"
+
+
+@pytest.mark.parametrize("family", list(TWINS))
+def test_firm_grasps_agree_on_every_seed(family):
+    """The optimum's actions hold the object firmly: on every seed the simulation and the twin
+    reach the test with G1-G3 within 10 % and the same survival (the check before commit
+    5316fa4 weakened it; measured: G within 6.0 % (Preload) and 3.8 % (Regrasp), 10 of 10)."""
+    sim, twin = gym.make(f"visco_gym/{family}"), gym.make(f"visco_gym/{TWINS[family]}")
+    same_survival = 0
+    for seed in FIRM_SEEDS:
+        a, b = play_policy(sim, OptimalPolicy(), seed), play_policy(twin, OptimalPolicy(), seed)
+        assert reached_test(a) and reached_test(b), f"{family} seed {seed}"
+        for key in ("G1", "G2", "G3"):
+            assert a[key] == pytest.approx(b[key], rel=0.10), f"{family} seed {seed} {key}"
+        same_survival += bool(a["survived"]) == bool(b["survived"])
+    assert same_survival == len(FIRM_SEEDS), f"{family}: {same_survival}"
+    sim.close()
 
 
 def test_fast_forward_agrees_with_full_stepping(outcomes):
@@ -55,4 +99,5 @@ def test_fast_forward_agrees_with_full_stepping(outcomes):
     )
     assert sag >= 0.95, f"{family}: {sag:.3f}"
     steps = np.median([r["fast"]["physics_steps"] / r["stepped"]["physics_steps"] for r in rows])
-    assert steps < 0.6, f"{family}: {steps:.2f}"  # and it is what makes the episodes fast
+    # and it is what makes the episodes fast (the bounds before commit b0998be loosened both)
+    assert steps < STEP_RATIO[family], f"{family}: {steps:.2f}"

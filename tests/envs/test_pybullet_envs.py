@@ -12,8 +12,13 @@ import pybullet
 import pytest
 
 import visco_gym
+from visco_gym.model.backend import SCALAR
 
-from .contract import check_env_without_warnings, check_runs_in_worker_processes
+from .contract import (
+    check_env_without_warnings,
+    check_info_and_reward_terms,
+    check_runs_in_worker_processes,
+)
 
 SIMULATED_IDS = [f"visco_gym/{name}" for name in visco_gym.SIMULATED]
 
@@ -36,7 +41,7 @@ def _episode(env, seed, actions):
 
 
 def _client(env) -> int:
-    return env.unwrapped.scene.sim.client._client
+    return env.unwrapped.scene.sim.client_id
 
 
 @pytest.mark.parametrize("env_id", SIMULATED_IDS)
@@ -64,8 +69,62 @@ def test_same_seed_same_rollout(env_id):
             for key in ("G1", "G2", "G3", "displacement"):
                 if key in info_1:
                     assert info_2[key] == pytest.approx(info_1[key], rel=1e-9, abs=1e-12)
+    other = _episode(a, 12, actions)  # another seed: another task, another episode
+    assert not np.array_equal(other[0][0], first[0][0])
+    assert [r for _, r, _ in other] != [r for _, r, _ in first]
     a.close()
     b.close()
+
+
+@pytest.mark.parametrize("env_id", SIMULATED_IDS)
+def test_pickles_mid_episode_and_goes_on_as_the_original(env_id):
+    """Pickled after its first decisions, the copy replays them in a new world and plays the
+    rest of the episode as the original does (within 1e-9)."""
+    env = gym.make(env_id).unwrapped
+    actions = _actions(env, 4, 40)
+    env.reset(seed=7)
+    steps_before = 2 if env.task.observe_state(env.state, SCALAR) else 0  # Regrasp: mid-episode
+    for action in actions[:steps_before]:
+        assert not env.step(action)[2]
+    clone = pickle.loads(pickle.dumps(env))
+    rest = []
+    for copy in (env, clone):
+        played = []
+        for action in actions[steps_before:]:
+            obs, reward, terminated, truncated, info = copy.step(action)
+            played.append((obs, reward, info.get("G1", 0.0)))
+            if terminated or truncated:
+                break
+        rest.append(played)
+    assert len(rest[0]) == len(rest[1]) >= 1
+    for (obs_a, r_a, g_a), (obs_b, r_b, g_b) in zip(*rest, strict=True):
+        assert np.array_equal(obs_a, obs_b)
+        assert r_b == pytest.approx(r_a, abs=1e-9) and g_b == pytest.approx(g_a, rel=1e-9)
+    env.close()
+    clone.close()
+
+
+@pytest.mark.parametrize("env_id", SIMULATED_IDS)
+def test_info_keys_and_reward_terms(env_id):
+    check_info_and_reward_terms(env_id, seeds=range(2))
+
+
+def test_config_file_reaches_the_simulation(tmp_path):
+    """A YAML config reaches the PyBullet environment and its world: a heavier object sags more."""
+    path = tmp_path / "heavy.yaml"
+    path.write_text("object:\n  mass: 0.45\nhold_time: 1.0\n")
+    light = gym.make("visco_gym/Preload-v0", object={"mass": 0.15}, hold_time=1.0)
+    heavy = gym.make("visco_gym/Preload-v0", config=str(path))
+    firm = np.array([-0.5, 0.0, 0.6], dtype=np.float32)  # 4 s preload, centred, 9.4 N
+    sags = []
+    for env, mass in ((light, 0.15), (heavy, 0.45)):
+        _, start = env.reset(seed=0)
+        assert start["task"]["mass"] == mass and start["task"]["hold_time"] == 1.0
+        info = env.step(firm)[4]
+        assert not info["dropped"]
+        sags.append(info["sag"])
+        env.close()
+    assert sags[1] > 2.5 * sags[0]  # the sag is m g / sum K_t: three times the mass
 
 
 @pytest.mark.parametrize("env_id", SIMULATED_IDS)

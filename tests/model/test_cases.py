@@ -80,13 +80,20 @@ def test_three_finger_viscosity_mismatch_moves_the_best_angle(creep):
         assert _argmax_theta(metric) == pytest.approx(np.pi / 3, abs=2e-3)
     t = np.array([0.0, 0.3, 3.0, 30.0, 300.0])[:, None]
     for loading in ("loaded", "normal"):
-        shifts = [
-            np.abs(_argmax_theta(m) - np.pi / 3)
+        g1, g2, g3 = (
+            _argmax_theta(m) - np.pi / 3
             for m in three_finger(THETA, t, loading=loading, materials=mats, creep=creep)
-        ]
-        moved = np.array(shifts).max(axis=0)
-        assert moved[-1] > 0.05  # visibly away from pi/3 once creep has run
-        assert np.all(np.diff(moved) >= -2e-3)  # and moving away as creep proceeds
+        )
+        # G2 and G3 (the weakest direction, the force/moment balance): fingertip 1 softens
+        # along x, and the best grasp turns fingertips 2-3 towards -x (a smaller theta), where
+        # they take over that stiffness; further as creep proceeds.
+        for shift in (g2, g3):
+            assert np.all(shift <= 2e-3) and shift[-1] < -0.05
+            assert np.all(np.diff(shift) <= 2e-3)
+        if loading == "loaded":  # G1, the mean over every direction, barely moves under load
+            assert np.all(np.abs(g1) < 0.01)
+        else:  # normal load only: fingertip 1's contact grows and every optimum moves down
+            assert g1[-1] < -0.05 and np.all(np.diff(g1) <= 2e-3)
 
 
 def test_mismatch_with_equal_elastic_materials_is_symmetric():

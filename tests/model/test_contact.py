@@ -45,43 +45,59 @@ def test_effective_radius_combinations():
         effective_radius(0.1, -0.05)
 
 
+# MODEL.md §2's g of VHB 4910 at 0, 1 and 10 s (3 significant digits), and E_0 of each definition
+# from Table I's shear moduli by hand: E_g = 2 (1 + nu) 121.4 kPa, E_inf = 2 (1 + nu) 13.7 kPa.
+G_TABLE = {"exact": (1.0, 0.689, 0.407), "paper": (1.0, 0.859, 0.783)}
+E_0 = {"exact": E_G, "paper": 2 * (1 + NU) * 13.7e3}
+T_TABLE = np.array([0.0, 1.0, 10.0])
+
+
+def _first_contact(creep: str) -> tuple[float, float, float, float]:
+    """a_0 (Eq. 15, R = R_f = 0.1 m, F = 5 N) and K_n0, K_t0, K_m0 (Eqs. 16-18 at t = 0)."""
+    e0 = E_0[creep]
+    a0 = (3 * (1 - NU**2) * 5.0 * 0.1 / (4 * e0)) ** (1 / 3)
+    s0 = e0 / (2 * (1 + NU))
+    return a0, 2 * a0 * e0 / (1 - NU**2), 4 * a0 * s0 / (2 - NU), 16 / 3 * a0**3 * s0
+
+
 @pytest.mark.parametrize("creep", ["exact", "paper"])
 def test_eqs_16_to_18_closed_forms(creep):
-    """K(t) under load against the paper's own g-forms of Eqs. 16-18, with E_0 restored."""
-    t = np.array([0.0, 0.1, 1.0, 10.0, 100.0])
-    g = VHB4910.g(t, creep)
-    e0 = VHB4910.initial_modulus(creep)
-    a0 = hertz_radius(VHB4910, 5.0, creep=creep)
-    k_n, k_t, k_m = single_finger(t, 5.0, "loaded", creep=creep)
-    assert np.allclose(k_n, 2 * a0 * e0 / (1 - NU**2) * np.sqrt(g))
-    assert np.allclose(k_t, 2 * a0 * e0 / ((1 + NU) * (2 - NU)) * np.sqrt(g))
-    assert np.allclose(k_m, 8 * a0**3 * e0 / (3 * (1 + NU)) / np.sqrt(g))
+    """K(t) under load (t_n = t_t = t_m = t): K_n0 sqrt(g), K_t0 sqrt(g), K_m0 / sqrt(g),
+    with g from MODEL.md's table and K_0 by hand (3 significant digits of g: 0.2 %)."""
+    g = np.array(G_TABLE[creep])
+    _, k_n0, k_t0, k_m0 = _first_contact(creep)
+    k_n, k_t, k_m = single_finger(T_TABLE, 5.0, "loaded", creep=creep)
+    if creep == "exact":  # MODEL.md's own first-contact numbers
+        assert (k_n0, k_t0, k_m0) == pytest.approx((8680, 2970, 0.520), rel=5e-4)
+    assert k_n == pytest.approx(k_n0 * np.sqrt(g), rel=2e-3)
+    assert k_t == pytest.approx(k_t0 * np.sqrt(g), rel=2e-3)
+    assert k_m == pytest.approx(k_m0 / np.sqrt(g), rel=2e-3)
 
 
 @pytest.mark.parametrize("creep", ["exact", "paper"])
 def test_eqs_19_20_closed_forms_with_typo_fixed(creep):
-    t = np.array([0.0, 0.1, 1.0, 10.0, 100.0])
-    g = VHB4910.g(t, creep)
-    e0 = VHB4910.initial_modulus(creep)
-    a0 = hertz_radius(VHB4910, 5.0, creep=creep)
-    _, k_t, k_m = single_finger(t, 5.0, "normal", creep=creep)
-    assert np.allclose(k_t, 2 * a0 * e0 / ((1 + NU) * (2 - NU)) / np.sqrt(g))
+    """Normal load only (t_t = t_m = 0): the contact grows, K_t0 / sqrt(g), K_m0 g^(-3/2)."""
+    g = np.array(G_TABLE[creep])
+    _, _, k_t0, k_m0 = _first_contact(creep)
+    _, k_t, k_m = single_finger(T_TABLE, 5.0, "normal", creep=creep)
+    assert k_t == pytest.approx(k_t0 / np.sqrt(g), rel=2e-3)
     # MODEL.md: Eq. 20 should read 8 a0^3 E0 / (3 (1 + nu)) g^(-3/2)
-    assert np.allclose(k_m, 8 * a0**3 * e0 / (3 * (1 + NU)) * g**-1.5)
+    assert k_m == pytest.approx(k_m0 * g**-1.5, rel=3e-3)
 
 
 def test_eqs_32_to_34_settled_normal_contact():
+    """A normal contact settled for 1e7 s, then loaded: g from MODEL.md's table (exact)."""
     t_long = 1e7
-    t = np.array([1.0, 5.0])
-    g_inf = VHB4910.g(t_long)
-    g = VHB4910.g(t)
-    a0 = hertz_radius(VHB4910, 5.0)
+    t = np.array([1.0, 10.0])
+    g_inf = 0.113  # MODEL.md §2: g at infinity
+    g = np.array([0.689, 0.407])
+    a0 = _first_contact("exact")[0]
     k_n, k_t, k_m1 = contact_stiffness(VHB4910, 5.0, t_long, t, t)  # config 1
     _, _, k_m2 = contact_stiffness(VHB4910, 5.0, t_long, t, 0.0)  # config 2
-    assert np.allclose(k_n, 2 * a0 * E_G / (1 - NU**2) * np.sqrt(g_inf))
-    assert np.allclose(k_t, 2 * a0 * E_G / ((1 + NU) * (2 - NU)) * g / np.sqrt(g_inf))
-    assert np.allclose(k_m1, 8 * a0**3 * E_G / (3 * (1 + NU)) * g / g_inf**1.5)
-    assert np.allclose(k_m2, 8 * a0**3 * E_G / (3 * (1 + NU)) / g_inf**1.5)
+    assert k_n == pytest.approx(2 * a0 * E_G / (1 - NU**2) * np.sqrt(g_inf), rel=3e-3)
+    assert k_t == pytest.approx(2 * a0 * E_G / ((1 + NU) * (2 - NU)) * g / np.sqrt(g_inf), rel=3e-3)
+    assert k_m1 == pytest.approx(8 * a0**3 * E_G / (3 * (1 + NU)) * g / g_inf**1.5, rel=5e-3)
+    assert k_m2 == pytest.approx(8 * a0**3 * E_G / (3 * (1 + NU)) / g_inf**1.5, rel=5e-3)
 
 
 # --- MODEL.md §5, first statement ---------------------------------------------------------------

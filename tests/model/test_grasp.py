@@ -51,15 +51,25 @@ def test_two_finger_matrix_closed_form():
     assert g3 == pytest.approx(np.sqrt(4 * kn * kt) / expected[2, 2], rel=1e-12)
 
 
+def _well_conditioned(rng, dim: int) -> np.ndarray:
+    """A random SPD matrix with singular values in [s, 100 s], s log-uniform over 1e-2..1e4."""
+    q, r = np.linalg.qr(rng.normal(size=(dim, dim)))
+    q = q * np.sign(np.diag(r))
+    scale = 10.0 ** rng.uniform(-2, 4)
+    return (q * (scale * 10.0 ** rng.uniform(0, 2, size=dim))) @ q.T
+
+
 @given(st.integers(0, 2**32 - 1), st.sampled_from([3, 6]))
 def test_metrics_match_svd_definitions(seed, dim):
+    """Condition numbers <= 100 (K and, as principal blocks of an SPD matrix, K_FF and K_MM):
+    each metric agrees with its SVD definition to 1e-11 of itself, whatever the scale."""
     rng = np.random.default_rng(seed)
-    a = rng.normal(size=(dim, dim)) * 10.0 ** rng.uniform(-2, 4, size=dim)
-    k = a @ a.T
+    k = _well_conditioned(rng, dim)
+    assert np.linalg.cond(k) <= 100.0 + 1e-6
     got = grasp_metrics(k)
     ref = _reference_metrics(k, 2 if dim == 3 else 3)
-    # Both routes lose accuracy in proportion to the condition number.
-    assert np.allclose(got, ref, rtol=1e-13 * np.linalg.cond(k) + 1e-12, atol=0)
+    for name, g, g_ref in zip(("G1", "G2", "G3"), got, ref, strict=True):
+        assert g == pytest.approx(g_ref, rel=1e-11, abs=0), name
 
 
 def _random_planar_grasp(rng, n):

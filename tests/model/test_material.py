@@ -53,11 +53,20 @@ def test_equilibrium_ratio_eq12():
 
 
 def test_creep_modulus_is_e0_times_g():
-    t = np.array([0.0, 0.5, 3.0, 40.0])
-    assert np.allclose(VHB4910.creep_modulus(t), VHB4910.e_glassy * VHB4910.g(t))
-    assert np.allclose(VHB4910.creep_modulus(t, "paper"), VHB4910.e_inf * VHB4910.g(t, "paper"))
-    # exact definition: E(t) = 1/J(t)
-    assert np.allclose(VHB4910.creep_modulus(t), 1.0 / VHB4910.creep_compliance(t))
+    """E(t) = E_0 g(t) against numbers by hand from Table I (nu = 0.48) and MODEL.md's g table:
+    exact E_0 = E_g = 2 (1 + nu) 121.4 kPa, paper E_0 = E_inf = 2 (1 + nu) 13.7 kPa."""
+    e_g, e_inf = 2 * 1.48 * 121.4e3, 2 * 1.48 * 13.7e3
+    t = np.array([0.0, 1.0, 10.0, 1e7])
+    exact = np.array([1.0, 0.689, 0.407, 0.113]) * e_g
+    paper = np.array([1.0, 0.859, 0.783, 0.5]) * e_inf
+    assert VHB4910.creep_modulus(t) == pytest.approx(exact, rel=2e-3)
+    assert VHB4910.creep_modulus(t, "paper") == pytest.approx(paper, rel=1e-3)
+    assert VHB4910.creep_modulus(1e7) == pytest.approx(e_inf, rel=1e-6)  # E(inf) = E_inf
+    # exact definition: E(t) = 1/J(t), J by the independent ODE integration below
+    t_ode = np.array([0.0, 0.5, 3.0, 40.0])
+    assert VHB4910.creep_modulus(t_ode) == pytest.approx(
+        1.0 / _creep_by_ode(VHB4910, t_ode), rel=1e-6
+    )
 
 
 def test_elastic_material_has_no_creep_under_both_definitions():

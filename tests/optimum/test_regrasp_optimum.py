@@ -11,7 +11,7 @@ import pytest
 
 from visco_gym.model.backend import SCALAR
 from visco_gym.optimum import OptimalRegraspPolicy, solve_regrasp
-from visco_gym.tasks.regrasp import RegraspTask
+from visco_gym.tasks.regrasp import REGRASP, RegraspTask
 from visco_gym.tasks.rng import uniforms_scalar
 
 SMALL = {
@@ -132,4 +132,7 @@ def test_policy_decodes_the_state_from_observations():
 
     assert decode_state(task, obs) == (0, False, 0, task.initial_index, False)
     command, target = solution.decide(0, False, 0, task.initial_index)
-    assert np.array_equal(solution(obs), solution.unit_action(command, target))
+    action = solution(obs)  # read back as the environment reads an action
+    assert int(task.command_of(action[0])) == command
+    if command == REGRASP:  # the environment moves to the target
+        assert int(task.theta_index_of(action[1])) == target

@@ -102,30 +102,51 @@ def test_a_grasp_too_weak_for_the_weight_never_survives():
     assert strong["survived"]
 
 
+def _g1_by_hand(force, offset, half_width, t_n, t_t, gamma) -> float:
+    """G1 of two parallel pads from Eq. 21 by hand: det K = 8 K_n K_t (K_t w^2 + K_m)."""
+    from visco_gym.model import VHB4910, contact_stiffness
+
+    k_n, k_t, k_m = contact_stiffness(VHB4910, force, t_n, t_t, 0.0, gamma=gamma)
+    return float((8 * k_n * k_t * (k_t * half_width**2 + k_m)) ** (1 / 3))
+
+
 def test_reward_terms_add_up_and_crush_costs_only_beyond_the_limit():
-    params = _params(11)
-    below = TASK.outcome(params, 2.0, 0.0, 0.9 * params["crush_force"], SCALAR)
-    above = TASK.outcome(params, 2.0, 0.0, 1.2 * params["crush_force"], SCALAR)
-    assert below["crush_cost"] == 0.0
-    assert above["crush_cost"] == pytest.approx(2.0 * 0.2**2)
-    for out in (below, above):
-        total = out["metric"] + out["survival"] - out["time_cost"] - out["crush_cost"]
-        assert out["reward"] == pytest.approx(total)
-        assert out["time_cost"] == pytest.approx(0.015 * 2.0)
+    """Each reward term alone (the others' weights 0) against numbers computed independently."""
+    params = dict(_params(11), curvature=0.0)  # flat sides: the contact law of contact_stiffness
+    crush = params["crush_force"]
+    hold, w, gamma = params["hold_time"], params["half_width"], params["gamma"]
+    only = {"metric_weights": [1.0, 0.0, 0.0], "survival": 0.0, "time_cost": 0.0, "crush_cost": 0.0}
+    task = PreloadTask(reward=only)
+    out = task.outcome(params, 2.0, 0.004, 0.9 * crush, SCALAR)
+    assert not out["dropped"]
+    ref = task.config["reward"]["reference"]
+    g1_ref = _g1_by_hand(ref["force"], ref["offset"], ref["half_width"], 0.0, 0.0, 1.0)
+    g1 = _g1_by_hand(0.9 * crush, 0.004, w, 2.0 + hold, hold, gamma)
+    assert out["reward"] == pytest.approx(g1 / g1_ref, rel=1e-9)
+    timed = PreloadTask(reward={**only, "metric_weights": [0.0, 0.0, 0.0], "time_cost": 0.015})
+    assert timed.outcome(params, 2.0, 0.0, 0.9 * crush, SCALAR)["reward"] == pytest.approx(-0.03)
+    crushed = PreloadTask(reward={**only, "metric_weights": [0.0, 0.0, 0.0], "crush_cost": 2.0})
+    assert crushed.outcome(params, 2.0, 0.0, 0.9 * crush, SCALAR)["reward"] == 0.0
+    assert crushed.outcome(params, 2.0, 0.0, 1.2 * crush, SCALAR)["reward"] == pytest.approx(
+        -2.0 * 0.2**2
+    )
+    survive = PreloadTask(reward={**only, "metric_weights": [0.0, 0.0, 0.0], "survival": 1.0})
+    out = survive.outcome(params, 2.0, 0.0, 0.9 * crush, SCALAR)
+    assert out["reward"] == (1.0 if out["survived"] else 0.0)
+    # the default weights: the terms add up to the reward
+    full = TASK.outcome(params, 2.0, 0.0, 1.2 * crush, SCALAR)
+    total = full["metric"] + full["survival"] - full["time_cost"] - full["crush_cost"]
+    assert full["reward"] == pytest.approx(total)
 
 
 def test_reference_grasp_scores_its_weights():
     ref = TASK.config["reward"]["reference"]
-    params = dict(_params(0), gamma=1.0, curvature=0.0, half_width=ref["half_width"])
     # the reference is evaluated at first contact under normal load: ages 0
-    from visco_gym.model.cases import two_finger
-
-    g = two_finger(ref["offset"], 0.0, ref["force"], "normal", ref["half_width"])
-    assert np.allclose(TASK.reference, np.array(g, dtype=float))
+    g1 = _g1_by_hand(ref["force"], ref["offset"], ref["half_width"], 0.0, 0.0, 1.0)
+    assert TASK.reference[0] == pytest.approx(g1, rel=1e-12)
     assert common.metric_term(TASK.reference, TASK.reference, (0.3, 0.3, 0.05)) == pytest.approx(
         0.65
     )
-    assert params["gamma"] == 1.0
 
 
 @given(st.integers(0, 10_000), st.lists(st.floats(-1, 1), min_size=3, max_size=3))

@@ -37,6 +37,19 @@ def play_episode(env, seed: int) -> dict:
             return info
 
 
+def play_policy(env, policy, seed: int) -> dict:
+    """Return the last ``info`` of an episode on task ``seed`` played by a policy.
+
+    ``policy`` has ``reset(env, obs, info)`` and ``act(obs)`` (:mod:`visco_gym.policies`).
+    """
+    obs, info = env.reset(seed=seed)
+    policy.reset(env.unwrapped, obs, info)
+    while True:
+        obs, _, terminated, truncated, info = env.step(policy.act(obs))
+        if terminated or truncated:
+            return info
+
+
 def reached_test(info: dict) -> bool:
     """Return whether an episode reached the test (a Preload episode tests what it holds)."""
     return not info["dropped"] and info.get("perturbed", True)

@@ -163,6 +163,11 @@ class TaskEnv(gym.Env):
         return self._obs.copy(), float(reward), bool(terminated), bool(truncated), info
 
 
+def next_episode(env: TaskEnv, seed: int | None) -> dict:
+    """Draw an environment's next episode (the function before 0.2; see TaskEnv.next_episode)."""
+    return env.next_episode(seed)
+
+
 class AnalyticEnv(TaskEnv):
     """A task as a Gymnasium environment, computed analytically (one episode, Python floats).
 

@@ -1,0 +1,227 @@
+"""Mutation check: deliberate bugs, one at a time; the test suite must fail for every one.
+
+Each mutation replaces one piece of code (it must occur exactly once) in a fresh copy of the
+tracked files, then runs the tests that should catch it (a part of the suite, to keep the run
+short: if they fail, the suite fails). A mutation that every selected test survives is a hole in
+the suite. Prints a table (mutation, caught or not, the first failing tests) and exits 1 if any
+mutation survived.
+
+Run:  python benchmarks/mutations.py [--only NAME ...] [--json out.json]
+(about 10 minutes on the 2-core machine)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class Mutation:
+    """One deliberate bug: ``old`` replaced by ``new`` in ``path``; ``tests`` should fail."""
+
+    name: str
+    path: str
+    old: str
+    new: str
+    tests: tuple[str, ...]
+
+
+MUTATIONS = (
+    Mutation(
+        "tangential stiffness: (2 - nu) -> (2 + nu)",
+        "visco_gym/model/contact.py",
+        "k_t = 4.0 * a * (shear0 * g_t) / (2.0 - nu)",
+        "k_t = 4.0 * a * (shear0 * g_t) / (2.0 + nu)",
+        ("tests/model/test_contact.py",),
+    ),
+    Mutation(
+        "a sign flipped in the survival test's normal force",
+        "visco_gym/tasks/common.py",
+        "normal_a, normal_b = f_n - k_n * en_g, -k_n * en_1",
+        "normal_a, normal_b = f_n + k_n * en_g, -k_n * en_1",
+        # (a no-op for Preload: a vertical weight between vertical pads deforms no normal)
+        ("tests/tasks/test_preload.py", "tests/tasks/test_regrasp.py"),
+    ),
+    Mutation(
+        "a wrong age: the preload not counted in the normal age",
+        "visco_gym/tasks/preload.py",
+        "        t_n = preload + hold\n",
+        "        t_n = hold + 0.0 * preload\n",
+        ("tests/tasks/test_preload.py", "tests/envs/test_golden.py"),
+    ),
+    Mutation(
+        "survival always true (Preload)",
+        "visco_gym/tasks/preload.py",
+        'survived = (p >= state["survival_low"]) & (p <= state["survival_high"])',
+        'survived = (p >= state["survival_low"]) | True',
+        ("tests/tasks/test_preload.py", "tests/envs/test_golden.py"),
+    ),
+    Mutation(
+        "the expected-survival wrapper returns 0",
+        "visco_gym/wrappers.py",
+        'reward = reward - info["survival"] + float(test["survival"])',
+        'reward = reward - info["survival"] + 0.0 * float(test["survival"])',
+        ("tests/agents/test_wrappers.py",),
+    ),
+    Mutation(
+        "the vector env reuses one seed for every environment",
+        "visco_gym/envs/analytic.py",
+        "self._keys = (int(seed) + np.arange(self.num_envs)).astype(np.uint64)",
+        "self._keys = (int(seed) + 0 * np.arange(self.num_envs)).astype(np.uint64)",
+        ("tests/envs/test_analytic_envs.py",),
+    ),
+    Mutation(
+        "the fast-forward skips the jump of the object",
+        "visco_gym/sim/episode.py",
+        "d = np.subtract(after, before)",
+        "d = 0.0 * np.subtract(after, before)",
+        ("tests/envs/test_golden.py", "tests/sim/test_creep.py"),
+    ),
+    Mutation(
+        "regrasps cost nothing",
+        "visco_gym/tasks/regrasp.py",
+        'regrasp_cost = cfg_r["regrasp_cost"] * regrasp',
+        'regrasp_cost = 0.0 * cfg_r["regrasp_cost"] * regrasp',
+        ("tests/envs/test_golden.py", "tests/optimum/test_regrasp_optimum.py"),
+    ),
+    Mutation(
+        "the DP's perturbation hazard off by one",
+        "visco_gym/optimum/regrasp.py",
+        "return 1.0 / (d_max - j + 1) if d_min <= j <= d_max else 0.0",
+        "return 1.0 / (d_max - j + 2) if d_min <= j <= d_max else 0.0",
+        ("tests/optimum/test_regrasp_optimum.py",),
+    ),
+    Mutation(
+        "the creep feed-forward of held fingers with the wrong sign",
+        "visco_gym/sim/episode.py",
+        "b + f * (1.0 / pad[0] - 1.0 / k0)",
+        "b - f * (1.0 / pad[0] - 1.0 / k0)",
+        ("tests/envs/test_golden.py", "tests/sim/test_creep.py"),
+    ),
+    Mutation(
+        "the torsional friction of a soft contact doubled",
+        "visco_gym/tasks/common.py",
+        "TORSION_FRICTION_FACTOR = 3.0 * math.pi / 16.0",
+        "TORSION_FRICTION_FACTOR = 3.0 * math.pi / 8.0",
+        ("tests/tasks/test_preload.py", "tests/envs/test_golden.py"),
+    ),
+    Mutation(
+        "every episode of an environment draws the same task",
+        "visco_gym/tasks/rng.py",
+        "base = _splitmix64_int((_splitmix64_int(seed & _MASK) + episode) & _MASK)",
+        "base = _splitmix64_int((_splitmix64_int(seed & _MASK) + 0 * episode) & _MASK)",
+        ("tests/envs/test_analytic_envs.py", "tests/envs/test_golden.py"),
+    ),
+    Mutation(
+        "observations scaled onto [-1, 3] instead of [-1, 1]",
+        "visco_gym/tasks/common.py",
+        "return 2.0 * (value - low) / (high - low) - 1.0",
+        "return 4.0 * (value - low) / (high - low) - 1.0",
+        ("tests/envs/test_analytic_envs.py",),
+    ),
+    Mutation(
+        "the simulated pads' stiffness from the wrong age (t_t for t_n)",
+        "visco_gym/sim/episode.py",
+        "k = self.stiffness(np.maximum(forces, 1e-9), t_n[:, None], t_t[:, None])",
+        "k = self.stiffness(np.maximum(forces, 1e-9), t_t[:, None], t_t[:, None])",
+        ("tests/sim/test_creep.py",),
+    ),
+)
+
+
+def _copy_tree(destination: Path) -> None:
+    files = subprocess.run(
+        ["git", "ls-files", "-co", "--exclude-standard"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
+    for name in files:
+        source = ROOT / name
+        if source.is_file():
+            target = destination / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, target)
+
+
+def run(mutation: Mutation) -> dict:
+    """Apply one mutation to a fresh copy and run its tests; what failed and how long it took."""
+    with tempfile.TemporaryDirectory() as tmp:
+        tree = Path(tmp)
+        _copy_tree(tree)
+        path = tree / mutation.path
+        text = path.read_text()
+        if text.count(mutation.old) != 1:
+            raise ValueError(
+                f"{mutation.name!r}: the code to mutate occurs {text.count(mutation.old)} times "
+                f"in {mutation.path} (expected once): the mutation is stale"
+            )
+        path.write_text(text.replace(mutation.old, mutation.new))
+        start = time.perf_counter()
+        done = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "pytest",
+                "-q",
+                "-rf",
+                "--maxfail=3",
+                "-p",
+                "no:cacheprovider",
+                *mutation.tests,
+            ],
+            cwd=tree,
+            env={**os.environ, "PYTHONPATH": str(tree)},
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        failed = re.findall(r"^FAILED (\S+)", done.stdout, re.M)
+        return {
+            "mutation": mutation.name,
+            "file": mutation.path,
+            "caught": done.returncode != 0,
+            "failing": failed,
+            "seconds": round(time.perf_counter() - start, 1),
+        }
+
+
+def main(argv=None) -> list[dict]:
+    """Run every mutation (or ``--only`` some) and print the table."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--only", nargs="+", help="mutations whose name contains these words")
+    parser.add_argument("--json", help="also write the results to this file")
+    args = parser.parse_args(argv)
+    chosen = [m for m in MUTATIONS if not args.only or any(word in m.name for word in args.only)]
+    results = []
+    for i, mutation in enumerate(chosen, 1):
+        print(f"[{i}/{len(chosen)}] {mutation.name}", file=sys.stderr, flush=True)
+        results.append(run(mutation))
+    print("| mutation | file | caught | failing tests (first) | s |")
+    print("|---|---|---|---|---|")
+    for r in results:
+        failing = ", ".join(f"`{t.split('::')[-1]}`" for t in r["failing"][:2]) or "-"
+        caught = "yes" if r["caught"] else "**NO**"
+        print(f"| {r['mutation']} | `{r['file']}` | {caught} | {failing} | {r['seconds']} |")
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=1))
+    if not all(r["caught"] for r in results):
+        sys.exit(1)
+    return results
+
+
+if __name__ == "__main__":
+    main()

@@ -94,7 +94,11 @@ MUTATIONS = (
         "visco_gym/tasks/regrasp.py",
         'regrasp_cost = cfg_r["regrasp_cost"] * regrasp',
         'regrasp_cost = 0.0 * cfg_r["regrasp_cost"] * regrasp',
-        ("tests/envs/test_golden.py", "tests/optimum/test_regrasp_optimum.py"),
+        (
+            "tests/envs/test_golden.py",
+            "tests/optimum/test_regrasp_optimum.py",
+            "tests/envs/test_analytic_envs.py",
+        ),
     ),
     Mutation(
         "the DP's perturbation hazard off by one",
@@ -115,7 +119,7 @@ MUTATIONS = (
         "visco_gym/tasks/common.py",
         "TORSION_FRICTION_FACTOR = 3.0 * math.pi / 16.0",
         "TORSION_FRICTION_FACTOR = 3.0 * math.pi / 8.0",
-        ("tests/tasks/test_preload.py", "tests/envs/test_golden.py"),
+        ("tests/tasks/test_preload.py", "tests/tasks/test_regrasp.py", "tests/envs/test_golden.py"),
     ),
     Mutation(
         "every episode of an environment draws the same task",
@@ -139,6 +143,9 @@ MUTATIONS = (
         ("tests/sim/test_creep.py",),
     ),
 )
+
+
+GOLDEN = "tests/envs/test_golden.py"
 
 
 def _copy_tree(destination: Path) -> None:
@@ -204,11 +211,19 @@ def main(argv=None) -> list[dict]:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--only", nargs="+", help="mutations whose name contains these words")
     parser.add_argument("--json", help="also write the results to this file")
+    parser.add_argument(
+        "--without-golden",
+        action="store_true",
+        help="leave out the golden rollouts: is each bug also caught by a physics test?",
+    )
     args = parser.parse_args(argv)
     chosen = [m for m in MUTATIONS if not args.only or any(word in m.name for word in args.only)]
     results = []
     for i, mutation in enumerate(chosen, 1):
         print(f"[{i}/{len(chosen)}] {mutation.name}", file=sys.stderr, flush=True)
+        if args.without_golden:
+            tests = tuple(t for t in mutation.tests if t != GOLDEN)
+            mutation = Mutation(mutation.name, mutation.path, mutation.old, mutation.new, tests)
         results.append(run(mutation))
     print("| mutation | file | caught | failing tests (first) | s |")
     print("|---|---|---|---|---|")

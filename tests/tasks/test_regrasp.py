@@ -12,7 +12,9 @@ from visco_gym.tasks import common
 from visco_gym.tasks.regrasp import RANDOM_SLOTS, RegraspTask
 from visco_gym.tasks.rng import uniforms_scalar
 
-TASK = RegraspTask()
+# Loose displacement tolerances and little friction: the contact conditions (separation, slip,
+# twist) bound the survived magnitudes, not the tolerances (which do with the defaults).
+TASK = RegraspTask(tolerance={"translation": 1.0, "rotation": 3.0}, object={"friction": 0.3})
 
 
 def _params(seed: int) -> dict:
@@ -88,3 +90,25 @@ def test_the_weight_presses_the_lower_fingertip_and_relieves_the_upper():
         weight = params["mass"] * common.GRAVITY
         assert pressed[1] > 0.05 * weight and pressed[2] < -0.05 * weight
         assert abs(pressed[0]) < abs(pressed[1])
+
+
+def test_survived_magnitudes_are_the_interval_on_a_grid():
+    """On a grid of magnitudes, in every direction, for lifted grasps at several angles: the
+    magnitudes the direct checks survive are exactly the task's survived interval."""
+    magnitudes = np.linspace(0.0, 12.0, 241)
+    bounded = 0  # cases whose survived interval ends inside the grid: the edge is tested
+    for seed in range(4):
+        params = _params(seed)
+        for index in (2, 7, 12):
+            theta = float(TASK.thetas[index])
+            entries, contacts = TASK.contacts(params, 3.0, 1.5, theta, 1.0, SCALAR)
+            for psi in np.linspace(0.0, 2 * np.pi, 8, endpoint=False):
+                test = TASK.survival(params, entries, contacts, SCALAR, direction=float(psi))
+                low, high = test["survival_low"], test["survival_high"]
+                bounded += low <= 0.0 < high < 12.0
+                for p in magnitudes:
+                    if min(abs(p - low), abs(p - high)) < 1e-6:
+                        continue
+                    direct = _survives_directly(params, 3.0, 1.5, theta, 1.0, p, psi)
+                    assert direct == (low <= p <= high), (seed, index, psi, p, low, high)
+    assert bounded >= 48, bounded  # of 96

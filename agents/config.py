@@ -13,7 +13,7 @@ import inspect
 from pathlib import Path
 
 import visco_gym
-from visco_gym.registration import spec_of
+from visco_gym.registration import TASKS, spec_of
 from visco_gym.tasks.config import Param, load_mapping, resolve, to_yaml
 
 ALGORITHMS = ("ppo", "sac", "td3")
@@ -77,8 +77,6 @@ def load(config=None, **overrides) -> dict:
     if reward != "realized" and (
         reward not in spec.training_rewards or cfg["env"] != spec.analytic_id
     ):
-        from visco_gym.registration import TASKS
-
         offering = [s.analytic_id for s in TASKS.values() if reward in s.training_rewards]
         if not offering:
             known = sorted({"realized", *(r for s in TASKS.values() for r in s.training_rewards)})

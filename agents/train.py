@@ -74,8 +74,7 @@ def make_vec_env(cfg: dict, seed: int, n_envs: int | None = None, training: bool
     env_id = f"{spec.module}:{cfg['env']}" if subproc else cfg["env"]
     wrapper = None
     if training and cfg["training_reward"] != "realized":
-        wrapper = spec.part("training_rewards")[cfg["training_reward"]]
-        wrapper = wrapper if not isinstance(wrapper, str) else resolve_reference(wrapper)
+        wrapper = resolve_reference(spec.training_rewards[cfg["training_reward"]])
     return sb3_make_vec_env(
         env_id,
         n_envs=n,

@@ -19,6 +19,7 @@ from gymnasium.envs.registration import register, registry
 from .tasks.base import TaskSpec
 
 TASKS: dict[str, TaskSpec] = {}  # name -> record, in registration order
+_CLASSES: dict[str, dict[str, type]] = {}  # name -> the record's generated classes
 
 
 def environment_classes(spec: TaskSpec) -> dict[str, type]:
@@ -77,7 +78,7 @@ def register_task(spec: TaskSpec) -> dict[str, type]:
     envs = importlib.import_module("visco_gym.envs")
     if known is not None:
         if known == spec:  # the same record again (a module imported twice): nothing to do
-            return {name: getattr(envs, name) for name in environment_classes(spec)}
+            return dict(_CLASSES[spec.name])
         raise ValueError(f"a task named {spec.name!r} is registered already")
     for env_id in spec.env_ids:
         if env_id in registry:
@@ -87,7 +88,7 @@ def register_task(spec: TaskSpec) -> dict[str, type]:
         if hasattr(envs, name):
             raise ValueError(f"visco_gym.envs has a {name!r} already")
         setattr(envs, name, cls)
-    TASKS[spec.name] = spec
+    TASKS[spec.name], _CLASSES[spec.name] = spec, classes
     register(
         id=spec.analytic_id,
         entry_point=f"visco_gym.envs:{spec.title}AnalyticEnv",

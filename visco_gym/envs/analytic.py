@@ -139,7 +139,6 @@ class TaskEnv(gym.Env):
         self._params = self.next_episode(seed)
         self._state = self.task.initial_state(self._params, SCALAR)
         self._episode_obs = self.task.observe_episode(self._params, SCALAR)
-        self._last_info: dict | None = None
         self.begin(self._params)
         self._obs = self._observation()
         return self._obs.copy(), {"task": dict(self._params)}
@@ -155,7 +154,7 @@ class TaskEnv(gym.Env):
         measured = self.measure(decision)
         state, reward, terminated, truncated, info = task.score(params, decision, measured, SCALAR)
         info["action_clipped"] = bool(clipped)
-        self._state, self._last_info = state, info
+        self._state = state
         if len(self._obs) > len(self._episode_obs):  # the observation shows progress
             self._obs = self._observation()
         if terminated or truncated:
@@ -186,9 +185,9 @@ class AnalyticEnv(TaskEnv):
 
     def step(self, action):
         """Take one decision (see :meth:`TaskEnv.step`)."""
-        params = self._params
+        params = self._params  # the base forgets them once the episode ends
         out = super().step(action)
-        self._shown = (params, self._state, self._last_info)
+        self._shown = (params, self._state, out[4])
         return out
 
     def render(self):

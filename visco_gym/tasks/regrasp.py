@@ -216,7 +216,6 @@ class RegraspDecision(TypedDict):
     test: float  # 1.0 where the perturbation comes at the interval's end
     regrasp_cost: float
     time_cost: float
-    cost_reward: float  # the decision's costs, negated
 
 
 class RegraspTask(Task):
@@ -479,14 +478,12 @@ class RegraspTask(Task):
             free * (1.0 - lift) * (command == REGRASP) * (wanted != index) * (self.move_steps > 0)
         )
         regrasp_cost = cfg_r["regrasp_cost"] * regrasp
-        reward = -regrasp_cost
 
         lifted_next = lifted + lift
         lift_next = xp.where(lift > 0, k, lift_step)
         move_next = xp.where(regrasp > 0, 1.0 * self.move_steps, move_left)
         target_next = xp.where(regrasp > 0, wanted, target)
         time_cost = cfg_r["time_cost"] * self.dt * (1.0 - lifted_next)
-        reward = reward - time_cost
 
         k_next = k + 1.0
         move_next = xp.maximum(move_next - 1.0, 0.0)
@@ -509,7 +506,6 @@ class RegraspTask(Task):
             "test": lifted_next * (k_next - lift_next == params["delay"]),
             "regrasp_cost": regrasp_cost,
             "time_cost": time_cost,
-            "cost_reward": reward,
         }
 
     def measure(self, params: dict, decision: dict, xp=NUMPY) -> dict:
@@ -569,7 +565,7 @@ class RegraspTask(Task):
         g1, g2, g3 = measured["G1"], measured["G2"], measured["G3"]
         metric, survival = self.test_reward({"G1": g1, "G2": g2, "G3": g3}, survived)
         metric = event * metric
-        reward = decision["cost_reward"] + metric + survival
+        reward = -decision["regrasp_cost"] - decision["time_cost"] + metric + survival
         terminated = 1.0 * ((event + drop) > 0)
         t = k_next * self.dt
         since_lift = (k_next - lift_next) * self.dt * lifted_next

@@ -70,6 +70,7 @@ def check_runs_in_worker_processes(env_id: str, workers: int = 2) -> None:
 REWARD_TERMS = {
     "preload": ((1, "metric"), (1, "survival"), (-1, "time_cost"), (-1, "crush_cost")),
     "regrasp": ((1, "metric"), (1, "survival"), (-1, "time_cost"), (-1, "regrasp_cost")),
+    "tactile_preload": ((1, "success"), (-1, "time_cost"), (-1, "crush_cost")),
 }
 INFO_KEYS = ("G1", "G2", "G3", "survived", "dropped", "t_n", "t_t", "t_m", "time_used", "reward")
 

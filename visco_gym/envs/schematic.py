@@ -101,3 +101,33 @@ def preload_schematic(task, params: dict, state: dict, info: dict | None) -> np.
 def regrasp_schematic(task, params: dict, state: dict, info: dict | None) -> np.ndarray:
     """Return the Regrasp record's renderer: :func:`regrasp_frame` at the state's angle."""
     return regrasp_frame(params, float(task.theta(state["theta_index"])), info, task.reference)
+
+
+def tactile_preload_schematic(task, params: dict, state: dict, info: dict | None) -> np.ndarray:
+    """Return the Tactile Preload frame: the box, the pads once closed, what the pads read.
+
+    Pads grey until the placement, then green (placed) or red (not); the arrow is the
+    placement's load direction. The bars show the creep the pads read: contact radius and
+    indentation relative to their first reading, and the shear over the fixture's clearance
+    (the reference line is 1).
+    """
+    canvas = Canvas()
+    w = params["half_width"]
+    canvas.box(-w, -0.045, w, 0.045, OBJECT)
+    canvas.arrow(params["direction"])
+    if info is None:
+        return canvas.image
+    colour = PAD[bool(info["survived"])] if info.get("lifted") else PAD[None]
+    for sign in (1.0, -1.0):
+        x = info["offset"]
+        canvas.box(sign * w, x - 0.008, sign * (w + 0.006), x + 0.008, colour)
+    first = max(
+        (j for j in range(task.history) if state[f"time@{j}"] > -1.0), default=0
+    )  # the oldest reading held
+    ratios = []
+    for key in ("radius_1", "indentation_1"):
+        old = state[f"{key}@{first}"]
+        ratios.append(state[f"{key}@0"] / old if old > 0 else 0.0)
+    ratios.append(state["shear_1@0"] / task.config["placement"]["translation"])
+    canvas.bars(ratios)
+    return canvas.image

@@ -6,12 +6,22 @@ Config schema, sampling, spaces, decisions, measurement and score (docs/envs.md)
 registers them. ``TASKS`` maps their names to their task classes (the table before 0.2).
 """
 
-from . import preload, regrasp
+from . import preload, regrasp, tactile_preload
 from .base import StiffnessLaw, Task, TaskSpec
 from .preload import PreloadTask
 from .regrasp import RegraspTask
+from .tactile_preload import TactilePreloadTask
 
-BUILTIN = (preload.SPEC, regrasp.SPEC)
+BUILTIN = (preload.SPEC, regrasp.SPEC, tactile_preload.SPEC)
 TASKS = {spec.name: spec.task for spec in BUILTIN}
 
-__all__ = ["BUILTIN", "TASKS", "PreloadTask", "RegraspTask", "StiffnessLaw", "Task", "TaskSpec"]
+__all__ = [
+    "BUILTIN",
+    "TASKS",
+    "PreloadTask",
+    "RegraspTask",
+    "StiffnessLaw",
+    "TactilePreloadTask",
+    "Task",
+    "TaskSpec",
+]

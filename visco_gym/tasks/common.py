@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from ..constants import GRAVITY
-from ..model.backend import NUMPY
+from ..model.backend import NUMPY, SCALAR
 from ..model.grasp import is_zero, planar_solve
 from .config import Param
 
@@ -167,6 +167,7 @@ def survival_interval(
     tol_translation,
     tol_rotation,
     xp=NUMPY,
+    total=False,
 ):
     """Perturbation magnitudes the grasp survives, quasi-statically: ``(low, high, d_g, d_1)``.
 
@@ -182,9 +183,23 @@ def survival_interval(
 
     ``contacts`` iterates over ``(x, z, n_x, n_z, K_n, K_t, K_m, F_n, mu, a)``. Returns also the
     displacement under gravity ``d_g`` and per unit perturbation ``d_1`` (3-tuples).
+
+    ``total=True`` bounds the object's whole displacement in the hand instead, the sag under
+    the weight included: ``|d_g,x + P d_1,x|`` and ``|d_g,z + P d_1,z|`` within the translation
+    tolerance, ``|d_g,theta + P d_1,theta|`` within the rotation tolerance (a placement's
+    clearance, which the sag uses up as much as the load does).
     """
     d_g, d_1 = planar_solve(entries, gravity_wrench, direction, xp=xp)
-    constraints = [(tol_translation, -xp.hypot(d_1[0], d_1[1])), (tol_rotation, -xp.abs(d_1[2]))]
+    if total:
+        constraints = []
+        for axis, tol in ((0, tol_translation), (1, tol_translation), (2, tol_rotation)):
+            constraints.append((tol - d_g[axis], -d_1[axis]))
+            constraints.append((tol + d_g[axis], d_1[axis]))
+    else:
+        constraints = [
+            (tol_translation, -xp.hypot(d_1[0], d_1[1])),
+            (tol_rotation, -xp.abs(d_1[2])),
+        ]
     for x, z, nx, nz, k_n, k_t, k_m, f_n, mu, a in contacts:
         en_g, et_g, em_g = _deformation(x, z, nx, nz, d_g)
         en_1, et_1, em_1 = _deformation(x, z, nx, nz, d_1)
@@ -264,3 +279,31 @@ def survival_probability(low, high, p_max, spread=1.0, xp=NUMPY):
 def metric_term(g, reference, weights):
     """Weighted sum of the metrics normalized by a reference grasp: ``sum_i w_i G_i / G_i_ref``."""
     return sum(w * gi / ri for gi, ri, w in zip(g, reference, weights, strict=True))
+
+
+def where_needed(mask, compute, fill: dict, xp) -> dict:
+    """``compute`` only where ``mask`` holds; ``fill`` elsewhere.
+
+    ``compute(pick)`` receives ``pick``, which restricts any value (array, dict or tuple of them)
+    to the selected environments: a batch evaluates the expensive tests for the few
+    environments that need them, a single environment skips them when not needed.
+    """
+    if xp is SCALAR:
+        return compute(lambda value: value) if mask else dict(fill)
+    index = np.flatnonzero(mask)
+    out = {key: np.full(np.shape(mask), value, dtype=float) for key, value in fill.items()}
+    if index.size:
+
+        def pick(value):
+            kind = type(value)
+            if kind is np.ndarray:
+                return value[index] if value.ndim else value
+            if kind is tuple:
+                return tuple([pick(v) for v in value])
+            if kind is dict:
+                return {k: pick(v) for k, v in value.items()}
+            return value
+
+        for key, value in compute(pick).items():
+            out[key][index] = value
+    return out

@@ -144,34 +144,6 @@ def _is_one(value) -> bool:
     return is_zero(value - 1.0) if isinstance(value, int | float) else False
 
 
-def _where_needed(mask, compute, fill: dict, xp) -> dict:
-    """``compute`` only where ``mask`` holds; ``fill`` elsewhere.
-
-    ``compute(pick)`` receives ``pick``, which restricts any value (array, dict or tuple of them)
-    to the selected environments: a batch evaluates the expensive tests for the few
-    environments that need them, a single environment skips them when not needed.
-    """
-    if xp is SCALAR:
-        return compute(lambda value: value) if mask else dict(fill)
-    index = np.flatnonzero(mask)
-    out = {key: np.full(np.shape(mask), value, dtype=float) for key, value in fill.items()}
-    if index.size:
-
-        def pick(value):
-            kind = type(value)
-            if kind is np.ndarray:
-                return value[index] if value.ndim else value
-            if kind is tuple:
-                return tuple([pick(v) for v in value])
-            if kind is dict:
-                return {k: pick(v) for k, v in value.items()}
-            return value
-
-        for key, value in compute(pick).items():
-            out[key][index] = value
-    return out
-
-
 class RegraspParams(TypedDict):
     """One Regrasp episode's quantities (floats, or arrays over a batch); SI units.
 
@@ -548,7 +520,7 @@ class RegraspTask(Task):
                 "survived": 1.0 * (p >= interval["survival_low"]) * (p <= interval["survival_high"])
             }
 
-        survived = event * _where_needed(event, test, {"survived": 0.0}, xp)["survived"]
+        survived = event * common.where_needed(event, test, {"survived": 0.0}, xp)["survived"]
         return {"G1": g1, "G2": g2, "G3": g3, "dropped": drop, "survived": survived}
 
     def score(self, params: dict, decision: dict, measured: dict, xp=NUMPY) -> StepResult:

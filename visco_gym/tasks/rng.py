@@ -11,6 +11,8 @@ numpy calls.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 _MASK = (1 << 64) - 1
@@ -60,3 +62,34 @@ def uniforms_array(seeds: np.ndarray, episodes: np.ndarray, count: int) -> np.nd
 def seed_from_generator(rng: np.random.Generator) -> int:
     """Return a 63-bit seed drawn from a Gymnasium ``np_random`` generator (for unseeded resets)."""
     return int(rng.integers(0, 2**63 - 1))
+
+
+def normals_scalar(key: int, start: int, count: int) -> list[float]:
+    """``count`` standard normal deviates of the stream ``key``, counters ``start, start + 1, ...``.
+
+    Box-Muller on counter-based uniforms: deviate ``start + i`` uses the uniforms of counters
+    ``2 (start + i)`` and ``2 (start + i) + 1``. :func:`normals_array` gives the same numbers.
+    """
+    out = []
+    for i in range(start, start + count):
+        u1 = 1.0 - (_splitmix64_int((key + 2 * i) & _MASK) >> 11) * _TO_UNIT  # in (0, 1]
+        u2 = (_splitmix64_int((key + 2 * i + 1) & _MASK) >> 11) * _TO_UNIT
+        out.append(math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2))
+    return out
+
+
+def normals_array(keys: np.ndarray, start, count: int) -> np.ndarray:
+    """``(N, count)`` normal deviates; row i is ``normals_scalar(keys[i], start[i], count)``."""
+    keys = np.asarray(keys, dtype=np.uint64)
+    counters = np.asarray(start, dtype=np.uint64)[..., None] + np.arange(count, dtype=np.uint64)
+    base = keys[..., None] + np.uint64(2) * counters
+    u1 = 1.0 - (_splitmix64_array(base) >> np.uint64(11)).astype(np.float64) * _TO_UNIT
+    u2 = (_splitmix64_array(base + np.uint64(1)) >> np.uint64(11)).astype(np.float64) * _TO_UNIT
+    return np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * np.pi * u2)
+
+
+def stream_key(u: float | np.ndarray):
+    """Return a noise-stream key (an integer below 2**53, exact as a float) from a uniform draw."""
+    return (
+        np.floor(np.asarray(u) * 2.0**53) if isinstance(u, np.ndarray) else math.floor(u * 2.0**53)
+    )

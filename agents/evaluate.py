@@ -18,60 +18,13 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-from scipy import stats
 
-from visco_gym.policies import Policy, baselines
+from visco_gym.evaluation import mean_ci, paired_margin, play
+from visco_gym.policies import baselines
 
 from .policies import LearnedPolicy
 
 EVALUATION_SEED = 2_000_000  # held out from training (< 2e6) and its evaluations (1e6 + ...)
-
-
-def play(env, policy: Policy, seeds) -> list[dict]:
-    """Play one episode per seed; per episode the return, outcome, actions, the record's keys.
-
-    What is kept besides the return, survival and actions is the task record's: the last
-    step's ``episode_keys`` and, step by step, its ``trace_keys``.
-    """
-    base = env.unwrapped
-    spec = base.task_spec
-    episodes = []
-    for seed in seeds:
-        obs, info = env.reset(seed=int(seed))
-        policy.reset(base, obs, info)
-        total, actions = 0.0, []
-        traces: dict[str, list] = {name: [] for name in spec.trace_keys}
-        while True:
-            action = policy.act(obs)
-            obs, reward, terminated, truncated, info = env.step(action)
-            total += float(reward)
-            actions.append(np.asarray(action, dtype=float).tolist())
-            for name, key in spec.trace_keys.items():
-                traces[name].append(float(info[key]))
-            if terminated or truncated:
-                break
-        episode = {
-            "seed": int(seed),
-            "return": total,
-            "survived": bool(info.get("survived", False)),
-            "dropped": bool(info.get("dropped", False)),
-            "actions": actions,
-            **traces,
-        }
-        for key in spec.episode_keys:
-            if key in info:
-                episode[key] = float(info[key])
-        episodes.append(episode)
-    return episodes
-
-
-def mean_ci(values, confidence: float = 0.95) -> tuple[float, float]:
-    """Mean and the half-width of its t confidence interval."""
-    x = np.asarray(values, dtype=float)
-    if x.size < 2:
-        return float(x.mean()), math.inf
-    half = stats.t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size)
-    return float(x.mean()), float(half)
 
 
 def summarize(results: dict[str, list[dict]], reference: str = "optimum") -> dict:
@@ -94,12 +47,6 @@ def summarize(results: dict[str, list[dict]], reference: str = "optimum") -> dic
             row[f"mean_{key}"] = float(np.mean(values)) if values else math.nan
         out[name] = row
     return out
-
-
-def paired_margin(results: dict, a: str, b: str) -> tuple[float, float]:
-    """Mean of ``return(a) - return(b)`` over the shared tasks, and its 95 % CI half-width."""
-    diff = [x["return"] - y["return"] for x, y in zip(results[a], results[b], strict=True)]
-    return mean_ci(diff)
 
 
 def evaluate(

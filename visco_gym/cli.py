@@ -1,4 +1,4 @@
-"""``visco-gym`` command line: ``figures``, ``metrics``, ``config`` and ``demo``.
+"""The ``visco-gym`` command line: figures, metrics, config, demo, train, evaluate, references.
 
 Errors in what the user typed end with a one-line message and exit status 2, never a traceback.
 """
@@ -188,6 +188,22 @@ def _evaluate(args) -> int:
     return 0
 
 
+def _references(args) -> int:
+    from .evaluation import compare_references, references_table
+
+    def progress(done, total):
+        print(f"\r  {done}/{total} tasks", end="", file=sys.stderr, flush=True)
+
+    print(f"playing the references of {args.env} on {args.episodes} tasks", file=sys.stderr)
+    summary = compare_references(
+        args.env, args.episodes, args.seed, workers=args.workers, progress=progress
+    )
+    print(file=sys.stderr)
+    summary.pop("episodes_detail")
+    print(json.dumps(summary) if args.json else references_table(summary), end="\n")
+    return 0
+
+
 def _floats(text: str) -> float:
     try:
         return float(text)
@@ -264,6 +280,18 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--episodes", type=int, default=200, help="held-out tasks")
     ev.add_argument("--out", type=Path, help="report folder (default RUN/evaluation_<env>)")
     ev.set_defaults(run=_evaluate)
+
+    ref = sub.add_parser(
+        "references",
+        help="mean return of a tactile task's clairvoyant, blind and estimate-then-act "
+        "references and its heuristics over the same seeded tasks",
+    )
+    ref.add_argument("--env", required=True, help="environment id (a tactile task)")
+    ref.add_argument("--episodes", type=int, default=500, help="seeded tasks")
+    ref.add_argument("--seed", type=int, default=3_000_000, help="seed of the first task")
+    ref.add_argument("--workers", type=int, default=1, help="processes sharing the tasks")
+    ref.add_argument("--json", action="store_true", help="print one JSON object")
+    ref.set_defaults(run=_references)
 
     met = sub.add_parser(
         "metrics",

@@ -32,7 +32,7 @@ transport:
   spread: 0.5
 placement:
   # fixture clearance: largest displacement in the hand, per axis [m]; admissible 1e-06 .. 1
-  translation: 0.0005
+  translation: 0.0002
   # fixture clearance: largest rotation in the hand [rad]; admissible 1e-06 .. 3
   rotation: 0.05
 sensor:
@@ -61,6 +61,8 @@ sensor:
 action:
   # transport time T of the move to the fixture [s]; number or [low, high], uniform; admissible 0.001 .. 1000
   transport_time: [0.3, 3.0]
+  # placement correction c: the fixture pose lowered by the predicted sag [m]; number or [low, high], uniform; admissible -1 .. 1
+  correction: [0.0, 0.003]
   # contact offset X from the centre of mass [m]; number or [low, high], uniform; admissible -1 .. 1
   offset: [-0.02, 0.02]
   # grasp force F_n per finger [N]; number or [low, high], uniform; admissible 0.001 .. 10000
@@ -70,6 +72,8 @@ timing:
   control_interval: 0.25
   # the lift is forced after this preload [s]; admissible 0 .. 10000
   max_preload: 10.0
+  # the carry is forced after this hold in the air [s]; admissible 0 .. 10000
+  max_hold: 2.0
 reward:
   # w_s, reward of a successful placement; admissible 0 .. 1000
   success: 1.0

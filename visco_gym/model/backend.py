@@ -96,16 +96,18 @@ class _Numpy:
 
     @staticmethod
     def feasible_interval(constraints):
+        # One constraint at a time: a running bound needs no stack of all of them (which for
+        # large grids of plans is hundreds of megabytes) and gives the same numbers.
         shape = np.broadcast_shapes(*(np.shape(v) for pair in constraints for v in pair))
-        a = np.empty((len(constraints), *shape))
-        b = np.empty((len(constraints), *shape))
-        for i, (a_i, b_i) in enumerate(constraints):
-            a[i], b[i] = a_i, b_i
+        low, high = np.full(shape, -np.inf), np.full(shape, np.inf)
+        infeasible = np.zeros(shape, dtype=bool)
         with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = -a / b
-        low = np.where(b > 0, ratio, -np.inf).max(axis=0)
-        high = np.where(b < 0, ratio, np.inf).min(axis=0)
-        infeasible = ((b == 0) & (a < 0)).any(axis=0)
+            for a, b in constraints:
+                a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+                ratio = -a / b
+                np.maximum(low, np.where(b > 0, ratio, -np.inf), out=low)
+                np.minimum(high, np.where(b < 0, ratio, np.inf), out=high)
+                infeasible |= (b == 0) & (a < 0)
         return np.where(infeasible, np.inf, low), np.where(infeasible, -np.inf, high)
 
     @staticmethod

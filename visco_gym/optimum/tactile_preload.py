@@ -1,25 +1,28 @@
 """References of the Tactile Preload task: clairvoyant, blind, estimate-then-act.
 
-A plan of the task is ``(X, F_n, k, T)``: close at offset ``X`` and force ``F_n``, wait ``k``
-control intervals (preload ``t_p = k Δ``), carry in ``T``. Its expected return for a given
-material is :meth:`~visco_gym.tasks.tactile_preload.TactilePreloadTask.plan_value` (the
-expectation over the realized load; the sensor's readings change no outcome, only what a
-policy knows).
+A plan of the task is ``(X, F_n, k, T, c)``: close at offset ``X`` and force ``F_n``, wait
+``k`` control intervals (preload ``t_p = k Δ``), lift, carry at once in ``T`` with the
+correction ``c``. Its expected return for a given material is
+:meth:`~visco_gym.tasks.tactile_preload.TactilePreloadTask.plan_value` (the expectation over
+the realized load; the sensor's readings change no outcome, only what a policy knows). Holding
+the lifted object only lets the sag creep and costs time, so the references never hold.
 
 - **clairvoyant**: the best plan knowing the material (:func:`clairvoyant_plan`), an upper
-  bound on any policy's expected return;
+  bound on any policy's expected return. For a known material the best correction has a
+  closed form (:meth:`~visco_gym.tasks.tactile_preload.TactilePreloadTask.best_correction`);
 - **blind**: the best plan for the material prior without touch (:func:`blind_plan`): with no
   readings a policy's decisions follow from the observed quantities alone, so the best blind
-  policy is the plan that maximizes the prior-averaged expected return;
+  policy is the plan that maximizes the prior-averaged expected return, one correction for
+  every material;
 - **estimate-then-act**: at the close, the pose and force whose prior-averaged value is best
   when the rest of the plan is adapted to the material (what must be decided before the first
   reading); then at each decision the maximum-likelihood material of the readings so far
   (:func:`fit_material`) and the clairvoyant's continuation for it (:func:`best_continuation`).
 
-Each search is a grid over the plan (every preload step, offsets, forces, transport times)
-followed by a bounded local refinement of the continuous coordinates
-(``scipy.optimize.minimize``, L-BFGS-B) from the best nodes; the prior is a tensor
-Gauss-Legendre quadrature in the log of the stiffness and time scales.
+Each search is a grid over the plan (every preload step, offsets, forces, transport times, and
+for the blind plan corrections) followed by a bounded local refinement of the continuous
+coordinates (``scipy.optimize.minimize``, L-BFGS-B) from the best nodes; the prior is a tensor
+Gauss-Legendre quadrature in the logs of the stiffness and time scales.
 """
 
 from __future__ import annotations
@@ -34,6 +37,8 @@ from ..tasks import tactile
 from ..tasks.tactile_preload import OBSERVED, TactilePreloadTask
 
 GRID = {"offset": 5, "force": 15, "transport_time": 16}
+BLIND_GRID = {"offset": 3, "force": 8, "transport_time": 10, "correction": 13}
+PRIOR_NODES = (7, 5)  # stiffness scale, time scale
 
 
 @dataclass(frozen=True)
@@ -44,6 +49,7 @@ class TactilePreloadPlan:
     force: float  # N
     preload_steps: int  # control intervals waited after the close
     transport_time: float  # s
+    correction: float  # m
     value: float  # expected return (for the material, or averaged over the prior)
 
     def preload(self, task: TactilePreloadTask) -> float:
@@ -56,89 +62,122 @@ def observed_part(params: dict) -> dict:
     return {name: float(params[name]) for name, _, _ in OBSERVED}
 
 
-def _axes(task: TactilePreloadTask, grid: dict, steps=None) -> dict:
-    bounds = task.action_bounds
-    t_low, t_high = bounds["transport_time"]
-    steps = np.arange(task.max_preload_steps + 1) if steps is None else np.asarray(steps)
-    return {
-        "steps": steps,
-        "offset": np.linspace(*bounds["offset"], grid["offset"]),
-        "force": np.linspace(*bounds["force"], grid["force"]),
-        "transport_time": np.geomspace(t_low, t_high, grid["transport_time"])
-        if t_low > 0
-        else np.linspace(t_low, t_high, grid["transport_time"]),
-    }
-
-
-def _with_material(params: dict, stiffness_scale, time_scale) -> dict:
+def with_material(params: dict, stiffness_scale, time_scale) -> dict:
+    """Return ``params`` with the hidden material set (floats, or arrays of candidates)."""
     out = dict(params)
     out["stiffness_scale"], out["time_scale"] = stiffness_scale, time_scale
     return out
 
 
-def grid_values(task: TactilePreloadTask, params: dict, axes: dict, lead: int = 0) -> np.ndarray:
-    """Plan values on a grid, shape ``(*material, steps, offset, force, transport_time)``.
+def _axis_values(task: TactilePreloadTask, name: str, count: int) -> np.ndarray:
+    low, high = task.action_bounds[name]
+    if name == "transport_time" and low > 0:  # the load falls as 1/T^2: finer at short T
+        return np.geomspace(low, high, count)
+    return np.linspace(low, high, count)
 
-    ``lead`` is the number of leading axes of the materials in ``params``'s hidden entries.
+
+COORDINATES = ("offset", "force", "transport_time", "correction")
+
+
+def grid_values(
+    task: TactilePreloadTask, params: dict, grid: dict, steps=None, lead: int = 0
+) -> tuple[np.ndarray, dict]:
+    """Return plan values on a grid and its axes.
+
+    The value array has shape ``(*material, steps, offset, force, transport_time[,
+    correction])``; ``grid`` gives the node counts (a ``correction`` count adds its axis,
+    otherwise each plan takes its best correction), ``lead`` the number of leading axes of the
+    candidate materials in ``params``'s hidden entries.
     """
-    pad = (1,) * lead
+    steps = np.arange(task.max_preload_steps + 1) if steps is None else np.asarray(steps)
+    names = [n for n in COORDINATES if n in grid]
+    axes = {"steps": steps, **{n: _axis_values(task, n, grid[n]) for n in names}}
+    ndim = 1 + len(names)
 
-    def axis(values, i):
-        shape = [1, 1, 1, 1]
+    def shaped(values, i):
+        shape = [1] * ndim
         shape[i] = len(values)
-        return np.reshape(values, pad + tuple(shape))
+        return np.reshape(values, (1,) * lead + tuple(shape))
 
-    return task.plan_value(
+    args = {n: shaped(axes[n], i + 1) for i, n in enumerate(names)}
+    values = task.plan_value(
         params,
-        axis(axes["offset"], 1),
-        axis(axes["force"], 2),
-        axis(axes["steps"] * task.dt, 0),
-        axis(axes["transport_time"], 3),
+        args["offset"],
+        args["force"],
+        shaped(steps * task.dt, 0),
+        args["transport_time"],
+        args.get("correction"),
     )
+    return values, axes
 
 
-def _refine(task, params, axes, values, fixed_steps, weights=None, starts=3):
-    """Polish the best grid nodes in ``(X, F_n, T)`` at their preload step; best plan found."""
-    bounds = task.action_bounds
-    names = ("offset", "force", "transport_time")
-    box = [bounds[n] for n in names]
-    scale = np.array([hi - lo for lo, hi in box])
-    scale[scale == 0] = 1.0
-    low, high = (np.array(side) for side in zip(*box, strict=True))
+def _refine(task, params, axes, values, weights=None, starts=3) -> TactilePreloadPlan:
+    """Polish the best grid nodes in their continuous coordinates at their preload step.
+
+    ``values`` has the layout of :func:`grid_values` (its materials already averaged with
+    ``weights`` when ``params`` holds candidates). Returns the best plan found, the grid's
+    nodes included.
+    """
+    names = [n for n in COORDINATES if n in axes]
+    box = np.array([task.action_bounds[n] for n in names], dtype=float)
+    scale = np.where(box[:, 1] > box[:, 0], box[:, 1] - box[:, 0], 1.0)
+
+    def value(x, steps):
+        kwargs = dict(zip(names, x, strict=True))
+        v = task.plan_value(
+            params,
+            kwargs["offset"],
+            kwargs["force"],
+            steps * task.dt,
+            kwargs["transport_time"],
+            kwargs.get("correction"),
+        )
+        v = np.asarray(v, dtype=float).ravel()
+        return float(v @ weights) if weights is not None else float(v[0])
+
+    best: TactilePreloadPlan | None = None
     flat = values.reshape(-1)
-    best = None
     for index in np.argsort(flat)[::-1][:starts]:
-        k, i, j, m = np.unravel_index(index, values.shape)
-        steps = int(axes["steps"][k]) if fixed_steps is None else int(fixed_steps)
-        x0 = np.array([axes["offset"][i], axes["force"][j], axes["transport_time"][m]])
-
-        def negative(z, steps=steps, scale=scale):
-            x = np.asarray(z) * scale
-            v = task.plan_value(params, x[0], x[1], steps * task.dt, x[2])
-            v = np.asarray(v, dtype=float)
-            return -float(v.ravel() @ weights if weights is not None else v)
-
+        node = np.unravel_index(index, values.shape)
+        steps = int(axes["steps"][node[0]])
+        x0 = np.array([axes[n][i] for n, i in zip(names, node[1:], strict=True)])
         res = minimize(
-            negative,
+            lambda z, steps=steps: -value(z * scale, steps),
             x0 / scale,
             method="L-BFGS-B",
-            bounds=[(lo / s, hi / s) for (lo, hi), s in zip(box, scale, strict=True)],
+            bounds=list(zip(box[:, 0] / scale, box[:, 1] / scale, strict=True)),
             options={"eps": 1e-7},
         )
-        candidates = [
-            (float(flat[index]), x0),
-            (-float(res.fun), np.clip(res.x * scale, low, high)),
-        ]
-        for value, x in candidates:
-            if best is None or value > best.value + 1e-12:
-                best = TactilePreloadPlan(float(x[0]), float(x[1]), steps, float(x[2]), value)
+        refined = np.clip(res.x * scale, box[:, 0], box[:, 1])
+        for x, v in ((x0, float(flat[index])), (refined, -float(res.fun))):
+            if best is None or v > best.value + 1e-12:
+                best = _plan(task, params, dict(zip(names, x, strict=True)), steps, v)
     return best
+
+
+def _plan(task, params, coords: dict, steps: int, value: float) -> TactilePreloadPlan:
+    """Return a plan of coordinates; a plan without a correction takes the material's best."""
+    correction = coords.get("correction")
+    if correction is None:
+        t_p, transport = steps * task.dt, coords["transport_time"]
+        test = task.placement(
+            params, coords["offset"], coords["force"], t_p + transport, transport, transport
+        )
+        correction = float(np.asarray(test["correction"]).ravel()[0])
+    return TactilePreloadPlan(
+        float(coords["offset"]),
+        float(coords["force"]),
+        int(steps),
+        float(coords["transport_time"]),
+        float(correction),
+        float(value),
+    )
 
 
 def clairvoyant_plan(
     task: TactilePreloadTask, params: dict, grid: dict | None = None
 ) -> TactilePreloadPlan:
-    """Return the best plan of an episode knowing its material (``params`` with the hidden keys).
+    """Return the best plan of an episode knowing its material.
 
     Parameters
     ----------
@@ -147,18 +186,16 @@ def clairvoyant_plan(
     params : dict
         The episode's parameters, e.g. ``info["task"]`` from ``reset`` (hidden ones included).
     grid : dict, optional
-        Grid nodes per continuous coordinate (``offset``, ``force``, ``transport_time``).
+        Grid nodes per continuous coordinate (``offset``, ``force``, ``transport_time``); the
+        correction is the material's best, in closed form.
     """
     params = {k: float(v) for k, v in params.items()}
-    axes = _axes(task, {**GRID, **(grid or {})})
-    values = grid_values(task, params, axes)
-    return _refine(task, params, axes, values, None)
+    values, axes = grid_values(task, params, {**GRID, **(grid or {})})
+    return _refine(task, params, axes, values)
 
 
-def prior_nodes(
-    task: TactilePreloadTask, nodes=(7, 5)
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Quadrature ``(stiffness scales, time scales, weights)`` of the hidden material's prior."""
+def prior_nodes(task: TactilePreloadTask, nodes=PRIOR_NODES) -> tuple:
+    """Return the quadrature ``(stiffness scales, time scales, weights)`` of the prior."""
     s_nodes, s_w = tactile.log_uniform_nodes(task.config["hidden"]["stiffness_scale"], nodes[0])
     g_nodes, g_w = tactile.log_uniform_nodes(task.config["hidden"]["time_scale"], nodes[1])
     s, g = np.meshgrid(s_nodes, g_nodes, indexing="ij")
@@ -176,17 +213,22 @@ class PriorAnalysis:
 
 
 def prior_analysis(
-    task: TactilePreloadTask, params: dict, nodes=(7, 5), grid=None
+    task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES, grid=None, blind_grid=None
 ) -> PriorAnalysis:
     """Return the blind plan and the adaptive pose of an episode (observed quantities only)."""
     observed = observed_part(params)
     s, g, w = prior_nodes(task, nodes)
-    lead = _with_material(observed, s[:, None, None, None, None], g[:, None, None, None, None])
-    axes = _axes(task, {**GRID, **(grid or {})})
-    values = grid_values(task, lead, axes, lead=1)  # (material, k, X, F, T)
-    mean = np.tensordot(w, values, axes=1)
-    materials = _with_material(observed, s, g)
-    blind = _refine(task, materials, axes, mean, None, weights=w)
+    materials = with_material(observed, s, g)
+
+    def candidates(ndim):
+        shape = (-1,) + (1,) * ndim
+        return with_material(observed, s.reshape(shape), g.reshape(shape))
+
+    blind_grid = {**BLIND_GRID, **(blind_grid or {})}
+    values, axes = grid_values(task, candidates(len(blind_grid) + 1), blind_grid, lead=1)
+    blind = _refine(task, materials, axes, np.tensordot(w, values, axes=1), weights=w)
+    grid = {**GRID, **(grid or {})}
+    values, axes = grid_values(task, candidates(len(grid) + 1), grid, lead=1)
     adaptive = np.tensordot(w, values.max(axis=(1, 4)), axes=1)  # (X, F)
     i, j = np.unravel_index(np.argmax(adaptive), adaptive.shape)
     return PriorAnalysis(
@@ -194,9 +236,30 @@ def prior_analysis(
     )
 
 
-def blind_plan(task: TactilePreloadTask, params: dict, nodes=(7, 5)) -> TactilePreloadPlan:
+def blind_plan(task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES) -> TactilePreloadPlan:
     """Return the best plan for the material prior, without touch (observed quantities only)."""
     return prior_analysis(task, params, nodes).blind
+
+
+def cached_prior_analysis(task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES):
+    """:func:`prior_analysis`, cached on the task per observed quantities (policies share it)."""
+    cache = task.__dict__.setdefault("_prior_analyses", {})
+    key = (tuple(sorted(observed_part(params).items())), tuple(nodes))
+    if key not in cache:
+        if len(cache) >= 64:
+            cache.pop(next(iter(cache)))
+        cache[key] = prior_analysis(task, params, nodes)
+    return cache[key]
+
+
+@dataclass(frozen=True)
+class Continuation:
+    """The best rest of an episode from a decision: when to lift, how to carry."""
+
+    lift_step: int  # the preload step to lift at (>= the current one)
+    transport_time: float  # s
+    correction: float  # m
+    value: float  # expected return of the rest (costs from the close on)
 
 
 def best_continuation(
@@ -206,35 +269,63 @@ def best_continuation(
     force: float,
     from_step: int,
     weights: np.ndarray | None = None,
-) -> tuple[int, float, float]:
-    """Return ``(steps, T, value)``: the best lift step ``>= from_step`` and transport time.
+    last_step: int | None = None,
+) -> Continuation:
+    """Return the best lift step ``>= from_step``, transport time and correction for a material.
 
-    ``params`` holds the material (its hidden keys, e.g. an estimate) and the pose and force
-    are fixed: what the clairvoyant would do from here on for that material. With ``weights``
-    the hidden keys are arrays of candidate materials and the value is their weighted mean.
+    The pose and force are fixed (chosen at the close); ``params`` holds the material (its
+    hidden keys, e.g. an estimate): what the clairvoyant would do from here on for it. With
+    ``weights`` the hidden keys are arrays of candidate materials, the value is their weighted
+    mean and one correction must serve them all (a grid). ``last_step`` bounds the lift step
+    (``from_step`` itself once lifted).
     """
+    last = task.max_preload_steps if last_step is None else int(last_step)
+    steps = np.arange(int(from_step), last + 1)
+    times = _axis_values(task, "transport_time", 48)
     if weights is None:
         params = {k: float(v) for k, v in params.items()}
-        lead, mean = (), (lambda v: v)
-    else:
-        lead = (1, 1)
-        params = {k: (np.asarray(v)[:, None, None] if np.ndim(v) else v) for k, v in params.items()}
-        mean = lambda v: np.tensordot(weights, v, axes=1)  # noqa: E731
-    steps = np.arange(int(from_step), task.max_preload_steps + 1)
-    t_low, t_high = task.action_bounds["transport_time"]
-    times = np.geomspace(t_low, t_high, 48) if t_low > 0 else np.linspace(t_low, t_high, 48)
-    values = mean(task.plan_value(params, offset, force, steps[:, None] * task.dt, times[None, :]))
-    k, m = np.unravel_index(np.argmax(values), values.shape)
-    lo, hi = times[max(m - 1, 0)], times[min(m + 1, len(times) - 1)]
-    at = np.reshape(steps[k] * task.dt, lead)
+        values = task.plan_value(params, offset, force, steps[:, None] * task.dt, times[None, :])
+        k, m = np.unravel_index(np.argmax(values), values.shape)
 
-    def negative(z):
-        return -float(np.ravel(mean(task.plan_value(params, offset, force, at, z[0])))[0])
+        def value(transport, correction=None):
+            at = steps[k] * task.dt
+            return float(task.plan_value(params, offset, force, at, transport, correction))
 
-    res = minimize(negative, [times[m]], method="L-BFGS-B", bounds=[(lo, hi)])
-    if -res.fun > values[k, m]:
-        return int(steps[k]), float(res.x[0]), float(-res.fun)
-    return int(steps[k]), float(times[m]), float(values[k, m])
+        res = minimize(
+            lambda z: -value(z[0]),
+            [times[m]],
+            method="L-BFGS-B",
+            bounds=[(times[max(m - 1, 0)], times[min(m + 1, len(times) - 1)])],
+        )
+        transport = float(res.x[0]) if -res.fun > values[k, m] else float(times[m])
+        plan = _plan(
+            task,
+            params,
+            {"offset": offset, "force": force, "transport_time": transport},
+            int(steps[k]),
+            value(transport),
+        )
+        return Continuation(plan.preload_steps, plan.transport_time, plan.correction, plan.value)
+    candidates = {
+        key: (np.asarray(v)[:, None, None, None] if np.ndim(v) else v) for key, v in params.items()
+    }
+    corrections = _axis_values(task, "correction", 31)
+    values = np.tensordot(
+        weights,
+        task.plan_value(
+            candidates,
+            offset,
+            force,
+            steps[:, None, None] * task.dt,
+            times[None, :, None],
+            corrections[None, None, :],
+        ),
+        axes=1,
+    )
+    k, m, c = np.unravel_index(np.argmax(values), values.shape)
+    return Continuation(
+        int(steps[k]), float(times[m]), float(corrections[c]), float(values[k, m, c])
+    )
 
 
 def _noise_scale(cfg: dict, scale: float) -> float:
@@ -244,86 +335,101 @@ def _noise_scale(cfg: dict, scale: float) -> float:
 
 
 def predicted_readings(
-    task: TactilePreloadTask, params: dict, force: float, times, stiffness_scale, time_scale
-):
-    """Return the noiseless ``(indentation, radius)`` of the pads at ``times`` (s)."""
-    p = _with_material(params, stiffness_scale, time_scale)
-    a, k_n, _, _ = task.pad(p, force, np.asarray(times, dtype=float), 0.0 * np.asarray(times))
-    return force / k_n, a
+    task: TactilePreloadTask,
+    params: dict,
+    force: float,
+    times,
+    lifted_for,
+    stiffness_scale,
+    time_scale,
+) -> dict:
+    """Return the noiseless readings of the pads at ``times`` for a material.
+
+    ``times`` (s since the close) and ``lifted_for`` (s since the lift, -1 before it)
+    broadcast with the material's scales; returns ``{"indentation", "radius", "shear"}`` (m).
+    """
+    p = with_material(params, stiffness_scale, time_scale)
+    times = np.asarray(times, dtype=float)
+    lifted_for = np.asarray(lifted_for, dtype=float)
+    a, k_n, k_t, _ = task.pad(p, force, times, np.maximum(lifted_for, 0.0))
+    weight = params["mass"] * tactile_gravity()
+    return {
+        "indentation": force / k_n,
+        "radius": a,
+        "shear": np.where(lifted_for >= 0, weight / (2.0 * k_t), 0.0),
+    }
+
+
+def tactile_gravity() -> float:
+    """Return the gravity the task uses (m/s^2)."""
+    from ..constants import GRAVITY
+
+    return GRAVITY
 
 
 def time_identified(readings: list) -> bool:
-    """Whether readings identify the time scale: some reading after the close (t > 0)."""
+    """Return whether readings identify the time scale: some reading after the close."""
     return any(r["time"] > 0 for r in readings)
 
 
 def fit_material(
     task: TactilePreloadTask, params: dict, force: float, readings: list
 ) -> tuple[float, float]:
-    """Maximum-likelihood ``(stiffness scale, time scale)`` of readings taken before the lift.
+    """Return the maximum-likelihood ``(stiffness scale, time scale)`` of the readings.
 
-    ``readings`` are physical (:meth:`~visco_gym.tasks.tactile_preload.TactilePreloadTask.
-    decode_readings`); the model of a reading is the pads' indentation ``F / K_n(t)`` and
-    contact radius ``a(t)`` at the commanded force, with independent Gaussian errors of the
-    sensor's noise and quantization. The likelihood is maximized over the prior's box in log
-    coordinates: a grid, then ``scipy.optimize.least_squares`` from its best node. With readings
-    at t = 0 only the time scale is not identified and stays at the prior's median.
+    ``readings`` are physical (``task.decode_readings``), each with ``lifted_for``: the time
+    since the lift (s), -1 before it. A reading's model is the pads' indentation
+    ``F / K_n(t)``, contact radius ``a(t)`` and, once lifted, the sag ``W / (2 K_t)``, at the
+    commanded force, with independent Gaussian errors of the sensor's noise and quantization.
+    The likelihood is maximized over the prior's box in log coordinates: a grid, then
+    ``scipy.optimize.least_squares`` from its best node. With readings at t = 0 only, the time
+    scale is not identified and stays at the prior's median.
     """
     cfg = task.config
     sensor = cfg["sensor"]
     times = np.array([r["time"] for r in readings])
-    observed = {
-        "indentation": np.array([[r["indentation_1"], r["indentation_2"]] for r in readings]),
-        "radius": np.array([[r["radius_1"], r["radius_2"]] for r in readings]),
-    }
-    sigma = {q: _noise_scale(sensor[q], task.scales[q]) for q in observed}
+    lifted_for = np.array([r["lifted_for"] for r in readings])
+    quantities = ("indentation", "radius", "shear")
+    observed = {q: np.array([[r[f"{q}_1"], r[f"{q}_2"]] for r in readings]) for q in quantities}
+    sigma = {q: _noise_scale(sensor[q], task.scales[q]) for q in quantities}
     (s_low, s_high), (g_low, g_high) = cfg["hidden"]["stiffness_scale"], cfg["hidden"]["time_scale"]
-    box = np.log([[s_low, g_low], [s_high, g_high]])
-    identified_time = time_identified(readings) and g_high > g_low
+    median = math.sqrt(g_low * g_high)
+    identified = time_identified(readings) and g_high > g_low
 
-    def residuals(z):
-        s, g = np.exp(z[0]), np.exp(z[1]) if identified_time else math.sqrt(g_low * g_high)
-        ind, rad = predicted_readings(task, params, force, times, s, g)
-        return np.concatenate(
-            [
-                ((observed["indentation"] - ind[:, None]) / sigma["indentation"]).ravel(),
-                ((observed["radius"] - rad[:, None]) / sigma["radius"]).ravel(),
-            ]
-        )
+    def cost_terms(s, g, t, lifted):
+        predicted = predicted_readings(task, params, force, t, lifted, s, g)
+        return [
+            (observed[q].T[(slice(None),) + (None,) * (np.ndim(predicted[q]) - 1)] - predicted[q])
+            / sigma[q]
+            for q in quantities
+        ]
 
-    # grid over the box (one axis when the time scale is not identified)
-    s_axis = np.linspace(box[0, 0], box[1, 0], 25)
-    g_axis = np.linspace(box[0, 1], box[1, 1], 25) if identified_time else np.array([0.0])
+    s_axis = np.linspace(math.log(s_low), math.log(s_high), 25)
+    g_axis = np.linspace(math.log(g_low), math.log(g_high), 25) if identified else np.zeros(1)
     zs, zg = np.meshgrid(s_axis, g_axis, indexing="ij")
     s_grid = np.exp(zs)[..., None]
-    g_grid = np.exp(zg)[..., None] if identified_time else math.sqrt(g_low * g_high)
-    ind, rad = predicted_readings(task, params, force, times[None, None, :], s_grid, g_grid)
-    cost = (
-        ((observed["indentation"].T[:, None, None, :] - ind) / sigma["indentation"]) ** 2
-        + ((observed["radius"].T[:, None, None, :] - rad) / sigma["radius"]) ** 2
-    ).sum(axis=(0, -1))
+    g_grid = np.exp(zg)[..., None] if identified else median
+    terms = cost_terms(s_grid, g_grid, times, lifted_for)
+    cost = sum((term**2).sum(axis=(0, -1)) for term in terms)
     i, j = np.unravel_index(np.argmin(cost), cost.shape)
     start = np.array([s_axis[i], g_axis[j]])
-    if box[1, 0] > box[0, 0]:
-        lower, upper = box[0].copy(), box[1].copy()
-        if not identified_time:
-            lower[1], upper[1] = -1.0, 1.0  # an inert coordinate
-        start = np.clip(start, lower, upper)
+
+    def residuals(z):
+        g = math.exp(z[1]) if identified else median
+        return np.concatenate(
+            [term.ravel() for term in cost_terms(math.exp(z[0]), g, times, lifted_for)]
+        )
+
+    if s_high > s_low:
+        lower = np.array([math.log(s_low), math.log(g_low) if identified else -1.0])
+        upper = np.array([math.log(s_high), math.log(g_high) if identified else 1.0])
         fit = least_squares(
-            residuals, start, bounds=(lower, upper), x_scale=1.0, xtol=1e-12, ftol=1e-12, gtol=1e-12
+            residuals,
+            np.clip(start, lower, upper),
+            bounds=(lower, upper),
+            xtol=1e-12,
+            ftol=1e-12,
+            gtol=1e-12,
         )
         start = fit.x
-    s_hat = float(np.exp(start[0]))
-    g_hat = float(np.exp(start[1])) if identified_time else math.sqrt(g_low * g_high)
-    return s_hat, g_hat
-
-
-def cached_prior_analysis(task: TactilePreloadTask, params: dict, nodes=(7, 5)) -> PriorAnalysis:
-    """:func:`prior_analysis`, cached on the task per observed quantities (policies share it)."""
-    cache = task.__dict__.setdefault("_prior_analyses", {})
-    key = (tuple(sorted(observed_part(params).items())), tuple(nodes))
-    if key not in cache:
-        if len(cache) >= 64:
-            cache.pop(next(iter(cache)))
-        cache[key] = prior_analysis(task, params, nodes)
-    return cache[key]
+    return float(math.exp(start[0])), float(math.exp(start[1])) if identified else median

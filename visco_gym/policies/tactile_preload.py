@@ -8,20 +8,23 @@ References (:mod:`visco_gym.optimum.tactile_preload`):
 - ``estimate-then-act``: the adaptive pose and force, then at each decision the clairvoyant's
   continuation for the maximum-likelihood material of the readings so far.
 
-Heuristics, each with the offset 0 and the largest force that does not crush, carrying in a
-nominal 1 s (``NOMINAL_TRANSPORT``; clipped to the action range):
+Heuristics, each closing at offset 0 with the largest force that does not crush and carrying in
+a nominal 1 s (``NOMINAL_TRANSPORT``, clipped to the action range):
 
-- ``no-preload``: lift at the first decision;
-- ``longest-preload``: wait the longest preload allowed;
-- ``creep-settled``: a model-free use of touch: lift once the contact radius grows by less than
-  ``0.5 %`` over an interval (the creep has settled).
+- ``no-preload``: lift at the first decision and compensate the sag the nominal pads
+  (stiffness and time scale 1) would have at the placement: a model without touch;
+- ``longest-preload``: the same after the longest preload allowed;
+- ``sag-compensated``: lift at the first decision, read the sag and compensate it as read:
+  touch without a model of the creep to come;
+- ``creep-settled``: wait until the contact radius grows by less than 0.5 % over an interval
+  (the creep has settled), lift and compensate the sag as read.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..optimum import tactile_preload as references
+from ..optimum import tactile_preload as optimum
 from ..tasks.tactile_preload import TactilePreloadTask
 from . import Policy
 
@@ -29,15 +32,10 @@ NOMINAL_TRANSPORT = 1.0  # s: a 0.2-0.6 m move at 0.2-0.6 m/s
 SETTLED_GROWTH = 0.005  # relative growth of the contact radius per interval
 
 
-def _step_of(task: TactilePreloadTask, obs) -> int:
-    """Return the number of decisions taken, from an observation."""
-    return round((float(obs[0]) + 1.0) / 2.0 * task.horizon)
-
-
 class PlanPolicy(Policy):
-    """Play a plan open loop: close, wait its preload steps, lift and carry in its time."""
+    """Play a plan open loop: close, wait its preload steps, lift, carry in its time."""
 
-    def plan(self, env, info) -> references.TactilePreloadPlan:
+    def plan(self, env, info) -> optimum.TactilePreloadPlan:
         """Return the episode's plan."""
         raise NotImplementedError
 
@@ -49,9 +47,11 @@ class PlanPolicy(Policy):
     def act(self, obs) -> np.ndarray:
         """Return the plan's action at this step."""
         task, plan = self.task, self._plan
-        step = _step_of(task, obs)
-        command = 1.0 if step >= plan.preload_steps + 1 else -1.0
-        return task.unit_action(command, plan.transport_time, plan.offset, plan.force)
+        step, lifted = task.decode_progress(obs)
+        go = lifted or step >= plan.preload_steps + 1
+        return task.unit_action(
+            1.0 if go else -1.0, plan.transport_time, plan.correction, plan.offset, plan.force
+        )
 
 
 class Clairvoyant(PlanPolicy):
@@ -61,7 +61,7 @@ class Clairvoyant(PlanPolicy):
 
     def plan(self, env, info):
         """Return the clairvoyant plan."""
-        return references.clairvoyant_plan(self.task, info["task"])
+        return optimum.clairvoyant_plan(self.task, info["task"])
 
 
 class Blind(PlanPolicy):
@@ -71,11 +71,24 @@ class Blind(PlanPolicy):
 
     def plan(self, env, info):
         """Return the blind plan."""
-        return references.cached_prior_analysis(self.task, info["task"]).blind
+        return optimum.cached_prior_analysis(self.task, info["task"]).blind
 
 
-class FixedPlan(PlanPolicy):
-    """Offset 0, the largest safe force, a fixed preload (None: the longest) and 1 s transport."""
+def _heuristic_grasp(task: TactilePreloadTask, params: dict) -> tuple[float, float, float]:
+    """Return the heuristics' offset 0, largest safe force and nominal transport time."""
+    f_low, f_high = task.action_bounds["force"]
+    o_low, o_high = task.action_bounds["offset"]
+    t_low, t_high = task.action_bounds["transport_time"]
+    force = min(max(float(params["crush_force"]), f_low), f_high)
+    return min(max(0.0, o_low), o_high), force, min(max(NOMINAL_TRANSPORT, t_low), t_high)
+
+
+class NominalModel(PlanPolicy):
+    """Offset 0, the largest safe force, a fixed preload, 1 s transport, the nominal sag.
+
+    ``preload_steps`` None: the longest preload allowed. The correction is the sag of pads
+    with the configured material's nominal stiffness and time scale (both 1).
+    """
 
     def __init__(self, name: str, preload_steps: int | None):
         self.name, self.preload_steps = name, preload_steps
@@ -83,39 +96,52 @@ class FixedPlan(PlanPolicy):
     def plan(self, env, info):
         """Return the fixed plan for the episode's object."""
         task = self.task
-        f_low, f_high = task.action_bounds["force"]
-        force = min(max(float(info["task"]["crush_force"]), f_low), f_high)
-        o_low, o_high = task.action_bounds["offset"]
-        t_low, t_high = task.action_bounds["transport_time"]
+        offset, force, transport = _heuristic_grasp(task, info["task"])
         steps = task.max_preload_steps if self.preload_steps is None else self.preload_steps
-        return references.TactilePreloadPlan(
-            min(max(0.0, o_low), o_high),
-            force,
-            min(steps, task.max_preload_steps),
-            min(max(NOMINAL_TRANSPORT, t_low), t_high),
-            float("nan"),
-        )
+        steps = min(steps, task.max_preload_steps)
+        nominal = optimum.with_material(optimum.observed_part(info["task"]), 1.0, 1.0)
+        t_p = steps * task.dt
+        sag = task.placement(nominal, offset, force, t_p + transport, transport, transport)
+        low, high = task.action_bounds["correction"]
+        correction = min(max(float(np.ravel(sag["sag"])[0]), low), high)
+        return optimum.TactilePreloadPlan(offset, force, steps, transport, correction, float("nan"))
 
 
-class CreepSettled(FixedPlan):
-    """Lift once the contact radius grows by less than 0.5 % over an interval."""
+class SagCompensated(Policy):
+    """Lift (at once, or once the creep has settled), compensate the sag as read."""
 
-    def __init__(self):
-        super().__init__("creep-settled", None)
+    def __init__(self, name: str = "sag-compensated", settle: bool = False):
+        self.name, self.settle = name, settle
+
+    def reset(self, env, obs, info) -> None:
+        """Take the episode's grasp."""
+        super().reset(env, obs, info)
+        self.offset, self.force, self.transport = _heuristic_grasp(self.task, info["task"])
 
     def act(self, obs) -> np.ndarray:
-        """Wait while the contact still grows, then lift and carry in the nominal time."""
-        task, plan = self.task, self._plan
-        step = _step_of(task, obs)
+        """Wait (while the contact still grows, if settling), lift, carry with the read sag."""
+        task = self.task
+        step, lifted = task.decode_progress(obs)
         readings = task.decode_readings(obs)
-        settled = False
-        if step >= 2 and len(readings) >= 2:
-            new, old = readings[0], readings[1]
-            growth = (new["radius_1"] + new["radius_2"]) / (old["radius_1"] + old["radius_2"]) - 1.0
-            settled = growth < SETTLED_GROWTH
-        forced = step >= plan.preload_steps + 1
-        command = 1.0 if step >= 1 and (settled or forced) else -1.0
-        return task.unit_action(command, plan.transport_time, plan.offset, plan.force)
+        correction = None
+        if lifted:
+            low, high = task.action_bounds["correction"]
+            read = 0.5 * (readings[0]["shear_1"] + readings[0]["shear_2"])
+            correction = min(max(read, low), high)
+            go = True
+        elif self.settle and step >= 1:
+            growth = np.inf
+            if len(readings) >= 2:
+                new, old = readings[0], readings[1]
+                growth = (new["radius_1"] + new["radius_2"]) / (
+                    old["radius_1"] + old["radius_2"]
+                ) - 1.0
+            go = growth < SETTLED_GROWTH
+        else:
+            go = step >= 1
+        return task.unit_action(
+            1.0 if go else -1.0, self.transport, correction, self.offset, self.force
+        )
 
 
 class EstimateThenAct(Policy):
@@ -124,7 +150,8 @@ class EstimateThenAct(Policy):
     Only the observed quantities and the observations are used. At the close: the adaptive
     pose and force (:class:`~visco_gym.optimum.tactile_preload.PriorAnalysis`); at each later
     decision the fit of every reading so far (:func:`~visco_gym.optimum.tactile_preload.
-    fit_material`) and the clairvoyant's best continuation for it.
+    fit_material`) and the clairvoyant's best continuation for it. While the readings do not
+    identify the time scale (all at t = 0) the continuation averages its prior.
     """
 
     name = "estimate-then-act"
@@ -132,51 +159,68 @@ class EstimateThenAct(Policy):
     def reset(self, env, obs, info) -> None:
         """Take the episode's observed quantities and the adaptive pose."""
         super().reset(env, obs, info)
-        self.observed = references.observed_part(info["task"])
-        prior = references.cached_prior_analysis(self.task, self.observed)
+        self.observed = optimum.observed_part(info["task"])
+        prior = optimum.cached_prior_analysis(self.task, self.observed)
         self.offset, self.force = prior.offset, prior.force
         self.readings: list[dict] = []
         self.estimates: list[tuple[float, float]] = []
+        self.lift_time: float | None = None
 
     def act(self, obs) -> np.ndarray:
-        """Return the close, a wait or the lift with the estimate's transport time."""
+        """Return the close, a wait, the lift, or the carry with the estimate's plan."""
         task = self.task
-        step = _step_of(task, obs)
+        step, lifted = task.decode_progress(obs)
         if step == 0:
-            return task.unit_action(-1.0, None, self.offset, self.force)
-        newest = task.decode_readings(obs)[0]  # one new reading per decision
+            return task.unit_action(-1.0, None, None, self.offset, self.force)
+        newest = dict(task.decode_readings(obs)[0])  # one new reading per decision
+        if lifted and self.lift_time is None:
+            self.lift_time = newest["time"]
+        newest["lifted_for"] = newest["time"] - self.lift_time if lifted else -1.0
         self.readings.append(newest)
-        s_hat, g_hat = references.fit_material(task, self.observed, self.force, self.readings)
+        s_hat, g_hat = optimum.fit_material(task, self.observed, self.force, self.readings)
         self.estimates.append((s_hat, g_hat))
-        estimate = {**self.observed, "stiffness_scale": s_hat, "time_scale": g_hat}
+        estimate = optimum.with_material(self.observed, s_hat, g_hat)
         weights = None
-        if not references.time_identified(self.readings):
+        if not optimum.time_identified(self.readings):
             # Readings at the close fix the stiffness, not the time scale: average its prior.
-            times, weights = references.tactile.log_uniform_nodes(
+            times, weights = optimum.tactile.log_uniform_nodes(
                 task.config["hidden"]["time_scale"], 9
             )
-            estimate.update(stiffness_scale=np.full(len(times), s_hat), time_scale=times)
-        steps, transport, _ = references.best_continuation(
-            task, estimate, self.offset, self.force, step - 1, weights
+            estimate = optimum.with_material(self.observed, np.full(len(times), s_hat), times)
+        waited = round(newest["time"] / task.dt) if not lifted else round(self.lift_time / task.dt)
+        plan = optimum.best_continuation(
+            task,
+            estimate,
+            self.offset,
+            self.force,
+            waited,
+            weights,
+            last_step=waited if lifted else None,
         )
-        command = 1.0 if steps <= step - 1 else -1.0
-        return task.unit_action(command, transport, self.offset, self.force)
+        go = lifted or plan.lift_step <= waited
+        return task.unit_action(
+            1.0 if go else -1.0, plan.transport_time, plan.correction, self.offset, self.force
+        )
 
 
 def baselines(task: TactilePreloadTask, seed: int = 0) -> list[Policy]:
-    """Return the Tactile Preload heuristics and the blind and estimate-then-act references."""
+    """Return the Tactile Preload heuristics."""
     return [
-        FixedPlan("no-preload", 0),
-        FixedPlan("longest-preload", None),
-        CreepSettled(),
-        Blind(),
-        EstimateThenAct(),
+        NominalModel("no-preload", 0),
+        NominalModel("longest-preload", None),
+        SagCompensated(),
+        SagCompensated("creep-settled", settle=True),
     ]
+
+
+def references(task: TactilePreloadTask) -> dict[str, Policy]:
+    """Return the reference policies: clairvoyant, blind and estimate-then-act."""
+    return {"clairvoyant": Clairvoyant(), "blind": Blind(), "estimate_then_act": EstimateThenAct()}
 
 
 def clairvoyant(task: TactilePreloadTask, params: dict):
     """Return the clairvoyant plan of an episode as a callable from observations to actions."""
     policy = Clairvoyant()
     policy.task, policy.params = task, params
-    policy._plan = references.clairvoyant_plan(task, params)
+    policy._plan = optimum.clairvoyant_plan(task, params)
     return policy.act

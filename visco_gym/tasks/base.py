@@ -201,6 +201,10 @@ class TaskSpec:
         observation to the optimal action.
     baselines : callable or str
         ``baselines(task, seed)``: the heuristic policies (:class:`~visco_gym.policies.Policy`).
+    references : callable, str or None
+        For a task with hidden quantities: ``references(task)`` returning the reference
+        policies ``{"clairvoyant", "blind", "estimate_then_act"}`` that ``visco-gym
+        references`` compares (None: the task hides nothing).
     best_heuristic : str
         Name of the baseline a learned policy must beat (reported as the margin).
     plot_actions : callable, str or None
@@ -230,6 +234,7 @@ class TaskSpec:
     baselines: Any
     scene: Any = None
     frame: Any = None
+    references: Any = None
     best_heuristic: str = "random"
     plot_actions: Any = None
     episode_keys: tuple = ()

@@ -168,6 +168,8 @@ def survival_interval(
     tol_rotation,
     xp=NUMPY,
     total=False,
+    planned_z=0.0,
+    tol_z=None,
 ):
     """Perturbation magnitudes the grasp survives, quasi-statically: ``(low, high, d_g, d_1)``.
 
@@ -185,16 +187,21 @@ def survival_interval(
     displacement under gravity ``d_g`` and per unit perturbation ``d_1`` (3-tuples).
 
     ``total=True`` bounds the object's whole displacement in the hand instead, the sag under
-    the weight included: ``|d_g,x + P d_1,x|`` and ``|d_g,z + P d_1,z|`` within the translation
-    tolerance, ``|d_g,theta + P d_1,theta|`` within the rotation tolerance (a placement's
-    clearance, which the sag uses up as much as the load does).
+    the weight included, relative to a planned vertical displacement ``planned_z`` (what a
+    placement compensates): ``|d_g,x + P d_1,x|`` and ``|d_g,z - planned_z + P d_1,z|`` within
+    the translation tolerance (``tol_z`` for the second, if given; ``inf`` drops it),
+    ``|d_g,theta + P d_1,theta|`` within the rotation tolerance (a placement's clearance).
     """
     d_g, d_1 = planar_solve(entries, gravity_wrench, direction, xp=xp)
     if total:
         constraints = []
-        for axis, tol in ((0, tol_translation), (1, tol_translation), (2, tol_rotation)):
-            constraints.append((tol - d_g[axis], -d_1[axis]))
-            constraints.append((tol + d_g[axis], d_1[axis]))
+        tol_z = tol_translation if tol_z is None else tol_z
+        sag = (d_g[0], d_g[1] - planned_z, d_g[2])
+        for axis, tol in ((0, tol_translation), (1, tol_z), (2, tol_rotation)):
+            if tol == math.inf:
+                continue
+            constraints.append((tol - sag[axis], -d_1[axis]))
+            constraints.append((tol + sag[axis], d_1[axis]))
     else:
         constraints = [
             (tol_translation, -xp.hypot(d_1[0], d_1[1])),

@@ -1,34 +1,43 @@
-"""The Tactile Preload task: feel the pads creep, then lift and place in time.
+"""The Tactile Preload task: feel the pads creep, then lift, compensate and place in time.
 
 A two-finger gripper grasps an object with flat-ish sides, as in the Preload task, but the
 pads' material is hidden: each episode draws a stiffness scale and a creep time scale
-(:mod:`visco_gym.tasks.tactile`). The robot must carry the object a distance ``D`` and place it
+(:mod:`visco_gym.tasks.tactile`). The robot carries the object a distance ``D`` and places it
 into a fixture whose clearance bounds the object's displacement in the hand.
 
-Timeline, one decision per control interval Δ:
+Timeline, one decision per control interval Δ (a lift takes no time):
 
 1. **close** (the first step) at the offset ``X`` and grasp force ``F_n`` of the action, the
    object supported: normal load only; the pads read the first contact (t = 0);
-2. at each later decision, **wait** one interval (the contact creeps and grows, Eqs. 14, 19-20;
-   a new reading comes) or **lift** and carry the object to the fixture in the action's
-   transport time ``T``. The lift is forced once the preload reaches ``timing.max_preload``;
-3. the **placement**, ``T`` after the lift, with contact ages ``t_n = t_p + T``, ``t_t = T``: the
-   motion's deceleration loads the object with ``P = f m a_peak`` in the direction
-   ``transport.direction`` (``a_peak = 5.77 D / T^2``, the peak of a minimum-jerk move; the
-   realized fraction ``f`` is uniform on ``[1 - transport.spread, 1]``). The placement succeeds
-   when the grasp holds (no separation, no slip) and the object's whole displacement in the
-   hand, its sag under the weight plus the load's, stays within the fixture's clearance
-   (``placement.translation`` per axis, ``placement.rotation``):
+2. **preload**: at each decision wait one interval (the contact creeps and grows, Eqs. 14,
+   19-20; a new reading comes) or **lift**: the weight loads the pads tangentially and they
+   read the object's shear displacement (its sag in the hand). The lift is forced once the
+   preload reaches ``timing.max_preload``;
+3. **lifted**: hold one more interval (the sag creeps; a new reading) or **carry** to the
+   fixture in the action's transport time ``T``, the fixture pose lowered by the action's
+   correction ``c`` (the sag the robot predicts at the placement). The carry is forced after
+   ``timing.max_hold``;
+4. the **placement**, ``T`` after the carry starts, with contact ages ``t_n = t_p + t_h + T``,
+   ``t_t = t_h + T`` (``t_h`` the lifted hold): the motion's deceleration loads the object with
+   ``P = f m a_peak`` in the direction ``transport.direction`` (``a_peak = 5.77 D / T^2``, the
+   peak of a minimum-jerk move; the realized fraction ``f`` is uniform on
+   ``[1 - transport.spread, 1]``). The placement succeeds when the grasp holds (no
+   separation, no slip) and the object's whole displacement in the hand, its sag under the
+   weight and the load's deflection, minus the correction, stays within the fixture's
+   clearance (``placement.translation`` per axis, ``placement.rotation``):
    :func:`~visco_gym.tasks.common.survival_interval` with ``total=True``.
 
-Why touch pays: a slow transport loads the grasp little but lets the contact creep under the
-weight; a fast one loads it hard; a longer preload grows the contact (stiffer) but costs time.
-Where the balance lies depends on the pads' stiffness and creep time scale, which only the
-readings reveal: the indentation ``F / K_n(t)`` and the contact radius ``a(t)`` give the
-stiffness scale from their ratio at once and the time scale from how fast they grow.
+Why touch pays: the sag at the placement is the weight over the pads' tangential stiffness
+after ``t_h + T`` of creep (``K_t ~ s^(2/3) g(t_t / gamma) / sqrt(g(t_n / gamma))``); over the
+prior it spans several clearances, so a blind robot cannot compensate it. Touch measures it:
+the indentation ``F / K_n(t)`` and the contact radius ``a(t)`` give the stiffness scale from
+their ratio at once and the time scale from how fast they grow, and the model predicts the
+creep over the transport from them. A slow transport loads the grasp little but lets the sag
+creep; a fast one loads it hard; a longer preload grows the contact but costs time: where the
+balance lies depends on the same two hidden numbers.
 
-Reward: ``-c_c max(0, F_n / F_crush - 1)^2`` at the close, ``-c_t Δ`` per wait, and at the lift
-``-c_t T + w_s * placed``.
+Reward: ``-c_c max(0, F_n / F_crush - 1)^2`` at the close, ``-c_t Δ`` per wait or hold, and at
+the carry ``-c_t T + w_s * placed``.
 """
 
 from __future__ import annotations
@@ -97,7 +106,7 @@ SCHEMA = {
     "placement": {
         "translation": Param(
             "float",
-            5e-4,
+            2e-4,
             "fixture clearance: largest displacement in the hand, per axis",
             "m",
             1e-6,
@@ -112,6 +121,14 @@ SCHEMA = {
         "transport_time": Param(
             "range", [0.3, 3.0], "transport time T of the move to the fixture", "s", 1e-3, 1e3
         ),
+        "correction": Param(
+            "range",
+            [0.0, 0.003],
+            "placement correction c: the fixture pose lowered by the predicted sag",
+            "m",
+            -1.0,
+            1.0,
+        ),
         "offset": Param(
             "range", [-0.02, 0.02], "contact offset X from the centre of mass", "m", -1.0, 1.0
         ),
@@ -122,6 +139,9 @@ SCHEMA = {
             "float", 0.25, "time between decisions (and readings), Δ", "s", 1e-3, 100.0
         ),
         "max_preload": Param("float", 10.0, "the lift is forced after this preload", "s", 0.0, 1e4),
+        "max_hold": Param(
+            "float", 2.0, "the carry is forced after this hold in the air", "s", 0.0, 1e4
+        ),
     },
     "reward": {
         "success": Param("float", 1.0, "w_s, reward of a successful placement", "", 0.0, 1e3),
@@ -155,7 +175,7 @@ HIDDEN = (
 )
 # observed, hidden, then the realized load fraction and the sensor-noise stream's key
 RANDOM_SLOTS = len(OBSERVED) + len(HIDDEN) + 2
-ACTIONS = ("command", "transport_time", "offset", "force")
+ACTIONS = ("command", "transport_time", "correction", "offset", "force")
 
 
 class TactilePreloadParams(TypedDict):
@@ -179,9 +199,14 @@ class TactilePreloadDecision(TypedDict):
 
     state: dict  # after the decision (its history is filled in by score)
     close: float  # 1.0 at the first step
-    lift: float  # 1.0 where the object is lifted and carried
-    preload: float  # s, time since the close at this decision
+    wait: float  # 1.0 where the preload goes on one interval
+    lift: float  # 1.0 where the object is lifted
+    hold: float  # 1.0 where the lifted object is held one interval
+    carry: float  # 1.0 where the object is carried and placed
+    preload: float  # s, from the close to the lift (so far, before it)
+    held: float  # s, lifted so far
     transport_time: float  # s
+    correction: float  # m
     offset: float  # m
     force: float  # N
     time_cost: float
@@ -202,7 +227,9 @@ class TactilePreloadTask(Task):
         self.creep = cfg["creep"]
         self.dt = cfg["timing"]["control_interval"]
         self.max_preload_steps = math.floor(cfg["timing"]["max_preload"] / self.dt + 1e-9)
-        self.horizon = self.max_preload_steps + 2  # the close, the waits, the lift
+        self.max_hold_steps = math.floor(cfg["timing"]["max_hold"] / self.dt + 1e-9)
+        # the close, the waits, the lift, the holds, the carry
+        self.horizon = self.max_preload_steps + self.max_hold_steps + 3
         self.history = cfg["sensor"]["history"]
         self.observed = common.resolve_observed(cfg, OBSERVED)
         self.hidden = common.resolve_observed(cfg, HIDDEN)
@@ -215,8 +242,9 @@ class TactilePreloadTask(Task):
                 f"R_f {cfg['fingertip_radius']!r}"
             )
         self.scales = tactile.reading_scales(self._largest_readings())
-        self.time_span = self.max_preload_steps * self.dt
-        n_obs = 1 + len(tactile.READING_FIELDS) * self.history + len(OBSERVED)
+        t_high = cfg["action"]["transport_time"][1]
+        self.time_span = (self.max_preload_steps + self.max_hold_steps) * self.dt + t_high
+        n_obs = 2 + len(tactile.READING_FIELDS) * self.history + len(OBSERVED)
         self.observation_space = spaces.Box(-1.0, 1.0, (n_obs,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (len(ACTIONS),), np.float32)
         self.reference = (1.0, 1.0, 1.0)  # no metric term: the metrics are reported, not scored
@@ -232,8 +260,9 @@ class TactilePreloadTask(Task):
         flattest, roundest = 1.0 / (1.0 / r_f + c_low), 1.0 / (1.0 / r_f + c_high)
         a, *_ = tactile.pad_contact(m, self.creep, f_high, flattest, g_min, 1.0, s_low)
         _, k_n, *_ = tactile.pad_contact(m, self.creep, f_high, roundest, g_min, 1.0, s_low)
-        # the shear is read at the lift, before the tangential load creeps (t_t = 0)
-        _, _, k_t, _ = tactile.pad_contact(m, self.creep, f_low, roundest, 1.0, 1.0, s_low)
+        # the shear creeps through the hold and the transport: K_t ~ a(t_n) g(t_t), least
+        # where both ages are long (sqrt(g_min) g_min / g_min ... at t_n = t_t)
+        _, _, k_t, _ = tactile.pad_contact(m, self.creep, f_low, roundest, g_min, g_min, s_low)
         weight = cfg["object"]["mass"][1] * GRAVITY
         return {
             "indentation": float(f_high / k_n),
@@ -254,25 +283,34 @@ class TactilePreloadTask(Task):
         return params
 
     def initial_state(self, params: dict, xp=NUMPY) -> dict:
-        """Return the start: not closed, no readings."""
+        """Return the start: not closed, not lifted, no readings."""
         zero = 0.0 * params["mass"]
         return {
             "step": zero,
+            "lifted": zero,
+            "preload": zero,
+            "held": zero,
             "offset": zero,
             "force": zero,
             **tactile.empty_history(self.history, zero),
         }
 
     def observe_state(self, state: dict, xp=NUMPY) -> list:
-        """Return the progress entries: the decisions taken, then the reading history."""
+        """Return the progress entries: decisions taken, lifted, then the reading history."""
         return [
             2.0 * state["step"] / self.horizon - 1.0,
+            2.0 * state["lifted"] - 1.0,
             *tactile.observe_history(state, self.history, self.scales, self.time_span, self.dt, xp),
         ]
 
     def observe_episode(self, params: dict, xp=NUMPY) -> list:
         """Return the normalized observed quantities (the hidden material is not among them)."""
         return common.observe_quantities(self.observed, params, xp)
+
+    def decode_progress(self, observation) -> tuple[int, bool]:
+        """Return ``(decisions taken, lifted)`` from an observation."""
+        step = round((float(observation[0]) + 1.0) / 2.0 * self.horizon)
+        return step, bool(observation[1] > 0)
 
     def decode_readings(self, observation) -> list:
         """Return the physical readings in an observation, newest first.
@@ -281,7 +319,7 @@ class TactilePreloadTask(Task):
         that grid (the float32 observation holds them to ~1e-7 of the span).
         """
         readings = tactile.decode_history(
-            observation, self.history, self.scales, self.time_span, self.dt, 1
+            observation, self.history, self.scales, self.time_span, self.dt, 2
         )
         for reading in readings:
             reading["time"] = round(reading["time"] / self.dt) * self.dt
@@ -289,34 +327,53 @@ class TactilePreloadTask(Task):
 
     # --- one step -------------------------------------------------------------------------------
     def decide(self, params: dict, state: dict, unit_action, xp=NUMPY) -> TactilePreloadDecision:
-        """Return what a decision does: close (first step), wait, or lift and carry."""
+        """Return what a decision does: close, wait or lift, hold or carry."""
         cfg_r = self.config["reward"]
         bounds = self.action_bounds
-        k = state["step"]
+        k, lifted = state["step"], state["lifted"]
         close = 1.0 * (k == 0)
+        go = 1.0 * (unit_action[0] >= 0.0)
         offset = xp.where(
-            close > 0, common.from_unit(unit_action[2], bounds["offset"]), state["offset"]
+            close > 0, common.from_unit(unit_action[3], bounds["offset"]), state["offset"]
         )
         force = xp.where(
-            close > 0, common.from_unit(unit_action[3], bounds["force"]), state["force"]
+            close > 0, common.from_unit(unit_action[4], bounds["force"]), state["force"]
         )
-        preload = xp.maximum(k - 1.0, 0.0) * self.dt
-        forced = 1.0 * (k - 1.0 >= self.max_preload_steps)
-        lift = (1.0 - close) * xp.maximum(1.0 * (unit_action[0] >= 0.0), forced)
+        preload, held = state["preload"], state["held"]
+        preloading = (1.0 - close) * (1.0 - lifted)
+        lift = preloading * xp.maximum(go, 1.0 * (preload >= self.max_preload_steps * self.dt))
+        wait = preloading - lift
+        carry = lifted * xp.maximum(go, 1.0 * (held >= self.max_hold_steps * self.dt))
+        hold = lifted - carry
         transport_time = common.from_unit(unit_action[1], bounds["transport_time"])
+        correction = common.from_unit(unit_action[2], bounds["correction"])
         excess = xp.maximum(force / params["crush_force"] - 1.0, 0.0)
         new_state = dict(state)
-        new_state.update({"step": k + 1.0, "offset": offset, "force": force})
+        new_state.update(
+            {
+                "step": k + 1.0,
+                "lifted": lifted + lift,
+                "preload": preload + wait * self.dt,
+                "held": held + hold * self.dt,
+                "offset": offset,
+                "force": force,
+            }
+        )
+        dt = self.dt
         return {
             "state": new_state,
             "close": close,
+            "wait": wait,
             "lift": lift,
-            "preload": preload,
+            "hold": hold,
+            "carry": carry,
+            "preload": preload + wait * dt,
+            "held": held + hold * dt,
             "transport_time": transport_time,
+            "correction": correction,
             "offset": offset,
             "force": force,
-            "time_cost": cfg_r["time_cost"]
-            * (lift * transport_time + (1.0 - close - lift) * self.dt),
+            "time_cost": cfg_r["time_cost"] * ((wait + hold) * dt + carry * transport_time),
             "crush_cost": close * cfg_r["crush_cost"] * excess * excess,
         }
 
@@ -350,51 +407,83 @@ class TactilePreloadTask(Task):
         """Return the planned peak inertial load of the transport, ``m 5.77 D / T^2`` (N)."""
         return params["mass"] * MINIMUM_JERK_PEAK * params["distance"] / transport_time**2
 
-    def placement(self, params: dict, offset, force, preload, transport_time, xp=NUMPY) -> dict:
+    def placement(
+        self, params: dict, offset, force, t_n, t_t, transport_time, correction=None, xp=NUMPY
+    ) -> dict:
         """Return the placement's survived load interval and whether the grasp holds the weight.
 
-        ``{"placement_low", "placement_high", "holds", "sag", "unit_displacement"}``: loads
-        (N) whose placement succeeds, 1.0 where the grasp carries the weight without slip or
-        separation, the displacement under the weight alone and per newton of load (m).
+        ``t_n``, ``t_t``: the contact ages at the placement (s); ``correction``: how far the
+        fixture pose is lowered (m), None for the best one (:meth:`best_correction`). Returns
+        ``{"placement_low", "placement_high", "holds", "sag", "correction"}``: the loads (N)
+        whose placement succeeds, 1.0 where the grasp carries the weight without slip or
+        separation, the sag under the weight (m, downward positive) and the correction used.
         """
-        entries, contacts = self.grasp(
-            params, offset, force, preload + transport_time, transport_time, xp
-        )
+        entries, contacts = self.grasp(params, offset, force, t_n, t_t, xp)
         psi = params["direction"]
         weight = (0.0, -params["mass"] * GRAVITY, 0.0)
         tol = self.config["placement"]
-        low, high, d_g, d_1 = common.survival_interval(
-            entries,
-            contacts,
-            weight,
-            (xp.cos(psi), xp.sin(psi), 0.0),
-            tol["translation"],
-            tol["rotation"],
-            xp,
-            total=True,
-        )
+
+        def interval(planned_z, tol_z=None):
+            return common.survival_interval(
+                entries,
+                contacts,
+                weight,
+                (xp.cos(psi), xp.sin(psi), 0.0),
+                tol["translation"],
+                tol["rotation"],
+                xp,
+                total=True,
+                planned_z=planned_z,
+                tol_z=tol_z,
+            )
+
+        if correction is None:
+            correction = self.best_correction(params, transport_time, interval(0.0, math.inf))
+        low, high, d_g, _ = interval(-correction)
         return {
             "placement_low": low,
             "placement_high": high,
             "holds": common.holds_load(entries, contacts, weight, xp),
-            "sag": xp.hypot(d_g[0], d_g[1]),
-            "unit_displacement": xp.hypot(d_1[0], d_1[1]),
+            "sag": -d_g[1],
+            "correction": correction,
         }
 
-    def measure(self, params: dict, decision: dict, xp=NUMPY) -> dict:
-        """Return the readings at the decision's end, the grasp's metrics, the placement.
+    def best_correction(self, params: dict, transport_time, unbounded) -> np.ndarray:
+        """Return the correction that centres the clearance on the loads that can succeed.
 
-        The reading comes at the close (t = 0), after each wait, and at the lift (with the
-        shear of the freshly loaded contact, t_t = 0+). At the lift the placement is played.
+        ``unbounded`` is the survival interval without the vertical clearance, with the
+        displacements ``d_g``, ``d_1``. The vertical clearance admits a window of loads of fixed
+        width whose place the correction sets; centring it on the realizable loads that the
+        other conditions admit maximizes the share inside, exactly. Clipped to the action range.
         """
-        k_next, lift = decision["state"]["step"], decision["lift"]
-        t = (k_next - 1.0 - lift) * self.dt  # since the close: a lift takes no time to read
+        low, high, d_g, d_1 = unbounded
+        p_max = self.peak_load(params, transport_time)
+        spread = self.config["transport"]["spread"]
+        lo = np.maximum(low, (1.0 - spread) * p_max)
+        hi = np.minimum(high, p_max)
+        empty = lo > hi
+        centre = np.where(empty, (1.0 - 0.5 * spread) * p_max, 0.5 * (lo + hi))
+        c_low, c_high = self.action_bounds["correction"]
+        return np.clip(-(d_g[1] + centre * d_1[1]), c_low, c_high)
+
+    def measure(self, params: dict, decision: dict, xp=NUMPY) -> dict:
+        """Return the reading at the decision's end, the grasp's metrics and the placement.
+
+        A reading comes at the close (t = 0), after each wait, at the lift (the freshly loaded
+        contact's sag, t_t = 0+), after each hold, and after the carry (the static sag at the
+        placement, the fixture's load gone).
+        """
+        carry = decision["carry"]
+        t_p, t_h = decision["preload"], decision["held"]
+        lifted = decision["state"]["lifted"]
+        t_t = lifted * t_h + carry * decision["transport_time"]
+        t = t_p + t_t  # since the close
         force, offset = decision["force"], decision["offset"]
-        entries, contacts = self.grasp(params, offset, force, t, 0.0 * t, xp)
+        entries, contacts = self.grasp(params, offset, force, t, t_t, xp)
         a, k_n, k_t = contacts[0][9], contacts[0][4], contacts[0][5]
         g1, g2, g3 = planar_metrics(entries, xp=xp)
         indentation = force / k_n
-        shear = lift * params["mass"] * GRAVITY / (2.0 * k_t)
+        shear = lifted * params["mass"] * GRAVITY / (2.0 * k_t)
         true = {
             "indentation_1": indentation,
             "indentation_2": indentation,
@@ -405,19 +494,23 @@ class TactilePreloadTask(Task):
             "force_1": force,
             "force_2": force,
         }
-        readings = tactile.read(true, params, k_next - 1.0, self.config["sensor"], t, xp)
+        tick = decision["state"]["step"] - 1.0
+        reading = tactile.read(true, params, tick, self.config["sensor"], t, xp)
 
         def play(pick):
             p = pick(params)
+            transport = pick(decision["transport_time"])
             test = self.placement(
                 p,
                 pick(offset),
                 pick(force),
-                pick(decision["preload"]),
-                pick(decision["transport_time"]),
+                pick(t),
+                pick(t_t),
+                transport,
+                pick(decision["correction"]),
                 xp,
             )
-            load = p["load_fraction"] * self.peak_load(p, pick(decision["transport_time"]))
+            load = p["load_fraction"] * self.peak_load(p, transport)
             inside = 1.0 * (load >= test["placement_low"]) * (load <= test["placement_high"])
             return {
                 "placed": test["holds"] * inside,
@@ -436,7 +529,7 @@ class TactilePreloadTask(Task):
             "placement_high": 0.0,
             "sag": 0.0,
         }
-        outcome = common.where_needed(lift, play, fill, xp)
+        outcome = common.where_needed(carry, play, fill, xp)
         return {
             "G1": g1,
             "G2": g2,
@@ -444,19 +537,20 @@ class TactilePreloadTask(Task):
             "K_n": k_n,
             "K_t": k_t,
             "contact_radius": a,
-            "reading": readings,
+            "reading": reading,
             **outcome,
         }
 
     def score(self, params: dict, decision: dict, measured: dict, xp=NUMPY) -> StepResult:
         """Return the decision's reward terms; the new reading joins the history."""
-        lift = decision["lift"]
+        carry = decision["carry"]
         state = decision["state"]
         state.update(tactile.push_reading(state, measured["reading"], self.history, xp=xp))
-        placed = lift * measured["placed"]
+        placed = carry * measured["placed"]
         success = self.config["reward"]["success"] * placed
         reward = success - decision["time_cost"] - decision["crush_cost"]
-        t_p, t_tr = decision["preload"], decision["transport_time"]
+        t_p, t_h = decision["preload"], decision["held"]
+        t_tr = carry * decision["transport_time"]
         info = {key: value for key, value in measured.items() if key != "reading"}
         info.update(measured["reading"])
         info.update(
@@ -466,19 +560,21 @@ class TactilePreloadTask(Task):
                 "crush_cost": decision["crush_cost"],
                 "reward": reward,
                 "survived": placed,
-                "dropped": lift * measured["dropped"],
-                "lifted": lift,
-                "t_n": t_p + lift * t_tr,
-                "t_t": lift * t_tr,
-                "t_m": lift * t_tr,
-                "time_used": t_p + lift * t_tr,
+                "dropped": carry * measured["dropped"],
+                "lifted": state["lifted"],
+                "t_n": t_p + t_h + t_tr,
+                "t_t": state["lifted"] * (t_h + t_tr),
+                "t_m": state["lifted"] * (t_h + t_tr),
+                "time_used": t_p + t_h + t_tr,
                 "preload": t_p,
-                "transport_time": lift * t_tr,
+                "held": t_h,
+                "transport_time": t_tr,
+                "correction": carry * decision["correction"],
                 "offset": decision["offset"],
                 "force": decision["force"],
             }
         )
-        terminated = lift
+        terminated = carry
         if xp is SCALAR:
             terminated = bool(terminated)
             for key in ("survived", "dropped", "lifted"):
@@ -486,15 +582,21 @@ class TactilePreloadTask(Task):
         return state, reward, terminated, False, info
 
     # --- physics for the references and the simulated pads -----------------------------------
-    def plan_value(self, params: dict, offset, force, preload, transport_time) -> np.ndarray:
-        """Return a plan's expected return: close at ``(X, F_n)``, wait ``t_p``, carry in ``T``.
+    def plan_value(
+        self, params: dict, offset, force, preload, transport_time, correction=None, held=0.0
+    ) -> np.ndarray:
+        """Return a plan's expected return: close, wait ``t_p``, lift, hold ``t_h``, carry.
 
-        The expectation is over the realized load fraction; the arguments and the episode's
-        quantities (hidden ones included) broadcast, so one call evaluates a grid of plans over
-        a set of materials.
+        The close at ``(X, F_n)``, the carry in ``T`` with the correction ``c`` (None: the
+        best, :meth:`best_correction`). The expectation is over the realized load fraction;
+        the arguments and the episode's quantities (hidden ones included) broadcast, so one
+        call evaluates a grid of plans over a set of materials.
         """
         cfg_r = self.config["reward"]
-        test = self.placement(params, offset, force, preload, transport_time, NUMPY)
+        t_t = held + transport_time
+        test = self.placement(
+            params, offset, force, preload + t_t, t_t, transport_time, correction, NUMPY
+        )
         p_max = self.peak_load(params, transport_time)
         spread = self.config["transport"]["spread"]
         low, high = test["placement_low"], test["placement_high"]
@@ -506,7 +608,7 @@ class TactilePreloadTask(Task):
         excess = np.maximum(force / params["crush_force"] - 1.0, 0.0)
         return (
             cfg_r["success"] * test["holds"] * prob
-            - cfg_r["time_cost"] * (preload + transport_time)
+            - cfg_r["time_cost"] * (preload + held + transport_time)
             - cfg_r["crush_cost"] * excess * excess
         )
 
@@ -519,14 +621,13 @@ class TactilePreloadTask(Task):
 
         return law
 
-    def unit_action(self, command: float, transport_time=None, offset=None, force=None):
-        """Return the action in [-1, 1]^4 of a physical decision (None: the range's middle)."""
+    def unit_action(
+        self, command: float, transport_time=None, correction=None, offset=None, force=None
+    ) -> np.ndarray:
+        """Return the action in [-1, 1]^5 of a physical decision (None: the range's middle)."""
         values = []
-        for name, value in (
-            ("transport_time", transport_time),
-            ("offset", offset),
-            ("force", force),
-        ):
+        named = zip(ACTIONS[1:], (transport_time, correction, offset, force), strict=True)
+        for name, value in named:
             bounds = self.action_bounds[name]
             values.append(0.0 if value is None else common.to_unit(value, bounds, xp=SCALAR))
         return np.clip(np.array([command, *values], dtype=np.float32), -1.0, 1.0)
@@ -540,38 +641,40 @@ SPEC = TaskSpec(
     frame="visco_gym.envs.schematic:tactile_preload_schematic",
     reference="visco_gym.policies.tactile_preload:clairvoyant",
     baselines="visco_gym.policies.tactile_preload:baselines",
-    best_heuristic="creep-settled",
-    episode_keys=("preload", "transport_time", "offset", "force", "survived"),
+    references="visco_gym.policies.tactile_preload:references",
+    best_heuristic="sag-compensated",
+    episode_keys=("preload", "transport_time", "correction", "offset", "force", "survived"),
     evaluation_episodes=500,
     description="""
-A two-finger gripper grasps an object and carries it to a fixture; the pads' stiffness and
-creep time scale are hidden and drawn per episode. After the close the robot reads its pads
-(indentation, contact radius, shear after the lift, grasp force) at every control interval and
-decides when to lift and how fast to carry: a long preload grows the contact, a slow transport
-lets it creep under the weight, a fast one loads it hard; the fixture's clearance bounds the
-object's displacement in the hand. Config: ``configs/envs/tactile_preload.yaml``; docs/envs.md.
+A two-finger gripper grasps an object, lifts it and carries it to a fixture whose clearance
+bounds the object's displacement in the hand; the pads' stiffness and creep time scale are
+hidden and drawn per episode. The pads read (indentation, contact radius, the sag after the
+lift, grasp force) at every control interval; the robot decides how long to preload, when to
+carry, how fast, and how far to lower the fixture pose for the sag it predicts at the
+placement. Config: ``configs/envs/tactile_preload.yaml``; docs/envs.md.
 """,
     observation="""
-``Box(-1, 1, (1 + 9 k + 7,), float32)`` (k = ``sensor.history``, 4: 44 entries): decisions
-taken; the last k readings, newest first, each ``(indentation_1, indentation_2, radius_1,
-radius_2, shear_1, shear_2, force_1, force_2, time)`` over the sensor's full scale (-1 where no
-reading yet); then half width, mass, friction, side curvature, crush force, transport distance
-and load direction. The pads' material is never observed.
+``Box(-1, 1, (2 + 9 k + 7,), float32)`` (k = ``sensor.history``, 4: 45 entries): decisions
+taken, lifted; the last k readings, newest first, each ``(indentation_1, indentation_2,
+radius_1, radius_2, shear_1, shear_2, force_1, force_2, time)`` over the sensor's full scale
+(-1 where no reading yet); then half width, mass, friction, side curvature, crush force,
+transport distance and load direction. The pads' material is never observed.
 """,
     action="""
-``Box(-1, 1, (4,), float32)``: ``(command, transport time, offset, force)``. The first step
-closes at the offset and force (mapped onto ``action.offset``, ``action.force``); at later steps
-command >= 0 lifts and carries in the transport time (mapped onto ``action.transport_time``),
-command < 0 waits one interval.
+``Box(-1, 1, (5,), float32)``: ``(command, transport time, correction, offset, force)``. The
+first step closes at the offset and force (mapped onto ``action.offset``, ``action.force``).
+Before the lift command >= 0 lifts, < 0 waits one interval; once lifted command >= 0 carries
+in the transport time with the correction (mapped onto ``action.transport_time``,
+``action.correction``), < 0 holds one interval.
 """,
     rewards="""
 ``success - time_cost - crush_cost``: ``w_s`` for a placement within the clearance, ``c_t`` per
-second of preload and transport, ``c_c max(0, F_n / F_crush - 1)^2`` at the close; every term
-in ``info``.
+second of preload, hold and transport, ``c_c max(0, F_n / F_crush - 1)^2`` at the close; every
+term in ``info``.
 """,
     episode_end="""
-Terminates at the lift (the transport and placement are resolved then). Never truncated: the
-lift is forced after ``timing.max_preload``.
+Terminates at the carry (the transport and placement are resolved then). Never truncated: the
+lift and the carry are forced after ``timing.max_preload`` and ``timing.max_hold``.
 """,
     version_history="v0: initial version (visco-gym 0.3).",
 )

@@ -1,0 +1,211 @@
+"""Playing policies on seeded tasks, and the references of the tactile tasks.
+
+Every policy plays the same seeded tasks (seeds ``seed, seed + 1, ...``) in the same
+environment, so comparisons are paired: the same drawn object, material, perturbation and
+sensor noise for all. :func:`compare_references` is what ``visco-gym references`` reports: the
+mean return with its 95 % confidence interval of the clairvoyant, blind and estimate-then-act
+references and of every heuristic, the value of touch (clairvoyant minus blind, as a fraction
+of the clairvoyant return) and the share of it that estimate-then-act recovers.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ProcessPoolExecutor
+
+import gymnasium as gym
+import numpy as np
+from scipy import stats
+
+from .policies import Policy
+
+REFERENCE_SEED = 3_000_000  # held out from training (< 2e6) and from agent evaluations (2e6 +)
+REFERENCES = ("clairvoyant", "blind", "estimate_then_act")
+
+
+def play(env, policy: Policy, seeds) -> list[dict]:
+    """Play one episode per seed; per episode the return, outcome, actions, the record's keys.
+
+    What is kept besides the return, survival and actions is the task record's: the last
+    step's ``episode_keys`` and, step by step, its ``trace_keys``.
+    """
+    base = env.unwrapped
+    spec = base.task_spec
+    episodes = []
+    for seed in seeds:
+        obs, info = env.reset(seed=int(seed))
+        policy.reset(base, obs, info)
+        total, actions = 0.0, []
+        traces: dict[str, list] = {name: [] for name in spec.trace_keys}
+        while True:
+            action = policy.act(obs)
+            obs, reward, terminated, truncated, info = env.step(action)
+            total += float(reward)
+            actions.append(np.asarray(action, dtype=float).tolist())
+            for name, key in spec.trace_keys.items():
+                traces[name].append(float(info[key]))
+            if terminated or truncated:
+                break
+        episode = {
+            "seed": int(seed),
+            "return": total,
+            "survived": bool(info.get("survived", False)),
+            "dropped": bool(info.get("dropped", False)),
+            "actions": actions,
+            **traces,
+        }
+        for key in spec.episode_keys:
+            if key in info:
+                episode[key] = float(info[key])
+        episodes.append(episode)
+    return episodes
+
+
+def mean_ci(values, confidence: float = 0.95) -> tuple[float, float]:
+    """Mean and the half-width of its t confidence interval."""
+    x = np.asarray(values, dtype=float)
+    if x.size < 2:
+        return float(x.mean()), math.inf
+    half = stats.t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size)
+    return float(x.mean()), float(half)
+
+
+def paired_margin(results: dict, a: str, b: str) -> tuple[float, float]:
+    """Mean of ``return(a) - return(b)`` over the shared tasks, and its 95 % CI half-width."""
+    diff = [x["return"] - y["return"] for x, y in zip(results[a], results[b], strict=True)]
+    return mean_ci(diff)
+
+
+def _play_chunk(job) -> dict:
+    """Play every policy of a task on a chunk of seeds (one worker's share)."""
+    env_id, config, seeds = job
+    from .registration import spec_of
+
+    env = gym.make(env_id, **config)
+    spec = spec_of(env_id)
+    task = env.unwrapped.task
+    policies = dict(spec.part("references")(task))
+    for heuristic in spec.part("baselines")(task, 0):
+        policies[heuristic.name] = heuristic
+    out = {name: play(env, policy, seeds) for name, policy in policies.items()}
+    env.close()
+    return out
+
+
+def compare_references(
+    env_id: str,
+    episodes: int = 500,
+    seed: int = REFERENCE_SEED,
+    config: dict | None = None,
+    workers: int = 1,
+    progress=None,
+) -> dict:
+    """Play the references and heuristics of a task on the same seeded tasks; summarize.
+
+    Parameters
+    ----------
+    env_id : str
+        A registered id whose record names ``references`` (the tactile tasks).
+    episodes : int
+        Seeded tasks, seeds ``seed .. seed + episodes - 1``; at least 2.
+    seed : int
+        The first task's seed.
+    config : dict, optional
+        Config overrides of the environment (e.g. the sensor's noise).
+    workers : int
+        Processes sharing the tasks (the result does not depend on it).
+    progress : callable, optional
+        ``progress(done, total)`` after each chunk of tasks.
+
+    Returns
+    -------
+    dict
+        ``clairvoyant``, ``blind``, ``estimate_then_act`` (mean returns), ``heuristics``
+        (name -> mean return), ``ci95`` (name -> half-width of the 95 % CI of the mean),
+        ``value_of_touch`` (``(clairvoyant - blind) / clairvoyant``) and its paired CI,
+        ``estimate_then_act_recovered`` (``(estimate_then_act - blind) / (clairvoyant -
+        blind)``), ``below_clairvoyant`` (name -> ``1 - mean / clairvoyant``) and the episodes.
+    """
+    from .registration import spec_of
+
+    spec = spec_of(env_id)
+    if spec.references is None:
+        raise ValueError(
+            f"--env: {env_id} has no clairvoyant and blind references (the tactile tasks do)"
+        )
+    if not (isinstance(episodes, int) and episodes >= 2):
+        raise ValueError(f"--episodes must be an integer >= 2, got {episodes!r}")
+    if not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"--workers must be a positive integer, got {workers!r}")
+    config = dict(config or {})
+    gym.make(env_id, **config).close()  # a bad config fails here, in this process
+    seeds = list(range(seed, seed + episodes))
+    size = max(1, min(25, math.ceil(episodes / (4 * workers))))
+    chunks = [(env_id, config, seeds[i : i + size]) for i in range(0, episodes, size)]
+    parts = []
+    if workers == 1:
+        for chunk in chunks:
+            parts.append(_play_chunk(chunk))
+            if progress is not None:
+                progress(sum(len(next(iter(p.values()))) for p in parts), episodes)
+    else:
+        with ProcessPoolExecutor(workers) as pool:
+            for part in pool.map(_play_chunk, chunks):
+                parts.append(part)
+                if progress is not None:
+                    progress(sum(len(next(iter(p.values()))) for p in parts), episodes)
+    results = {name: [e for part in parts for e in part[name]] for name in parts[0]}
+    return summarize_references(env_id, results, seed)
+
+
+def summarize_references(env_id: str, results: dict, seed: int) -> dict:
+    """Return the summary of :func:`compare_references` from the played episodes."""
+    returns = {name: np.array([e["return"] for e in eps]) for name, eps in results.items()}
+    means, halves = {}, {}
+    for name, values in returns.items():
+        means[name], halves[name] = mean_ci(values)
+    clair, blind = means["clairvoyant"], means["blind"]
+    touch, touch_half = mean_ci(returns["clairvoyant"] - returns["blind"])
+    heuristics = [name for name in results if name not in REFERENCES]
+    return {
+        "env": env_id,
+        "episodes": len(returns["clairvoyant"]),
+        "seeds": [seed, seed + len(returns["clairvoyant"]) - 1],
+        **{name: means[name] for name in REFERENCES},
+        "heuristics": {name: means[name] for name in heuristics},
+        "ci95": halves,
+        "value_of_touch": touch / clair if clair != 0 else math.nan,
+        "value_of_touch_ci95": touch_half / abs(clair) if clair != 0 else math.nan,
+        "estimate_then_act_recovered": (means["estimate_then_act"] - blind) / (clair - blind)
+        if clair != blind
+        else math.nan,
+        "below_clairvoyant": {
+            name: 1.0 - means[name] / clair if clair != 0 else math.nan
+            for name in results
+            if name != "clairvoyant"
+        },
+        "episodes_detail": results,
+    }
+
+
+def references_table(summary: dict) -> str:
+    """Return a Markdown table of a :func:`compare_references` summary."""
+    lines = [
+        f"{summary['env']}: {summary['episodes']} seeded tasks (seeds {summary['seeds'][0]}"
+        f"..{summary['seeds'][1]})",
+        "",
+        "| policy | mean return | 95 % CI | below clairvoyant |",
+        "|---|---|---|---|",
+    ]
+    rows = [(name, summary[name]) for name in REFERENCES] + list(summary["heuristics"].items())
+    for name, mean in rows:
+        below = summary["below_clairvoyant"].get(name, 0.0)
+        half = summary["ci95"][name]
+        lines.append(f"| {name} | {mean:.4f} | ±{half:.4f} | {100 * below:.1f} % |")
+    lines += [
+        "",
+        f"value of touch: {100 * summary['value_of_touch']:.1f} % of the clairvoyant return "
+        f"(±{100 * summary['value_of_touch_ci95']:.1f} %); estimate-then-act recovers "
+        f"{100 * summary['estimate_then_act_recovered']:.1f} % of it",
+    ]
+    return "\n".join(lines) + "\n"

@@ -315,14 +315,17 @@ class TactilePreloadTask(Task):
     def decode_readings(self, observation) -> list:
         """Return the physical readings in an observation, newest first.
 
-        Readings come at whole control intervals after the close: their times are snapped to
-        that grid (the float32 observation holds them to ~1e-7 of the span).
+        Readings before the carry come at whole control intervals after the close: times
+        within the float32 observation's precision (~1e-7 of the span) of that grid are
+        snapped to it. The reading after the carry (at ``t_p + t_h + T``) keeps its time.
         """
         readings = tactile.decode_history(
             observation, self.history, self.scales, self.time_span, self.dt, 2
         )
         for reading in readings:
-            reading["time"] = round(reading["time"] / self.dt) * self.dt
+            snapped = round(reading["time"] / self.dt) * self.dt
+            if abs(snapped - reading["time"]) <= 1e-6 * (self.time_span + self.dt):
+                reading["time"] = snapped
         return readings
 
     # --- one step -------------------------------------------------------------------------------

@@ -1,0 +1,257 @@
+"""The Tactile Preload task: readings against their closed forms, the placement, the timeline."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import visco_gym  # noqa: F401  (registers the ids)
+from visco_gym.constants import GRAVITY
+from visco_gym.model import Material, planar_grasp_stiffness
+from visco_gym.model.contact import contact_stiffness, hertz_radius
+from visco_gym.tasks.rng import uniforms_scalar
+from visco_gym.tasks.tactile import QUANTITIES, ideal_sensor
+from visco_gym.tasks.tactile_preload import RANDOM_SLOTS, TactilePreloadTask
+
+ENV_ID = "visco_gym/TactilePreloadAnalytic-v0"
+TASK = TactilePreloadTask()
+VHB = Material.from_dict({"preset": "VHB 4910"})
+
+
+def _params(seed: int, task=TASK) -> dict:
+    return task.sample(uniforms_scalar(seed, 0, RANDOM_SLOTS))
+
+
+def _scaled_material(s: float) -> Material:
+    """VHB 4910 with every modulus times ``s`` (the hidden stiffness scale), built by hand."""
+    return Material(VHB.e_inf * s, tuple(e * s for e in VHB.e_branches), VHB.tau, VHB.nu)
+
+
+def _by_hand(params, force, t_n, t_t):
+    """``(a, K_n, K_t)`` from the model's public functions (an independent path)."""
+    material = _scaled_material(params["stiffness_scale"])
+    r_b = math.inf if params["curvature"] == 0 else 1.0 / params["curvature"]
+    k_n, k_t, _ = contact_stiffness(
+        material, force, t_n, t_t, t_t, 0.1, r_b, "exact", params["time_scale"]
+    )
+    g_n = material.g(t_n / params["time_scale"])
+    a = hertz_radius(material, force, 0.1, r_b) / np.sqrt(g_n)
+    return float(a), float(k_n), float(k_t)
+
+
+def _unit(task, command, transport=1.0, correction=0.0, offset=0.0, force=6.0):
+    return task.unit_action(command, transport, correction, offset, force)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_readings_equal_their_closed_forms_at_zero_noise(seed):
+    """Indentation F / K_n(t), radius a(t), shear W / sum K_t(t) (the issue's closed forms)."""
+    env = gym.make(ENV_ID, **ideal_sensor()).unwrapped
+    _, info = env.reset(seed=seed)
+    params, task = info["task"], env.task
+    plan = ["close", "wait", "wait", "lift", "hold", "carry"]
+    t, lifted_at = 0.0, None
+    for what in plan:
+        command = 1.0 if what in ("lift", "carry") else -1.0
+        obs, _, terminated, _, step = env.step(_unit(task, command, transport=0.8, force=6.0))
+        if what == "wait" or what == "hold":
+            t += task.dt
+        if what == "lift":
+            lifted_at = t
+        if what == "carry":
+            t += step["transport_time"]  # 0.8 s through the float32 action
+        force = step["force"]  # 6 N through the float32 action
+        t_t = 0.0 if lifted_at is None else t - lifted_at
+        a, k_n, k_t = _by_hand(params, force, t, t_t)
+        weight = params["mass"] * GRAVITY
+        shear = 0.0 if lifted_at is None else weight / (2.0 * k_t)
+        for pad in (1, 2):
+            assert step[f"indentation_{pad}"] == pytest.approx(force / k_n, rel=1e-9)
+            assert step[f"radius_{pad}"] == pytest.approx(a, rel=1e-9)
+            assert step[f"shear_{pad}"] == pytest.approx(shear, rel=1e-9, abs=1e-15)
+            assert step[f"force_{pad}"] == pytest.approx(force, rel=1e-12)
+        assert step["time"] == pytest.approx(t, abs=1e-12)
+        assert step["transport_time"] == pytest.approx(0.8 if what == "carry" else 0.0, rel=1e-6)
+        newest = task.decode_readings(obs)[0]  # the observation holds them to float32
+        assert newest["indentation_1"] == pytest.approx(force / k_n, rel=1e-5)
+        assert newest["radius_2"] == pytest.approx(a, rel=1e-5)
+        on_grid = what != "carry"  # readings before the carry come on the control grid
+        assert newest["time"] == pytest.approx(t, abs=1e-9 if on_grid else 2e-6)
+    assert terminated
+
+
+def test_sensor_noise_has_the_configured_spread_and_quantum():
+    """Readings minus their truth: standard deviation sigma (within 5 %), on the quantum grid."""
+    env = gym.make(ENV_ID).unwrapped
+    task = env.task
+    errors = {q: [] for q in QUANTITIES}
+    readings = {q: [] for q in QUANTITIES}
+    for seed in range(150):
+        env.reset(seed=seed)
+        for command in (-1.0, -1.0, -1.0, -1.0):
+            *_, info = env.step(_unit(task, command))
+            truth = {
+                "indentation": info["force"] / info["K_n"],
+                "radius": info["contact_radius"],
+                "shear": 0.0,
+                "force": info["force"],
+            }
+            for q in QUANTITIES:
+                for pad in (1, 2):
+                    errors[q].append(info[f"{q}_{pad}"] - truth[q])
+                    readings[q].append(info[f"{q}_{pad}"])
+    sensor = task.config["sensor"]
+    for q in QUANTITIES:
+        sigma = math.sqrt(sensor[q]["noise"] ** 2 + sensor[q]["resolution"] ** 2 / 12.0)
+        assert np.std(errors[q]) == pytest.approx(sigma, rel=0.05), q
+        assert abs(np.mean(errors[q])) < 4 * sigma / math.sqrt(len(errors[q])), q
+        quanta = np.asarray(readings[q]) / sensor[q]["resolution"]
+        assert np.allclose(quanta, np.round(quanta), atol=1e-6), q
+
+
+def test_the_hidden_material_is_never_observed():
+    """Episodes that differ only in the pads' material start from the same observation."""
+    soft = gym.make(ENV_ID, **{"hidden.stiffness_scale": 0.5, "hidden.time_scale": 0.25})
+    stiff = gym.make(ENV_ID, **{"hidden.stiffness_scale": 2.0, "hidden.time_scale": 4.0})
+    for seed in range(5):
+        a, info_a = soft.reset(seed=seed)
+        b, info_b = stiff.reset(seed=seed)
+        assert np.array_equal(a, b)
+        assert info_a["task"]["stiffness_scale"] != info_b["task"]["stiffness_scale"]
+        close = _unit(soft.unwrapped.task, -1.0)
+        a, *_ = soft.step(close)
+        b, *_ = stiff.step(close)
+        assert not np.array_equal(a, b)  # what the pads read differs: touch tells them apart
+
+
+@given(
+    seed=st.integers(0, 10_000),
+    t_p=st.floats(0.0, 10.0),
+    transport=st.floats(0.3, 3.0),
+    miss=st.floats(-3e-4, 3e-4),
+    offset=st.floats(-0.02, 0.02),
+    force=st.floats(1.0, 15.0),
+    load=st.floats(0.0, 1.0),
+)
+def test_placement_interval_equals_direct_checks(seed, t_p, transport, miss, offset, force, load):
+    """A load lies in the placement interval exactly when every condition holds, checked one by
+    one with a full linear solve of the grasp stiffness (an independent path). The correction
+    misses the sag by at most 0.3 mm, and the load spans the first newton, so that both
+    outcomes occur."""
+    params = _params(seed)
+    t_n, t_t = t_p + transport, transport
+    sag = TASK.placement(params, offset, force, t_n, t_t, transport, 0.0)["sag"]
+    correction = sag + miss
+    test = TASK.placement(params, offset, force, t_n, t_t, transport, correction)
+    inside = test["placement_low"] <= load <= test["placement_high"]
+    a, k_n, k_t = _by_hand(params, force, t_n, t_t)
+    k_m = (
+        (16.0 / 3.0)
+        * a**3
+        * (
+            _scaled_material(params["stiffness_scale"]).e_glassy
+            * float(VHB.g(t_t / params["time_scale"]))
+        )
+        / (2 * (1 + VHB.nu))
+    )
+    w, mu = params["half_width"], params["friction"]
+    pos = np.array([[w, offset], [-w, offset]])
+    nrm = np.array([[-1.0, 0.0], [1.0, 0.0]])
+    k = planar_grasp_stiffness(pos, nrm, np.full(2, k_n), np.full(2, k_t), np.full(2, k_m))
+    psi = params["direction"]
+    wrench = np.array([0.0, -params["mass"] * GRAVITY, 0.0])
+    wrench += load * np.array([np.cos(psi), np.sin(psi), 0.0])
+    d = np.linalg.solve(k, wrench)
+    clearance = TASK.config["placement"]
+    ok = abs(d[0]) <= clearance["translation"]
+    ok &= abs(d[1] + correction) <= clearance["translation"]
+    ok &= abs(d[2]) <= clearance["rotation"]
+    for (x, z), (nx, _) in zip(pos, nrm, strict=True):
+        ux, uz = d[0] + d[2] * z, d[1] - d[2] * x
+        normal = force - k_n * nx * ux
+        ok &= normal >= 0
+        ok &= abs(k_t * nx * uz) <= mu * normal
+        ok &= abs(k_m * d[2]) <= (3 * math.pi / 16) * mu * a * normal
+    margin = 1e-9 * max(1.0, abs(load))
+    if abs(load - test["placement_low"]) > margin and abs(load - test["placement_high"]) > margin:
+        assert bool(inside) == bool(ok)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_best_correction_is_the_brute_force_best(seed):
+    """The closed-form correction is as good as the best of 3001 corrections, for any plan."""
+    params = _params(seed)
+    rng = np.random.default_rng(seed)
+    for _ in range(4):
+        offset, force = rng.uniform(-0.02, 0.02), rng.uniform(2.0, 15.0)
+        t_p, transport = rng.uniform(0.0, 5.0), rng.uniform(0.3, 3.0)
+        best = TASK.plan_value(params, offset, force, t_p, transport)
+        grid = np.linspace(0.0, 0.003, 3001)
+        brute = TASK.plan_value(params, offset, force, t_p, transport, grid)
+        assert best >= brute.max() - 1e-12
+        assert best <= brute.max() + 2e-3  # the grid is within 1 um of the optimum
+
+
+def test_the_sag_creeps_faster_on_faster_pads_and_scales_with_the_stiffness():
+    """Sag at the placement: grows with the transport time, faster for a smaller time scale;
+    proportional to s^(-2/3) (K_t ~ a S ~ s^(-1/3) s)."""
+    params = _params(3)
+    times = np.linspace(0.3, 3.0, 10)
+
+    def sag(s, gamma, transport):
+        p = {**params, "stiffness_scale": s, "time_scale": gamma}
+        return TASK.placement(p, 0.0, 6.0, 1.0 + transport, transport, transport, 0.0)["sag"]
+
+    fast, slow = sag(1.0, 0.25, times), sag(1.0, 4.0, times)
+    assert np.all(np.diff(fast) > 0) and np.all(np.diff(slow) > 0)
+    assert fast[-1] / fast[0] > slow[-1] / slow[0]
+    assert sag(2.0, 1.0, times) / sag(1.0, 1.0, times) == pytest.approx(
+        np.full(10, 2.0 ** (-2.0 / 3.0)), rel=1e-9
+    )
+
+
+def test_timeline_costs_and_forced_lift_and_carry():
+    """Waits and holds cost c_t Δ, the carry c_t T; the lift is forced after max_preload,
+    the carry after max_hold; the rewards sum to the terms."""
+    env = gym.make(ENV_ID, **{"timing.max_preload": 1.0, "timing.max_hold": 0.5}).unwrapped
+    task = env.task
+    env.reset(seed=4)
+    c_t, dt = task.config["reward"]["time_cost"], task.dt
+    rewards, infos = [], []
+    terminated = False
+    while not terminated:  # never asks to go: everything is forced
+        _, r, terminated, _, info = env.step(_unit(task, -1.0, transport=1.2))
+        rewards.append(r)
+        infos.append(info)
+    waits, holds = round(1.0 / dt), round(0.5 / dt)
+    assert len(infos) == 1 + waits + 1 + holds + 1  # close, waits, lift, holds, carry
+    assert infos[-1]["preload"] == pytest.approx(1.0)
+    assert infos[-1]["held"] == pytest.approx(0.5)
+    assert infos[-1]["transport_time"] == pytest.approx(1.2, rel=1e-6)
+    for info in infos[1 : 1 + waits]:
+        assert info["time_cost"] == pytest.approx(c_t * dt)
+    assert infos[1 + waits]["time_cost"] == 0.0  # the lift takes no time
+    assert infos[-1]["time_cost"] == pytest.approx(c_t * 1.2, rel=1e-6)
+    assert sum(rewards) == pytest.approx(
+        sum(i["success"] - i["time_cost"] - i["crush_cost"] for i in infos)
+    )
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [
+        ("sensor.indentation.noise", -1e-5),
+        ("sensor.history", 0),
+        ("hidden.time_scale", [0.0, 4.0]),
+        ("placement.translation", 0.0),
+        ("action.transport_time", [0.0, 3.0]),
+    ],
+)
+def test_bad_config_is_an_error_naming_the_key(key, value):
+    with pytest.raises(ValueError, match=key.split(".")[-1]):
+        gym.make(ENV_ID, **{key: value})

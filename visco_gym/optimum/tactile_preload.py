@@ -149,7 +149,8 @@ def _refine(task, params, axes, values, weights=None, starts=3) -> TactilePreloa
             options={"eps": 1e-7},
         )
         refined = np.clip(res.x * scale, box[:, 0], box[:, 1])
-        for x, v in ((x0, float(flat[index])), (refined, -float(res.fun))):
+        # the value at the point returned (L-BFGS-B's res.fun may belong to another iterate)
+        for x, v in ((x0, float(flat[index])), (refined, value(refined, steps))):
             if best is None or v > best.value + 1e-12:
                 best = _plan(task, params, dict(zip(names, x, strict=True)), steps, v)
     return best
@@ -297,7 +298,7 @@ def best_continuation(
             method="L-BFGS-B",
             bounds=[(times[max(m - 1, 0)], times[min(m + 1, len(times) - 1)])],
         )
-        transport = float(res.x[0]) if -res.fun > values[k, m] else float(times[m])
+        transport = float(res.x[0]) if value(float(res.x[0])) > values[k, m] else float(times[m])
         plan = _plan(
             task,
             params,

@@ -1,0 +1,149 @@
+"""The Tactile Preload references: brute force, the material fit, the figures of issue 13.
+
+The decision figures over 500 seeded tasks are the benchmark's
+(``benchmarks/tactile_references.py``); here fewer tasks with a margin.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import visco_gym  # noqa: F401  (registers the ids)
+from visco_gym.evaluation import compare_references
+from visco_gym.optimum import tactile_preload as optimum
+from visco_gym.tasks.rng import uniforms_scalar
+from visco_gym.tasks.tactile import ideal_sensor
+from visco_gym.tasks.tactile_preload import RANDOM_SLOTS, TactilePreloadTask
+
+ENV_ID = "visco_gym/TactilePreloadAnalytic-v0"
+TASK = TactilePreloadTask()
+
+
+def _params(seed: int) -> dict:
+    return TASK.sample(uniforms_scalar(seed, 0, RANDOM_SLOTS))
+
+
+def _brute_force(params, steps, offsets, forces, times, corrections=None):
+    """Plan values on a fine grid by direct broadcasting (no search code of the references)."""
+    k = np.asarray(steps)[:, None, None, None] * TASK.dt
+    x = np.asarray(offsets)[None, :, None, None]
+    f = np.asarray(forces)[None, None, :, None]
+    t = np.asarray(times)[None, None, None, :]
+    if corrections is None:
+        return TASK.plan_value(params, x, f, k, t)
+    c = np.asarray(corrections)
+    return TASK.plan_value(params, x[..., None], f[..., None], k[..., None], t[..., None], c)
+
+
+@pytest.mark.parametrize("seed", [0, 7, 11])
+def test_clairvoyant_plan_is_the_brute_force_optimum_on_pinned_materials(seed):
+    params = _params(seed)
+    for s, gamma in ((0.5, 0.25), (1.0, 1.0), (2.0, 4.0)):
+        pinned = {**params, "stiffness_scale": s, "time_scale": gamma}
+        plan = optimum.clairvoyant_plan(TASK, pinned)
+        value = TASK.plan_value(
+            pinned,
+            plan.offset,
+            plan.force,
+            plan.preload_steps * TASK.dt,
+            plan.transport_time,
+            plan.correction,
+        )
+        assert float(value) == pytest.approx(plan.value, abs=1e-9)  # the plan is what it says
+        brute = _brute_force(
+            pinned,
+            np.arange(TASK.max_preload_steps + 1),
+            np.linspace(-0.02, 0.02, 9),
+            np.linspace(1.0, 15.0, 57),
+            np.linspace(0.3, 3.0, 91),
+        )
+        assert plan.value >= brute.max() - 2e-3, (s, gamma, plan, brute.max())
+
+
+@pytest.mark.parametrize("seed", [3, 8])
+def test_blind_plan_is_the_brute_force_optimum_over_the_prior(seed):
+    """Against a brute-force grid on Monte Carlo draws of the prior (not its quadrature)."""
+    params = _params(seed)
+    blind = optimum.blind_plan(TASK, params)
+    rng = np.random.default_rng(seed)
+    (s_lo, s_hi), (g_lo, g_hi) = (
+        TASK.config["hidden"][k] for k in ("stiffness_scale", "time_scale")
+    )
+    n = 160
+    s = np.exp(rng.uniform(np.log(s_lo), np.log(s_hi), n))
+    g = np.exp(rng.uniform(np.log(g_lo), np.log(g_hi), n))
+    draws = optimum.with_material(optimum.observed_part(params), s, g)
+
+    def mean_value(offset, force, steps, transport, correction):
+        return float(
+            np.mean(TASK.plan_value(draws, offset, force, steps * TASK.dt, transport, correction))
+        )
+
+    ours = mean_value(
+        blind.offset, blind.force, blind.preload_steps, blind.transport_time, blind.correction
+    )
+    best = -np.inf
+    m = lambda v: np.asarray(v)[(...,) + (None,) * 5]  # noqa: E731  (draws lead)
+    for steps in range(0, TASK.max_preload_steps + 1, 4):
+        values = TASK.plan_value(
+            {k: m(v) if np.ndim(v) else v for k, v in draws.items()},
+            np.linspace(-0.02, 0.02, 3)[:, None, None, None],
+            np.linspace(2.0, 15.0, 7)[None, :, None, None],
+            steps * TASK.dt,
+            np.geomspace(0.3, 3.0, 12)[None, None, :, None],
+            np.linspace(0.0, 0.003, 31)[None, None, None, :],
+        )
+        best = max(best, float(values.mean(axis=0).max()))
+    assert ours >= best - 0.02, (blind, ours, best)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_the_fit_recovers_the_time_scale_within_1_percent_from_the_first_readings(seed):
+    """Zero noise: the readings at t = 0 and t = Δ give the time scale and stiffness to 1 %."""
+    env = gym.make(ENV_ID, **ideal_sensor()).unwrapped
+    _, info = env.reset(seed=seed)
+    task, force = env.task, 8.0
+    readings = []
+    for _ in range(2):  # the close (a reading at t = 0), one wait (at t = Δ)
+        obs, *_ = env.step(task.unit_action(-1.0, force=force))
+        readings.append({**task.decode_readings(obs)[0], "lifted_for": -1.0})
+    assert [r["time"] for r in readings] == [0.0, task.dt]
+    observed = optimum.observed_part(info["task"])
+    s_hat, g_hat = optimum.fit_material(task, observed, force, readings)
+    assert g_hat == pytest.approx(info["task"]["time_scale"], rel=0.01)
+    assert s_hat == pytest.approx(info["task"]["stiffness_scale"], rel=0.01)
+    # the first reading alone gives the stiffness, not the time scale (the prior's median)
+    s_one, g_one = optimum.fit_material(task, observed, force, readings[:1])
+    assert s_one == pytest.approx(info["task"]["stiffness_scale"], rel=0.01)
+    assert g_one == pytest.approx(1.0)
+
+
+@pytest.fixture(scope="module")
+def figures():
+    """The references over the same 24 seeded tasks, at the default and at zero noise."""
+    default = compare_references(ENV_ID, 24, seed=5000, workers=2)
+    ideal = compare_references(ENV_ID, 24, seed=5000, config=ideal_sensor(), workers=2)
+    return default, ideal
+
+
+def test_touch_is_worth_at_least_15_percent_of_the_clairvoyant_return(figures):
+    default, _ = figures
+    # 24 fixed tasks: the issue's 15 % plus a margin of 5 points (500 tasks: the benchmark)
+    assert default["value_of_touch"] >= 0.20
+
+
+def test_blind_and_every_heuristic_are_at_least_10_percent_below_the_clairvoyant(figures):
+    default, _ = figures
+    for name, below in default["below_clairvoyant"].items():
+        if name != "estimate_then_act":
+            assert below >= 0.12, (name, below)
+
+
+def test_estimate_then_act_recovers_the_value_of_touch(figures):
+    """>= 50 % at the default noise, >= 90 % at zero noise (with a margin for 24 tasks)."""
+    default, ideal = figures
+    assert default["estimate_then_act_recovered"] >= 0.60
+    assert ideal["estimate_then_act_recovered"] >= 0.90
+    assert ideal["clairvoyant"] == pytest.approx(default["clairvoyant"])  # noise changes no plan

@@ -147,11 +147,13 @@ def main(argv=None) -> dict:
     parser.add_argument("--num-envs", type=int, default=1024)
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--json", help="also write the results to this file")
+    parser.add_argument("--env", action="append", help="only these ids (default: every id)")
     args = parser.parse_args(argv)
     results = {}
     n = args.num_envs
     specs = visco_gym.TASKS.values()  # every registered task's record
-    for env_id in (spec.analytic_id for spec in specs):
+    wanted = (lambda env_id: True) if not args.env else (lambda env_id: env_id in args.env)
+    for env_id in (spec.analytic_id for spec in specs if wanted(spec.analytic_id)):
         single = bench_single(env_id, 4000, args.repeats)
         same = bench_vector(env_id, args.num_envs, 100, args.repeats, "SameStep")
         nxt = bench_vector(env_id, args.num_envs, 100, args.repeats, "NextStep")
@@ -165,7 +167,8 @@ def main(argv=None) -> dict:
         print(f"  single (gym.make)        {single:12,.0f} steps/s      goal {goal_single:,}")
         print(f"  vector x{n} SameStep    {same:12,.0f} env-steps/s  goal {goal_vector:,}")
         print(f"  vector x{n} NextStep    {nxt:12,.0f} env-steps/s")
-    for env_id in (spec.simulated_id for spec in specs if spec.simulated_id is not None):
+    simulated = (spec.simulated_id for spec in specs if spec.simulated_id is not None)
+    for env_id in (env_id for env_id in simulated if wanted(env_id)):
         results[env_id] = {}
         print(f"{env_id}")
         for fast_forward, episodes in ((True, 40), (False, 12)):

@@ -77,8 +77,8 @@ def paired_margin(results: dict, a: str, b: str) -> tuple[float, float]:
 
 
 def _play_chunk(job) -> dict:
-    """Play every policy of a task on a chunk of seeds (one worker's share)."""
-    env_id, config, seeds = job
+    """Play the named policies of a task on a chunk of seeds (one worker's share)."""
+    env_id, config, seeds, names = job
     from .registration import spec_of
 
     env = gym.make(env_id, **config)
@@ -87,9 +87,61 @@ def _play_chunk(job) -> dict:
     policies = dict(spec.part("references")(task))
     for heuristic in spec.part("baselines")(task, 0):
         policies[heuristic.name] = heuristic
-    out = {name: play(env, policy, seeds) for name, policy in policies.items()}
+    chosen = policies if names is None else {name: policies[name] for name in names}
+    out = {name: play(env, policy, seeds) for name, policy in chosen.items()}
     env.close()
     return out
+
+
+def play_references(
+    env_id: str,
+    seeds,
+    config: dict | None = None,
+    names=None,
+    workers: int = 1,
+    progress=None,
+) -> dict[str, list[dict]]:
+    """Play a task's references and heuristics (or those ``names``) on seeded tasks.
+
+    Returns ``{name: episodes}`` (:func:`play`'s records), the same whatever ``workers``.
+    """
+    from .registration import spec_of
+
+    spec = spec_of(env_id)
+    if spec.references is None:
+        raise ValueError(
+            f"--env: {env_id} has no clairvoyant and blind references (the tactile tasks do)"
+        )
+    if not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"--workers must be a positive integer, got {workers!r}")
+    config = dict(config or {})
+    env = gym.make(env_id, **config)  # a bad config fails here, in this process
+    known = [
+        *spec.part("references")(env.unwrapped.task),
+        *(h.name for h in spec.part("baselines")(env.unwrapped.task, 0)),
+    ]
+    env.close()
+    unknown = [name for name in (names or ()) if name not in known]
+    if unknown:
+        raise ValueError(f"unknown policies {unknown}; {env_id} has {known}")
+    seeds = [int(s) for s in seeds]
+    size = max(1, min(25, math.ceil(len(seeds) / (4 * workers))))
+    chunks = [(env_id, config, seeds[i : i + size], names) for i in range(0, len(seeds), size)]
+    parts = []
+
+    def collect(part):
+        parts.append(part)
+        if progress is not None:
+            progress(sum(len(next(iter(p.values()))) for p in parts), len(seeds))
+
+    if workers == 1:
+        for chunk in chunks:
+            collect(_play_chunk(chunk))
+    else:
+        with ProcessPoolExecutor(workers) as pool:
+            for part in pool.map(_play_chunk, chunks):
+                collect(part)
+    return {name: [e for part in parts for e in part[name]] for name in parts[0]}
 
 
 def compare_references(
@@ -126,35 +178,10 @@ def compare_references(
         ``estimate_then_act_recovered`` (``(estimate_then_act - blind) / (clairvoyant -
         blind)``), ``below_clairvoyant`` (name -> ``1 - mean / clairvoyant``) and the episodes.
     """
-    from .registration import spec_of
-
-    spec = spec_of(env_id)
-    if spec.references is None:
-        raise ValueError(
-            f"--env: {env_id} has no clairvoyant and blind references (the tactile tasks do)"
-        )
     if not (isinstance(episodes, int) and episodes >= 2):
         raise ValueError(f"--episodes must be an integer >= 2, got {episodes!r}")
-    if not (isinstance(workers, int) and workers >= 1):
-        raise ValueError(f"--workers must be a positive integer, got {workers!r}")
-    config = dict(config or {})
-    gym.make(env_id, **config).close()  # a bad config fails here, in this process
-    seeds = list(range(seed, seed + episodes))
-    size = max(1, min(25, math.ceil(episodes / (4 * workers))))
-    chunks = [(env_id, config, seeds[i : i + size]) for i in range(0, episodes, size)]
-    parts = []
-    if workers == 1:
-        for chunk in chunks:
-            parts.append(_play_chunk(chunk))
-            if progress is not None:
-                progress(sum(len(next(iter(p.values()))) for p in parts), episodes)
-    else:
-        with ProcessPoolExecutor(workers) as pool:
-            for part in pool.map(_play_chunk, chunks):
-                parts.append(part)
-                if progress is not None:
-                    progress(sum(len(next(iter(p.values()))) for p in parts), episodes)
-    results = {name: [e for part in parts for e in part[name]] for name in parts[0]}
+    seeds = range(seed, seed + episodes)
+    results = play_references(env_id, seeds, config, None, workers, progress)
     return summarize_references(env_id, results, seed)
 
 

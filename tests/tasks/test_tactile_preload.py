@@ -86,12 +86,13 @@ def test_readings_equal_their_closed_forms_at_zero_noise(seed):
 
 
 def test_sensor_noise_has_the_configured_spread_and_quantum():
-    """Readings minus their truth: standard deviation sigma (within 5 %), on the quantum grid."""
+    """Readings minus their truth: standard deviation sigma (within 5 %: 3200 draws give a
+    standard error of 1.25 %), mean zero, on the quantum grid."""
     env = gym.make(ENV_ID).unwrapped
     task = env.task
     errors = {q: [] for q in QUANTITIES}
     readings = {q: [] for q in QUANTITIES}
-    for seed in range(150):
+    for seed in range(400):
         env.reset(seed=seed)
         for command in (-1.0, -1.0, -1.0, -1.0):
             *_, info = env.step(_unit(task, command))

@@ -101,7 +101,8 @@ class _Numpy:
         shape = np.broadcast_shapes(*(np.shape(v) for pair in constraints for v in pair))
         low, high = np.full(shape, -np.inf), np.full(shape, np.inf)
         infeasible = np.zeros(shape, dtype=bool)
-        with np.errstate(divide="ignore", invalid="ignore"):
+        # a coefficient b of ~1e-311 overflows a / b to inf, which is the right bound
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             for a, b in constraints:
                 a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
                 ratio = -a / b

@@ -27,6 +27,7 @@ Gauss-Legendre quadrature in the logs of the stiffness and time scales.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 
@@ -242,15 +243,26 @@ def blind_plan(task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES) -> Tac
     return prior_analysis(task, params, nodes).blind
 
 
+_PRIOR_CACHE: dict = {}
+
+
 def cached_prior_analysis(task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES):
-    """:func:`prior_analysis`, cached on the task per observed quantities (policies share it)."""
-    cache = task.__dict__.setdefault("_prior_analyses", {})
-    key = (tuple(sorted(observed_part(params).items())), tuple(nodes))
-    if key not in cache:
-        if len(cache) >= 64:
-            cache.pop(next(iter(cache)))
-        cache[key] = prior_analysis(task, params, nodes)
-    return cache[key]
+    """:func:`prior_analysis`, cached per config and observed quantities (policies share it).
+
+    The sensor does not enter the prior analysis, so tasks that differ only in their sensor
+    (a noise sweep) share the entries.
+    """
+    config = {k: v for k, v in task.config.items() if k != "sensor"}
+    key = (
+        json.dumps(config, sort_keys=True, default=str),
+        tuple(sorted(observed_part(params).items())),
+        tuple(nodes),
+    )
+    if key not in _PRIOR_CACHE:
+        if len(_PRIOR_CACHE) >= 4096:
+            _PRIOR_CACHE.pop(next(iter(_PRIOR_CACHE)))
+        _PRIOR_CACHE[key] = prior_analysis(task, params, nodes)
+    return _PRIOR_CACHE[key]
 
 
 @dataclass(frozen=True)

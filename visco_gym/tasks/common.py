@@ -170,6 +170,7 @@ def survival_interval(
     total=False,
     planned_z=0.0,
     tol_z=None,
+    with_holds=False,
 ):
     """Perturbation magnitudes the grasp survives, quasi-statically: ``(low, high, d_g, d_1)``.
 
@@ -191,6 +192,9 @@ def survival_interval(
     placement compensates): ``|d_g,x + P d_1,x|`` and ``|d_g,z - planned_z + P d_1,z|`` within
     the translation tolerance (``tol_z`` for the second, if given; ``inf`` drops it),
     ``|d_g,theta + P d_1,theta|`` within the rotation tolerance (a placement's clearance).
+
+    ``with_holds=True`` returns also whether the grasp carries the weight alone (the contact
+    conditions at ``P = 0``, :func:`holds_load`), from the same solve.
     """
     d_g, d_1 = planar_solve(entries, gravity_wrench, direction, xp=xp)
     if total:
@@ -207,6 +211,7 @@ def survival_interval(
             (tol_translation, -xp.hypot(d_1[0], d_1[1])),
             (tol_rotation, -xp.abs(d_1[2])),
         ]
+    margin = None
     for x, z, nx, nz, k_n, k_t, k_m, f_n, mu, a in contacts:
         en_g, et_g, em_g = _deformation(x, z, nx, nz, d_g)
         en_1, et_1, em_1 = _deformation(x, z, nx, nz, d_1)
@@ -221,7 +226,17 @@ def survival_interval(
                 (mu_m * normal_a - sign * k_m * em_g, mu_m * normal_b - sign * k_m * em_1)
             )
         constraints.extend(per_contact)
+        if with_holds:
+            slack = xp.minimum(
+                normal_a,
+                xp.minimum(
+                    mu * normal_a - xp.abs(k_t * et_g), mu_m * normal_a - xp.abs(k_m * em_g)
+                ),
+            )
+            margin = slack if margin is None else xp.minimum(margin, slack)
     low, high = xp.feasible_interval(constraints)
+    if with_holds:
+        return low, high, d_g, d_1, 1.0 * (margin >= 0)
     return low, high, d_g, d_1
 
 

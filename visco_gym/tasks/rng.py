@@ -20,6 +20,9 @@ _GOLDEN = 0x9E3779B97F4A7C15
 _M1 = 0xBF58476D1CE4E5B9
 _M2 = 0x94D049BB133111EB
 _TO_UNIT = 2.0**-53
+_TWO_PI = 2.0 * math.pi
+_TO_UNIT_32 = 2.0**-32
+_LOW_32 = (1 << 32) - 1
 
 
 def _splitmix64_int(x: int) -> int:
@@ -65,27 +68,47 @@ def seed_from_generator(rng: np.random.Generator) -> int:
 
 
 def normals_scalar(key: int, start: int, count: int) -> list[float]:
-    """``count`` standard normal deviates of the stream ``key``, counters ``start, start + 1, ...``.
+    """``count`` standard normal deviates of the stream ``key`` from deviate ``start`` (even).
 
-    Box-Muller on counter-based uniforms: deviate ``start + i`` uses the uniforms of counters
-    ``2 (start + i)`` and ``2 (start + i) + 1``. :func:`normals_array` gives the same numbers.
+    Box-Muller on counter-based uniforms: counter ``key + p`` gives one 64-bit draw whose high
+    and low 32 bits are the uniforms ``u1, u2`` of the pair of deviates ``2p, 2p + 1``:
+    ``r cos(2 pi u2), r sin(2 pi u2)`` with ``r = sqrt(-2 log(1 - u1))`` (32-bit uniforms reach
+    6.7 standard deviations, enough for sensor noise; the sine from the cosine, which saves a
+    transcendental). :func:`normals_array` gives the same numbers.
     """
+    if start % 2 or count % 2:
+        raise ValueError(f"start and count must be even, got {start!r} and {count!r}")
     out = []
-    for i in range(start, start + count):
-        u1 = 1.0 - (_splitmix64_int((key + 2 * i) & _MASK) >> 11) * _TO_UNIT  # in (0, 1]
-        u2 = (_splitmix64_int((key + 2 * i + 1) & _MASK) >> 11) * _TO_UNIT
-        out.append(math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2))
+    first = key + start // 2
+    for counter in range(first, first + count // 2):
+        x = (counter + _GOLDEN) & _MASK  # _splitmix64_int inlined: every reading draws these
+        x = ((x ^ (x >> 30)) * _M1) & _MASK
+        x = ((x ^ (x >> 27)) * _M2) & _MASK
+        x ^= x >> 31
+        radius = math.sqrt(-2.0 * math.log(1.0 - (x >> 32) * _TO_UNIT_32))
+        u2 = (x & _LOW_32) * _TO_UNIT_32
+        cos = math.cos(_TWO_PI * u2)
+        sin = math.sqrt(max(1.0 - cos * cos, 0.0))  # one transcendental: the sign from u2
+        out.append(radius * cos)
+        out.append(radius * (sin if u2 < 0.5 else -sin))
     return out
 
 
 def normals_array(keys: np.ndarray, start, count: int) -> np.ndarray:
     """``(N, count)`` normal deviates; row i is ``normals_scalar(keys[i], start[i], count)``."""
     keys = np.asarray(keys, dtype=np.uint64)
-    counters = np.asarray(start, dtype=np.uint64)[..., None] + np.arange(count, dtype=np.uint64)
-    base = keys[..., None] + np.uint64(2) * counters
-    u1 = 1.0 - (_splitmix64_array(base) >> np.uint64(11)).astype(np.float64) * _TO_UNIT
-    u2 = (_splitmix64_array(base + np.uint64(1)) >> np.uint64(11)).astype(np.float64) * _TO_UNIT
-    return np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * np.pi * u2)
+    pairs = np.arange(count // 2, dtype=np.uint64)
+    base = (keys + np.asarray(start, dtype=np.uint64) // np.uint64(2))[..., None] + pairs
+    bits = _splitmix64_array(base)
+    u1 = (bits >> np.uint64(32)).astype(np.float64) * _TO_UNIT_32
+    u2 = (bits & np.uint64(_LOW_32)).astype(np.float64) * _TO_UNIT_32
+    radius = np.sqrt(-2.0 * np.log(1.0 - u1))
+    cos = np.cos(_TWO_PI * u2)
+    sin = np.sqrt(np.maximum(1.0 - cos * cos, 0.0))
+    out = np.empty((*base.shape[:-1], count))
+    out[..., 0::2] = radius * cos
+    out[..., 1::2] = radius * np.where(u2 < 0.5, sin, -sin)
+    return out
 
 
 def stream_key(u: float | np.ndarray):

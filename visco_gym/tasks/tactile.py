@@ -35,7 +35,6 @@ from .rng import normals_array, normals_scalar
 QUANTITIES = ("indentation", "radius", "shear", "force")
 READING_FIELDS = (*(f"{q}_{pad}" for q in QUANTITIES for pad in (1, 2)), "time")
 NOISE_PER_READING = 2 * len(QUANTITIES)
-NO_READING = -1e9  # the time of a history slot that holds no reading yet
 
 
 def hidden_material_schema() -> dict:
@@ -98,48 +97,127 @@ def ideal_sensor() -> dict:
     return {f"sensor.{q}.{k}": 0.0 for q in QUANTITIES for k in ("noise", "resolution")}
 
 
-def history_keys(history: int) -> list[str]:
-    """State keys of a reading history: ``f"{field}@{j}"``, reading j = 0 the newest."""
-    return [f"{field}@{j}" for j in range(history) for field in READING_FIELDS]
+class Sensor:
+    """The tactile sensor of a task: readings, their noise, and the history in the observation.
 
+    Parameters
+    ----------
+    config : dict
+        The task's ``sensor`` config (:func:`sensor_schema`).
+    largest : dict
+        The largest noiseless value of each quantity the task admits; the sensor's full scale
+        is half again as much (:func:`reading_scales`), and a reading beyond saturates.
+    time_span : float
+        The latest reading time (s); reading times map ``[-interval, time_span] -> [-1, 1]``,
+        so that a reading at t = 0 reads above -1 and an empty slot reads -1.
+    interval : float
+        The control interval (s).
 
-def empty_history(history: int, like) -> dict:
-    """Return a history without readings: zeros, and the time :data:`NO_READING`."""
-    zero = 0.0 * like
-    out = {key: zero for key in history_keys(history)}
-    for j in range(history):
-        out[f"time@{j}"] = zero + NO_READING
-    return out
-
-
-def push_reading(state: dict, reading: dict, history: int, where=None, xp=NUMPY) -> dict:
-    """Return ``state``'s history with ``reading`` as the newest (where ``where`` holds).
-
-    ``reading`` maps every :data:`READING_FIELDS` name to a value; the oldest falls out.
+    The state holds the history already normalized (keys :attr:`keys`, newest first), so an
+    observation is a plain copy of it; the physical readings go to ``info``.
     """
-    out = {}
-    for j in range(history - 1, 0, -1):
-        for field in READING_FIELDS:
-            out[f"{field}@{j}"] = state[f"{field}@{j - 1}"]
-    for field in READING_FIELDS:
-        out[f"{field}@0"] = reading[field]
-    if where is None:
+
+    def __init__(self, config: dict, largest: dict, time_span: float, interval: float):
+        self.config = config
+        self.history = config["history"]
+        self.scales = reading_scales(largest)
+        self.time_span, self.interval = time_span, interval
+        self.keys = [f"{field}@{j}" for j in range(self.history) for field in READING_FIELDS]
+        # (newer key, older key) pairs of the shift, oldest first
+        self._shift = [
+            (f"{field}@{j}", f"{field}@{j - 1}")
+            for j in range(self.history - 1, 0, -1)
+            for field in READING_FIELDS
+        ]
+        self._newest = [f"{field}@0" for field in READING_FIELDS]
+        self._noise = [
+            (config[q]["noise"], config[q]["resolution"]) for q in QUANTITIES for _ in (1, 2)
+        ]
+        # obs = value * gain - 1 per field (full scale -> 1), the time with its offset
+        self._gain = [2.0 / self.scales[q] for q in QUANTITIES for _ in (1, 2)]
+        self._time_gain = 2.0 / (time_span + interval)
+
+    def empty(self, like) -> dict:
+        """Return the history of no reading: every entry -1."""
+        minus_one = 0.0 * like - 1.0
+        return dict.fromkeys(self.keys, minus_one)
+
+    def read(self, true: list, params: dict, tick, xp=NUMPY) -> list:
+        """Return the readings of the true values (:data:`READING_FIELDS` order but the time).
+
+        Each value plus its noise times a standard normal deviate of the episode's stream at
+        reading ``tick``, quantized to the resolution.
+        """
+        z = deviates(params, tick, xp)
+        out = []
+        if xp is SCALAR:
+            for value, (noise, quantum), deviate in zip(true, self._noise, z, strict=True):
+                if noise > 0:
+                    value = value + noise * deviate
+                if quantum > 0:
+                    value = quantum * round(value / quantum)
+                out.append(value)
+            return out
+        for value, (noise, quantum), deviate in zip(true, self._noise, z, strict=True):
+            if noise > 0:
+                value = value + noise * deviate
+            if quantum > 0:
+                value = quantum * np.round(value / quantum)
+            out.append(value)
         return out
-    if xp is SCALAR:
-        return out if where else {key: state[key] for key in out}
-    return {key: np.where(where > 0, value, state[key]) for key, value in out.items()}
 
+    def normalized(self, reading: list, t, xp=NUMPY) -> list:
+        """Return the observation entries of a reading (values then time ``t``), saturated."""
+        if xp is SCALAR:
+            out = [
+                min(max(v * g - 1.0, -1.0), 1.0) for v, g in zip(reading, self._gain, strict=True)
+            ]
+            out.append(min(max((t + self.interval) * self._time_gain - 1.0, -1.0), 1.0))
+            return out
+        out = [
+            np.minimum(np.maximum(v * g - 1.0, -1.0), 1.0)  # cheaper than np.clip on arrays
+            for v, g in zip(reading, self._gain, strict=True)
+        ]
+        out.append(np.minimum(np.maximum((t + self.interval) * self._time_gain - 1.0, -1.0), 1.0))
+        return out
 
-def sensed(value, noise: float, resolution: float, deviate):
-    """Return a reading of ``value``: plus ``noise`` times a standard normal deviate, quantized."""
-    out = value + noise * deviate if noise > 0 else value
-    if resolution > 0:
-        return (
-            resolution * np.round(out / resolution)
-            if not isinstance(out, float)
-            else (resolution * round(out / resolution))
-        )
-    return out
+    def push(self, state: dict, entries: list) -> None:
+        """Put a reading's observation entries into ``state``'s history as the newest."""
+        for newer, older in self._shift:
+            state[newer] = state[older]
+        for key, value in zip(self._newest, entries, strict=True):
+            state[key] = value
+
+    def observe(self, state: dict) -> list:
+        """Return the history's observation entries (newest first)."""
+        return [state[key] for key in self.keys]
+
+    def physical(self, entry, field: str):
+        """Return the physical value (m, N or s) of one observation entry of ``field``."""
+        if field == "time":
+            return (entry + 1.0) / self._time_gain - self.interval
+        return 0.5 * (entry + 1.0) * self.scales[field.rsplit("_", 1)[0]]
+
+    def decode(self, observation, offset: int) -> list:
+        """Return the physical readings (newest first) of an observation's history.
+
+        The inverse of the normalization below saturation, from entry ``offset`` on; slots
+        without a reading are left out.
+        """
+        obs = np.asarray(observation, dtype=np.float64)
+        width = len(READING_FIELDS)
+        out = []
+        for j in range(self.history):
+            block = obs[offset + j * width : offset + (j + 1) * width]
+            if block[-1] <= -1.0:
+                continue
+            out.append(
+                {
+                    field: float(self.physical(value, field))
+                    for field, value in zip(READING_FIELDS, block, strict=True)
+                }
+            )
+        return out
 
 
 def deviates(params: dict, tick, xp=NUMPY):
@@ -149,20 +227,6 @@ def deviates(params: dict, tick, xp=NUMPY):
         return normals_scalar(int(params["noise_key"]), int(start), NOISE_PER_READING)
     keys = np.asarray(params["noise_key"]).astype(np.uint64)
     return list(normals_array(keys, np.asarray(start).astype(np.uint64), NOISE_PER_READING).T)
-
-
-def read(true: dict, params: dict, tick, sensor: dict, t, xp=NUMPY) -> dict:
-    """Sensor readings of the true ``{quantity_pad: value}`` at reading ``tick``, time ``t``."""
-    z = deviates(params, tick, xp)
-    out = {}
-    i = 0
-    for q in QUANTITIES:
-        cfg = sensor[q]
-        for pad in (1, 2):
-            out[f"{q}_{pad}"] = sensed(true[f"{q}_{pad}"], cfg["noise"], cfg["resolution"], z[i])
-            i += 1
-    out["time"] = t
-    return out
 
 
 def pad_contact(material, creep, force, radius, g_n, g_t, scale, xp=NUMPY):
@@ -184,53 +248,6 @@ def reading_scales(task_bounds: dict) -> dict:
     range adds half again for noise, and a reading beyond saturates, as a sensor's does.
     """
     return {q: 1.5 * value for q, value in task_bounds.items()}
-
-
-def observe_history(
-    state: dict, history: int, scales: dict, time_scale: float, interval: float, xp=NUMPY
-) -> list:
-    """Return the normalized observation entries of a reading history (newest first).
-
-    Readings map ``[0, full scale] -> [-1, 1]`` and saturate beyond; the reading's time ``t``
-    maps ``[-interval, time_scale] -> [-1, 1]``, so a reading at ``t = 0`` reads above -1 and
-    a slot without a reading reads -1 (zeros elsewhere, which map to -1 too).
-    """
-    out = []
-    clip = (lambda v: min(max(v, -1.0), 1.0)) if xp is SCALAR else (lambda v: np.clip(v, -1.0, 1.0))
-    for j in range(history):
-        for q in QUANTITIES:
-            full = scales[q]
-            for pad in (1, 2):
-                out.append(clip(2.0 * state[f"{q}_{pad}@{j}"] / full - 1.0))
-        t = state[f"time@{j}"]
-        out.append(clip(2.0 * (t + interval) / (time_scale + interval) - 1.0))
-    return out
-
-
-def decode_history(
-    observation, history: int, scales: dict, time_scale: float, interval: float, offset: int
-) -> list:
-    """Return the physical readings (newest first) of an observation's history.
-
-    The inverse of :func:`observe_history` below saturation, from entry ``offset`` on; slots
-    without a reading are left out.
-    """
-    obs = np.asarray(observation, dtype=np.float64)
-    width = len(READING_FIELDS)
-    out = []
-    for j in range(history):
-        block = obs[offset + j * width : offset + (j + 1) * width]
-        if block[-1] <= -1.0:
-            continue
-        t = 0.5 * (block[-1] + 1.0) * (time_scale + interval) - interval
-        reading = {"time": t}
-        i = 0
-        for q in QUANTITIES:
-            for pad in (1, 2):
-                reading[f"{q}_{pad}"] = 0.5 * (block[i] + 1.0) * scales[q]
-                i += 1
-        out.append(reading)
-    return out
 
 
 def log_uniform_nodes(bounds, count: int) -> tuple[np.ndarray, np.ndarray]:

@@ -241,9 +241,12 @@ class TactilePreloadTask(Task):
                 f"1/R_f + curvature > 0; got curvature {curvature[0]!r} with "
                 f"R_f {cfg['fingertip_radius']!r}"
             )
-        self.scales = tactile.reading_scales(self._largest_readings())
         t_high = cfg["action"]["transport_time"][1]
         self.time_span = (self.max_preload_steps + self.max_hold_steps) * self.dt + t_high
+        self.sensor = tactile.Sensor(
+            cfg["sensor"], self._largest_readings(), self.time_span, self.dt
+        )
+        self.scales = self.sensor.scales
         n_obs = 2 + len(tactile.READING_FIELDS) * self.history + len(OBSERVED)
         self.observation_space = spaces.Box(-1.0, 1.0, (n_obs,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (len(ACTIONS),), np.float32)
@@ -292,7 +295,7 @@ class TactilePreloadTask(Task):
             "held": zero,
             "offset": zero,
             "force": zero,
-            **tactile.empty_history(self.history, zero),
+            **self.sensor.empty(zero),
         }
 
     def observe_state(self, state: dict, xp=NUMPY) -> list:
@@ -300,7 +303,7 @@ class TactilePreloadTask(Task):
         return [
             2.0 * state["step"] / self.horizon - 1.0,
             2.0 * state["lifted"] - 1.0,
-            *tactile.observe_history(state, self.history, self.scales, self.time_span, self.dt, xp),
+            *self.sensor.observe(state),
         ]
 
     def observe_episode(self, params: dict, xp=NUMPY) -> list:
@@ -319,9 +322,7 @@ class TactilePreloadTask(Task):
         within the float32 observation's precision (~1e-7 of the span) of that grid are
         snapped to it. The reading after the carry (at ``t_p + t_h + T``) keeps its time.
         """
-        readings = tactile.decode_history(
-            observation, self.history, self.scales, self.time_span, self.dt, 2
-        )
+        readings = self.sensor.decode(observation, 2)
         for reading in readings:
             snapped = round(reading["time"] / self.dt) * self.dt
             if abs(snapped - reading["time"]) <= 1e-6 * (self.time_span + self.dt):
@@ -426,7 +427,7 @@ class TactilePreloadTask(Task):
         weight = (0.0, -params["mass"] * GRAVITY, 0.0)
         tol = self.config["placement"]
 
-        def interval(planned_z, tol_z=None):
+        def interval(planned_z, tol_z=None, with_holds=False):
             return common.survival_interval(
                 entries,
                 contacts,
@@ -438,15 +439,16 @@ class TactilePreloadTask(Task):
                 total=True,
                 planned_z=planned_z,
                 tol_z=tol_z,
+                with_holds=with_holds,
             )
 
         if correction is None:
             correction = self.best_correction(params, transport_time, interval(0.0, math.inf))
-        low, high, d_g, _ = interval(-correction)
+        low, high, d_g, _, holds = interval(-correction, with_holds=True)
         return {
             "placement_low": low,
             "placement_high": high,
-            "holds": common.holds_load(entries, contacts, weight, xp),
+            "holds": holds,
             "sag": -d_g[1],
             "correction": correction,
         }
@@ -487,18 +489,8 @@ class TactilePreloadTask(Task):
         g1, g2, g3 = planar_metrics(entries, xp=xp)
         indentation = force / k_n
         shear = lifted * params["mass"] * GRAVITY / (2.0 * k_t)
-        true = {
-            "indentation_1": indentation,
-            "indentation_2": indentation,
-            "radius_1": a,
-            "radius_2": a,
-            "shear_1": shear,
-            "shear_2": shear,
-            "force_1": force,
-            "force_2": force,
-        }
-        tick = decision["state"]["step"] - 1.0
-        reading = tactile.read(true, params, tick, self.config["sensor"], t, xp)
+        true = [indentation, indentation, a, a, shear, shear, force, force]  # READING_FIELDS
+        reading = self.sensor.read(true, params, decision["state"]["step"] - 1.0, xp)
 
         def play(pick):
             p = pick(params)
@@ -541,6 +533,7 @@ class TactilePreloadTask(Task):
             "K_t": k_t,
             "contact_radius": a,
             "reading": reading,
+            "time": t,
             **outcome,
         }
 
@@ -548,14 +541,15 @@ class TactilePreloadTask(Task):
         """Return the decision's reward terms; the new reading joins the history."""
         carry = decision["carry"]
         state = decision["state"]
-        state.update(tactile.push_reading(state, measured["reading"], self.history, xp=xp))
+        reading = measured["reading"]
+        self.sensor.push(state, self.sensor.normalized(reading, measured["time"], xp))
         placed = carry * measured["placed"]
         success = self.config["reward"]["success"] * placed
         reward = success - decision["time_cost"] - decision["crush_cost"]
         t_p, t_h = decision["preload"], decision["held"]
         t_tr = carry * decision["transport_time"]
         info = {key: value for key, value in measured.items() if key != "reading"}
-        info.update(measured["reading"])
+        info.update(zip(tactile.READING_FIELDS[:-1], reading, strict=True))
         info.update(
             {
                 "success": success,

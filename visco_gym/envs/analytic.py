@@ -52,7 +52,8 @@ def check_action(action, space: gym.spaces.Box, batch: int | None = None):
     if not np.isfinite(a).all():
         raise ValueError(f"action must be finite, got {a.tolist()!r}")
     outside = (a < space.low) | (a > space.high)
-    return np.clip(a, space.low, space.high), outside.reshape(batch, -1).any(axis=1)
+    clipped = np.minimum(np.maximum(a, space.low), space.high)  # cheaper than np.clip
+    return clipped, outside.reshape(batch, -1).any(axis=1)
 
 
 class TaskEnv(gym.Env):
@@ -199,6 +200,13 @@ class AnalyticEnv(TaskEnv):
         return self._frame(self.task, *self._shown)
 
 
+def _batched(value, num_envs: int) -> np.ndarray:
+    """Return a state entry over ``num_envs`` environments: a value or a row (2-D) each."""
+    value = np.asarray(value)
+    shape = (num_envs, *value.shape[1:]) if value.ndim == 2 else (num_envs,)
+    return np.broadcast_to(value, shape).copy()
+
+
 def _stack_info(info: dict, num_envs: int, mask: np.ndarray) -> dict:
     """Gymnasium's vector-info layout: each key an array over envs plus a ``_key`` mask."""
     out = {}
@@ -279,12 +287,22 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         return obs
 
     def _observation(self) -> np.ndarray:
-        """Progress entries (computed) and episode entries (cached at each episode's start)."""
+        """Progress entries (computed) and episode entries (cached at each episode's start).
+
+        A progress entry is a column (one value per environment) or a block of columns (a
+        2-D array, e.g. a reading history).
+        """
         progress = self.task.observe_state(self._state, NUMPY)
-        n_state = len(progress)
+        widths = [np.shape(entry)[1] if np.ndim(entry) == 2 else 1 for entry in progress]
+        n_state = sum(widths)
         obs = np.empty((self.num_envs, n_state + self._episode_obs.shape[1]), dtype=np.float32)
-        for i, column in enumerate(progress):
-            obs[:, i] = column
+        i = 0
+        for entry, width in zip(progress, widths, strict=True):
+            if np.ndim(entry) == 2:
+                obs[:, i : i + width] = entry
+            else:
+                obs[:, i] = entry
+            i += width
         obs[:, n_state:] = self._episode_obs
         return obs
 
@@ -308,7 +326,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._params = {
             k: np.broadcast_to(v, (self.num_envs,)).astype(float) for k, v in params.items()
         }
-        self._state = {k: np.broadcast_to(v, (self.num_envs,)).copy() for k, v in state.items()}
+        self._state = {k: _batched(v, self.num_envs) for k, v in state.items()}
         self._episode_obs = self._episode_observation(self._params)
         self._autoreset[:] = False
         return self._observation(), {"task": dict(self._params)}
@@ -333,8 +351,10 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         if resetting.any():  # their step was a reset: no reward, state as restarted
             reward = np.where(resetting, 0.0, reward)
             terminated, truncated = terminated & ~resetting, truncated & ~resetting
+            rows = resetting[:, None]  # for state entries with columns of their own
             state = {
-                key: np.where(resetting, self._state[key], value) for key, value in state.items()
+                key: np.where(resetting if np.ndim(value) < 2 else rows, self._state[key], value)
+                for key, value in state.items()
             }
         self._state.update(state)
         info = _stack_info(info, n, ~resetting)

@@ -121,15 +121,15 @@ def tactile_preload_schematic(task, params: dict, state: dict, info: dict | None
     for sign in (1.0, -1.0):
         x = info["offset"]
         canvas.box(sign * w, x - 0.008, sign * (w + 0.006), x + 0.008, colour)
-    held = [j for j in range(task.history) if state[f"time@{j}"] > -1.0]
-    first = held[-1] if held else 0  # the oldest reading held
     sensor = task.sensor
+    held = [j for j in range(task.history) if sensor.entry(state, "time", j) > -1.0]
+    first = held[-1] if held else 0  # the oldest reading held
     ratios = []
     for key in ("radius_1", "indentation_1"):
-        old = sensor.physical(state[f"{key}@{first}"], key)
-        new = sensor.physical(state[f"{key}@0"], key)
+        old = sensor.physical(sensor.entry(state, key, first), key)
+        new = sensor.physical(sensor.entry(state, key), key)
         ratios.append(new / old if old > 0 else 0.0)
-    shear = sensor.physical(state["shear_1@0"], "shear_1")
+    shear = sensor.physical(sensor.entry(state, "shear_1"), "shear_1")
     ratios.append(shear / task.config["placement"]["translation"])
     canvas.bars(ratios)
     return canvas.image

@@ -96,19 +96,28 @@ class _Numpy:
 
     @staticmethod
     def feasible_interval(constraints):
-        # One constraint at a time: a running bound needs no stack of all of them (which for
-        # large grids of plans is hundreds of megabytes) and gives the same numbers.
         shape = np.broadcast_shapes(*(np.shape(v) for pair in constraints for v in pair))
-        low, high = np.full(shape, -np.inf), np.full(shape, np.inf)
-        infeasible = np.zeros(shape, dtype=bool)
+        size = len(constraints) * int(np.prod(shape))
         # a coefficient b of ~1e-311 overflows a / b to inf, which is the right bound
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            for a, b in constraints:
-                a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+            if size <= 1 << 17:  # a batch of environments: all constraints in one stack
+                a = np.empty((len(constraints), *shape))
+                b = np.empty((len(constraints), *shape))
+                for i, (a_i, b_i) in enumerate(constraints):
+                    a[i], b[i] = a_i, b_i
                 ratio = -a / b
-                np.maximum(low, np.where(b > 0, ratio, -np.inf), out=low)
-                np.minimum(high, np.where(b < 0, ratio, np.inf), out=high)
-                infeasible |= (b == 0) & (a < 0)
+                low = np.where(b > 0, ratio, -np.inf).max(axis=0)
+                high = np.where(b < 0, ratio, np.inf).min(axis=0)
+                infeasible = ((b == 0) & (a < 0)).any(axis=0)
+            else:  # a large grid (the optima): a running bound, no stack of hundreds of MB
+                low, high = np.full(shape, -np.inf), np.full(shape, np.inf)
+                infeasible = np.zeros(shape, dtype=bool)
+                for a_i, b_i in constraints:
+                    a_i, b_i = np.asarray(a_i, dtype=float), np.asarray(b_i, dtype=float)
+                    ratio = -a_i / b_i
+                    np.maximum(low, np.where(b_i > 0, ratio, -np.inf), out=low)
+                    np.minimum(high, np.where(b_i < 0, ratio, np.inf), out=high)
+                    infeasible |= (b_i == 0) & (a_i < 0)
         return np.where(infeasible, np.inf, low), np.where(infeasible, -np.inf, high)
 
     @staticmethod

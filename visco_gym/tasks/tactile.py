@@ -113,34 +113,34 @@ class Sensor:
     interval : float
         The control interval (s).
 
-    The state holds the history already normalized (keys :attr:`keys`, newest first), so an
-    observation is a plain copy of it; the physical readings go to ``info``.
+    The state holds the history already normalized under one key, ``"history"``: a list of
+    ``9 k`` floats for one episode, an array of ``9 k`` columns for a batch (newest reading
+    first, :data:`READING_FIELDS` each), so an observation is a plain copy of it; the physical
+    readings go to ``info``.
     """
 
     def __init__(self, config: dict, largest: dict, time_span: float, interval: float):
         self.config = config
         self.history = config["history"]
+        self.width = len(READING_FIELDS) * self.history
         self.scales = reading_scales(largest)
         self.time_span, self.interval = time_span, interval
-        self.keys = [f"{field}@{j}" for j in range(self.history) for field in READING_FIELDS]
-        # (newer key, older key) pairs of the shift, oldest first
-        self._shift = [
-            (f"{field}@{j}", f"{field}@{j - 1}")
-            for j in range(self.history - 1, 0, -1)
-            for field in READING_FIELDS
-        ]
-        self._newest = [f"{field}@0" for field in READING_FIELDS]
         self._noise = [
             (config[q]["noise"], config[q]["resolution"]) for q in QUANTITIES for _ in (1, 2)
         ]
+        noise = np.array([n for n, _ in self._noise])[:, None]
+        quantum = np.array([q for _, q in self._noise])[:, None]
+        self._noise_columns = (noise, quantum)
+        self._safe_quantum = np.where(quantum > 0, quantum, 1.0)
         # obs = value * gain - 1 per field (full scale -> 1), the time with its offset
         self._gain = [2.0 / self.scales[q] for q in QUANTITIES for _ in (1, 2)]
         self._time_gain = 2.0 / (time_span + interval)
 
     def empty(self, like) -> dict:
-        """Return the history of no reading: every entry -1."""
-        minus_one = 0.0 * like - 1.0
-        return dict.fromkeys(self.keys, minus_one)
+        """Return the state entry of no reading: every entry -1."""
+        if isinstance(like, float):
+            return {"history": [-1.0] * self.width}
+        return {"history": np.full((np.size(like), self.width), -1.0)}
 
     def read(self, true: list, params: dict, tick, xp=NUMPY) -> list:
         """Return the readings of the true values (:data:`READING_FIELDS` order but the time).
@@ -148,9 +148,9 @@ class Sensor:
         Each value plus its noise times a standard normal deviate of the episode's stream at
         reading ``tick``, quantized to the resolution.
         """
-        z = deviates(params, tick, xp)
-        out = []
         if xp is SCALAR:
+            z = deviates(params, tick, xp)
+            out = []
             for value, (noise, quantum), deviate in zip(true, self._noise, z, strict=True):
                 if noise > 0:
                     value = value + noise * deviate
@@ -158,13 +158,16 @@ class Sensor:
                     value = quantum * round(value / quantum)
                 out.append(value)
             return out
-        for value, (noise, quantum), deviate in zip(true, self._noise, z, strict=True):
-            if noise > 0:
-                value = value + noise * deviate
-            if quantum > 0:
-                value = quantum * np.round(value / quantum)
-            out.append(value)
-        return out
+        z = normals_array(
+            np.asarray(params["noise_key"]).astype(np.uint64),
+            (np.asarray(tick) * NOISE_PER_READING).astype(np.uint64),
+            NOISE_PER_READING,
+        ).T
+        values = np.array(np.broadcast_arrays(*true), dtype=float)  # one pass over a block
+        noise, quantum = self._noise_columns
+        values += noise * z
+        values = np.where(quantum > 0, quantum * np.round(values / self._safe_quantum), values)
+        return list(values)
 
     def normalized(self, reading: list, t, xp=NUMPY) -> list:
         """Return the observation entries of a reading (values then time ``t``), saturated."""
@@ -181,16 +184,26 @@ class Sensor:
         out.append(np.minimum(np.maximum((t + self.interval) * self._time_gain - 1.0, -1.0), 1.0))
         return out
 
-    def push(self, state: dict, entries: list) -> None:
+    def push(self, state: dict, entries: list, xp=NUMPY) -> None:
         """Put a reading's observation entries into ``state``'s history as the newest."""
-        for newer, older in self._shift:
-            state[newer] = state[older]
-        for key, value in zip(self._newest, entries, strict=True):
-            state[key] = value
+        keep = self.width - len(READING_FIELDS)
+        if xp is SCALAR:
+            state["history"] = entries + state["history"][:keep]
+            return
+        old = state["history"]
+        new = np.empty_like(old)
+        for i, entry in enumerate(entries):
+            new[:, i] = entry
+        new[:, len(READING_FIELDS) :] = old[:, :keep]
+        state["history"] = new
 
-    def observe(self, state: dict) -> list:
-        """Return the history's observation entries (newest first)."""
-        return [state[key] for key in self.keys]
+    def observe(self, state: dict, xp=NUMPY) -> list:
+        """Return the history's observation entries (newest first): floats, or one block."""
+        return state["history"] if xp is SCALAR else [state["history"]]
+
+    def entry(self, state: dict, field: str, reading: int = 0):
+        """Return the normalized entry of ``field`` of the ``reading``-th newest reading."""
+        return state["history"][reading * len(READING_FIELDS) + READING_FIELDS.index(field)]
 
     def physical(self, entry, field: str):
         """Return the physical value (m, N or s) of one observation entry of ``field``."""

@@ -303,7 +303,7 @@ class TactilePreloadTask(Task):
         return [
             2.0 * state["step"] / self.horizon - 1.0,
             2.0 * state["lifted"] - 1.0,
-            *self.sensor.observe(state),
+            *self.sensor.observe(state, xp),
         ]
 
     def observe_episode(self, params: dict, xp=NUMPY) -> list:
@@ -412,7 +412,16 @@ class TactilePreloadTask(Task):
         return params["mass"] * MINIMUM_JERK_PEAK * params["distance"] / transport_time**2
 
     def placement(
-        self, params: dict, offset, force, t_n, t_t, transport_time, correction=None, xp=NUMPY
+        self,
+        params: dict,
+        offset,
+        force,
+        t_n,
+        t_t,
+        transport_time,
+        correction=None,
+        xp=NUMPY,
+        grasp=None,
     ) -> dict:
         """Return the placement's survived load interval and whether the grasp holds the weight.
 
@@ -421,8 +430,9 @@ class TactilePreloadTask(Task):
         ``{"placement_low", "placement_high", "holds", "sag", "correction"}``: the loads (N)
         whose placement succeeds, 1.0 where the grasp carries the weight without slip or
         separation, the sag under the weight (m, downward positive) and the correction used.
+        ``grasp``: the :meth:`grasp` at these ages if already known.
         """
-        entries, contacts = self.grasp(params, offset, force, t_n, t_t, xp)
+        entries, contacts = grasp or self.grasp(params, offset, force, t_n, t_t, xp)
         psi = params["direction"]
         weight = (0.0, -params["mass"] * GRAVITY, 0.0)
         tol = self.config["placement"]
@@ -504,6 +514,7 @@ class TactilePreloadTask(Task):
                 transport,
                 pick(decision["correction"]),
                 xp,
+                (pick(entries), pick(contacts)),  # the reading's grasp is the placement's
             )
             load = p["load_fraction"] * self.peak_load(p, transport)
             inside = 1.0 * (load >= test["placement_low"]) * (load <= test["placement_high"])
@@ -542,13 +553,14 @@ class TactilePreloadTask(Task):
         carry = decision["carry"]
         state = decision["state"]
         reading = measured["reading"]
-        self.sensor.push(state, self.sensor.normalized(reading, measured["time"], xp))
+        self.sensor.push(state, self.sensor.normalized(reading, measured["time"], xp), xp)
         placed = carry * measured["placed"]
         success = self.config["reward"]["success"] * placed
         reward = success - decision["time_cost"] - decision["crush_cost"]
         t_p, t_h = decision["preload"], decision["held"]
         t_tr = carry * decision["transport_time"]
-        info = {key: value for key, value in measured.items() if key != "reading"}
+        info = dict(measured)
+        del info["reading"]
         info.update(zip(tactile.READING_FIELDS[:-1], reading, strict=True))
         info.update(
             {

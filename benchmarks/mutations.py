@@ -142,6 +142,37 @@ MUTATIONS = (
         "k = self.stiffness(np.maximum(forces, 1e-9), t_t[:, None], t_t[:, None])",
         ("tests/sim/test_creep.py",),
     ),
+    Mutation(
+        "the hidden stiffness scale enters the contact radius as s^(+1/3)",
+        "visco_gym/tasks/tactile.py",
+        "a = contact_radius_from_g(material, creep, force, radius, g_n, xp) / cbrt",
+        "a = contact_radius_from_g(material, creep, force, radius, g_n, xp) * cbrt",
+        ("tests/tasks/test_tactile_preload.py",),
+    ),
+    Mutation(
+        "the shear reading from one pad's stiffness instead of both",
+        "visco_gym/tasks/tactile_preload.py",
+        'shear = lifted * params["mass"] * GRAVITY / (2.0 * k_t)',
+        'shear = lifted * params["mass"] * GRAVITY / k_t',
+        ("tests/tasks/test_tactile_preload.py",),
+    ),
+    Mutation(
+        "the placement correction raises the fixture instead of lowering it",
+        "visco_gym/tasks/tactile_preload.py",
+        "low, high, d_g, _, holds = interval(-correction, with_holds=True)",
+        "low, high, d_g, _, holds = interval(correction, with_holds=True)",
+        ("tests/tasks/test_tactile_preload.py",),
+    ),
+    Mutation(
+        "the material fit never estimates the time scale",
+        "visco_gym/optimum/tactile_preload.py",
+        "identified = time_identified(readings) and g_high > g_low",
+        "identified = False",
+        (
+            "tests/optimum/test_tactile_preload_references.py::"
+            "test_the_fit_recovers_the_time_scale_within_1_percent_from_the_first_readings",
+        ),
+    ),
 )
 
 

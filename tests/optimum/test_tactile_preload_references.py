@@ -147,3 +147,11 @@ def test_estimate_then_act_recovers_the_value_of_touch(figures):
     assert default["estimate_then_act_recovered"] >= 0.60
     assert ideal["estimate_then_act_recovered"] >= 0.90
     assert ideal["clairvoyant"] == pytest.approx(default["clairvoyant"])  # noise changes no plan
+
+
+def test_touch_is_worthless_when_the_material_is_known():
+    """Hidden ranges pinned to one material: the blind plan is the clairvoyant's."""
+    pinned = {"hidden.stiffness_scale": 0.8, "hidden.time_scale": 0.5}
+    summary = compare_references(ENV_ID, 4, seed=77, config=pinned)
+    assert summary["blind"] == pytest.approx(summary["clairvoyant"], abs=5e-3)
+    assert summary["value_of_touch"] == pytest.approx(0.0, abs=5e-3)

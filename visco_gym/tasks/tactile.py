@@ -134,6 +134,7 @@ class Sensor:
         self._safe_quantum = np.where(quantum > 0, quantum, 1.0)
         # obs = value * gain - 1 per field (full scale -> 1), the time with its offset
         self._gain = [2.0 / self.scales[q] for q in QUANTITIES for _ in (1, 2)]
+        self._gain_column = np.array(self._gain)[:, None]
         self._time_gain = 2.0 / (time_span + interval)
 
     def empty(self, like) -> dict:
@@ -169,20 +170,24 @@ class Sensor:
         values = np.where(quantum > 0, quantum * np.round(values / self._safe_quantum), values)
         return list(values)
 
-    def normalized(self, reading: list, t, xp=NUMPY) -> list:
-        """Return the observation entries of a reading (values then time ``t``), saturated."""
+    def normalized(self, reading: list, t, xp=NUMPY):
+        """Return the observation entries of a reading (values then time ``t``), saturated.
+
+        A list of floats for one episode; for a batch an array, a row per environment.
+        """
         if xp is SCALAR:
             out = [
                 min(max(v * g - 1.0, -1.0), 1.0) for v, g in zip(reading, self._gain, strict=True)
             ]
             out.append(min(max((t + self.interval) * self._time_gain - 1.0, -1.0), 1.0))
             return out
-        out = [
-            np.minimum(np.maximum(v * g - 1.0, -1.0), 1.0)  # cheaper than np.clip on arrays
-            for v, g in zip(reading, self._gain, strict=True)
-        ]
-        out.append(np.minimum(np.maximum((t + self.interval) * self._time_gain - 1.0, -1.0), 1.0))
-        return out
+        # a batch: one block (environments x fields), the push copies it whole
+        rows = len(READING_FIELDS)
+        block = np.empty((rows, np.size(t)))
+        block[:-1] = np.asarray(reading) * self._gain_column - 1.0
+        block[-1] = (t + self.interval) * self._time_gain - 1.0
+        np.minimum(np.maximum(block, -1.0, out=block), 1.0, out=block)
+        return block.T
 
     def push(self, state: dict, entries: list, xp=NUMPY) -> None:
         """Put a reading's observation entries into ``state``'s history as the newest."""
@@ -192,8 +197,7 @@ class Sensor:
             return
         old = state["history"]
         new = np.empty_like(old)
-        for i, entry in enumerate(entries):
-            new[:, i] = entry
+        new[:, : len(READING_FIELDS)] = entries
         new[:, len(READING_FIELDS) :] = old[:, :keep]
         state["history"] = new
 

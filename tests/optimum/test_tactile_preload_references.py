@@ -155,3 +155,36 @@ def test_touch_is_worthless_when_the_material_is_known():
     summary = compare_references(ENV_ID, 4, seed=77, config=pinned)
     assert summary["blind"] == pytest.approx(summary["clairvoyant"], abs=5e-3)
     assert summary["value_of_touch"] == pytest.approx(0.0, abs=5e-3)
+
+
+def test_references_command_prints_one_json_object(capsys):
+    """The issue's contract: clairvoyant, blind, estimate_then_act, value_of_touch, heuristics."""
+    import json
+
+    from visco_gym.cli import main
+
+    code = main(["references", "--env", ENV_ID, "--episodes", "3", "--seed", "11", "--json"])
+    assert code == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("clairvoyant", "blind", "estimate_then_act", "value_of_touch", "heuristics"):
+        assert key in out
+    assert set(out["heuristics"]) == {
+        "no-preload",
+        "longest-preload",
+        "sag-compensated",
+        "creep-settled",
+    }
+    direct = compare_references(ENV_ID, 3, seed=11)
+    assert out["clairvoyant"] == pytest.approx(direct["clairvoyant"])
+    assert out["value_of_touch"] == pytest.approx(
+        (direct["clairvoyant"] - direct["blind"]) / direct["clairvoyant"]
+    )
+
+
+def test_references_command_refuses_a_task_without_hidden_quantities(capsys):
+    from visco_gym.cli import main
+
+    with pytest.raises(SystemExit) as stop:  # a one-line error and status 2, no traceback
+        main(["references", "--env", "visco_gym/PreloadAnalytic-v0", "--episodes", "3"])
+    assert stop.value.code == 2
+    assert "no clairvoyant and blind references" in capsys.readouterr().err

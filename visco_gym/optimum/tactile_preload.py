@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares, minimize
 
+from ..constants import GRAVITY
 from ..tasks import tactile
 from ..tasks.tactile_preload import OBSERVED, TactilePreloadTask
 
@@ -365,19 +366,12 @@ def predicted_readings(
     times = np.asarray(times, dtype=float)
     lifted_for = np.asarray(lifted_for, dtype=float)
     a, k_n, k_t, _ = task.pad(p, force, times, np.maximum(lifted_for, 0.0))
-    weight = params["mass"] * tactile_gravity()
+    weight = params["mass"] * GRAVITY
     return {
         "indentation": force / k_n,
         "radius": a,
         "shear": np.where(lifted_for >= 0, weight / (2.0 * k_t), 0.0),
     }
-
-
-def tactile_gravity() -> float:
-    """Return the gravity the task uses (m/s^2)."""
-    from ..constants import GRAVITY
-
-    return GRAVITY
 
 
 def time_identified(readings: list) -> bool:

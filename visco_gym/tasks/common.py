@@ -26,6 +26,50 @@ FINGERTIP_RADIUS = Param("float", 0.1, "radius of curvature of the pads, R_f", "
 FRICTION = Param("range", [0.5, 1.0], "pad-object friction coefficient", "", 0.01, 5.0)
 
 
+def two_finger_object_schema() -> dict:
+    """Return the schema of an object with flat-ish sides between two pads (both Preloads)."""
+    return {
+        "half_width": Param(
+            "range", [0.02, 0.04], "half the object's width between the pads", "m", 1e-3, 1.0
+        ),
+        "mass": Param("range", [0.1, 0.5], "object mass", "kg", 1e-3, 100.0),
+        "friction": FRICTION,
+        "curvature": Param(
+            "range",
+            [0.0, 10.0],
+            "side curvature 1/R_b (> 0 convex, 0 flat, < 0 concave)",
+            "1/m",
+            -9.0,
+            1e3,
+        ),
+        "crush_force": Param(
+            "range", [6.0, 15.0], "grasp force beyond which the object is damaged", "N", 0.01, 1e4
+        ),
+    }
+
+
+def check_side_curvature(config: dict) -> None:
+    """Refuse a concave side tighter than the pads (``1/R_f + curvature <= 0``), naming the key."""
+    curvature = config["object"]["curvature"]
+    if 1.0 / config["fingertip_radius"] + curvature[0] <= 0:
+        raise ValueError(
+            "config key 'object.curvature': a concave side must be flatter than the pads, "
+            f"1/R_f + curvature > 0; got curvature {curvature[0]!r} with "
+            f"R_f {config['fingertip_radius']!r}"
+        )
+
+
+def two_finger_contacts(half_width, offset, k_n, k_t, k_m, force, mu, a) -> tuple:
+    """Return the contacts ``(x, z, n_x, n_z, K_n, K_t, K_m, F_n, mu, a)`` of two equal pads.
+
+    The pads press on the sides ``x = +-half_width`` at height ``offset``, normals inward.
+    """
+    return (
+        (half_width, offset, -1.0, 0.0, k_n, k_t, k_m, force, mu, a),
+        (-half_width, offset, 1.0, 0.0, k_n, k_t, k_m, force, mu, a),
+    )
+
+
 def material_param(doc: str) -> Param:
     """Return the schema entry of a fingertip material."""
     return Param("material", {"preset": "VHB 4910"}, doc)
@@ -227,12 +271,7 @@ def survival_interval(
             )
         constraints.extend(per_contact)
         if with_holds:
-            slack = xp.minimum(
-                normal_a,
-                xp.minimum(
-                    mu * normal_a - xp.abs(k_t * et_g), mu_m * normal_a - xp.abs(k_m * em_g)
-                ),
-            )
+            slack = _grip_slack(normal_a, et_g, em_g, k_t, k_m, mu, mu_m, xp)
             margin = slack if margin is None else xp.minimum(margin, slack)
     low, high = xp.feasible_interval(constraints)
     if with_holds:
@@ -276,12 +315,16 @@ def holds_load(entries, contacts, wrench, xp=NUMPY):
     for x, z, nx, nz, k_n, k_t, k_m, f_n, mu, a in contacts:
         e_n, e_t, e_m = _deformation(x, z, nx, nz, displacement)
         normal = f_n - k_n * e_n
-        slack = xp.minimum(
-            xp.minimum(normal, mu * normal - xp.abs(k_t * e_t)),
-            TORSION_FRICTION_FACTOR * mu * a * normal - xp.abs(k_m * e_m),
-        )
+        slack = _grip_slack(normal, e_t, e_m, k_t, k_m, mu, TORSION_FRICTION_FACTOR * mu * a, xp)
         margin = slack if margin is None else xp.minimum(margin, slack)
     return 1.0 * (margin >= 0)
+
+
+def _grip_slack(normal, e_t, e_m, k_t, k_m, mu, mu_m, xp):
+    """Return a contact's least margin: normal force, slip and twist slip (>= 0: it holds)."""
+    return xp.minimum(
+        xp.minimum(normal, mu * normal - xp.abs(k_t * e_t)), mu_m * normal - xp.abs(k_m * e_m)
+    )
 
 
 def survival_probability(low, high, p_max, spread=1.0, xp=NUMPY):

@@ -43,24 +43,7 @@ SCHEMA = {
     "hold_time": Param(
         "range", [0.5, 3.0], "hold after the lift, before the perturbation", "s", 0.0, 1e4
     ),
-    "object": {
-        "half_width": Param(
-            "range", [0.02, 0.04], "half the object's width between the pads", "m", 1e-3, 1.0
-        ),
-        "mass": Param("range", [0.1, 0.5], "object mass", "kg", 1e-3, 100.0),
-        "friction": common.FRICTION,
-        "curvature": Param(
-            "range",
-            [0.0, 10.0],
-            "side curvature 1/R_b (> 0 convex, 0 flat, < 0 concave)",
-            "1/m",
-            -9.0,
-            1e3,
-        ),
-        "crush_force": Param(
-            "range", [6.0, 15.0], "grasp force beyond which the object is damaged", "N", 0.01, 1e4
-        ),
-    },
+    "object": common.two_finger_object_schema(),
     "perturbation": common.perturbation_schema([1.0, 5.0], 1.0),
     "tolerance": common.tolerance_schema(),
     "action": {
@@ -156,13 +139,7 @@ class PreloadTask(Task):
                 cfg["fingertip_radius"],
             )
         )
-        curvature = cfg["object"]["curvature"]
-        if 1.0 / cfg["fingertip_radius"] + curvature[0] <= 0:
-            raise ValueError(
-                "config key 'object.curvature': a concave side must be flatter than the pads, "
-                f"1/R_f + curvature > 0; got curvature {curvature[0]!r} with "
-                f"R_f {cfg['fingertip_radius']!r}"
-            )
+        common.check_side_curvature(cfg)
 
     # --- episodes -------------------------------------------------------------------------------
     def sample(self, u) -> PreloadParams:
@@ -263,10 +240,7 @@ class PreloadTask(Task):
         t_n = preload + hold
         k_n, k_t, k_m, a = self.pad_stiffness(params, force, t_n, hold, xp)
         w, mu = params["half_width"], params["friction"]
-        contacts = (
-            (w, offset, -1.0, 0.0, k_n, k_t, k_m, force, mu, a),
-            (-w, offset, 1.0, 0.0, k_n, k_t, k_m, force, mu, a),
-        )
+        contacts = common.two_finger_contacts(w, offset, k_n, k_t, k_m, force, mu, a)
         entries = planar_entries((c[:7] for c in contacts), xp)
         g1, g2, g3 = planar_metrics(entries, xp=xp)
         test = common.perturbation_test(entries, contacts, params, cfg["tolerance"], xp, direction)

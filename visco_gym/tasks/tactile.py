@@ -159,11 +159,7 @@ class Sensor:
                     value = quantum * round(value / quantum)
                 out.append(value)
             return out
-        z = normals_array(
-            np.asarray(params["noise_key"]).astype(np.uint64),
-            (np.asarray(tick) * NOISE_PER_READING).astype(np.uint64),
-            NOISE_PER_READING,
-        ).T
+        z = deviates(params, tick, xp)
         values = np.array(np.broadcast_arrays(*true), dtype=float)  # one pass over a block
         noise, quantum = self._noise_columns
         values += noise * z
@@ -238,12 +234,15 @@ class Sensor:
 
 
 def deviates(params: dict, tick, xp=NUMPY):
-    """Return the :data:`NOISE_PER_READING` normal deviates of reading ``tick`` of an episode."""
+    """Return the :data:`NOISE_PER_READING` normal deviates of reading ``tick`` of an episode.
+
+    A list of floats for one episode; for a batch an array, a row per deviate.
+    """
     start = tick * NOISE_PER_READING
     if xp is SCALAR:
         return normals_scalar(int(params["noise_key"]), int(start), NOISE_PER_READING)
     keys = np.asarray(params["noise_key"]).astype(np.uint64)
-    return list(normals_array(keys, np.asarray(start).astype(np.uint64), NOISE_PER_READING).T)
+    return normals_array(keys, np.asarray(start).astype(np.uint64), NOISE_PER_READING).T
 
 
 def pad_contact(material, creep, force, radius, g_n, g_t, scale, xp=NUMPY):

@@ -64,24 +64,7 @@ SCHEMA = {
     "creep": common.CREEP,
     "fingertip_radius": common.FINGERTIP_RADIUS,
     "hidden": tactile.hidden_material_schema(),
-    "object": {
-        "half_width": Param(
-            "range", [0.02, 0.04], "half the object's width between the pads", "m", 1e-3, 1.0
-        ),
-        "mass": Param("range", [0.1, 0.5], "object mass", "kg", 1e-3, 100.0),
-        "friction": common.FRICTION,
-        "curvature": Param(
-            "range",
-            [0.0, 10.0],
-            "side curvature 1/R_b (> 0 convex, 0 flat, < 0 concave)",
-            "1/m",
-            -9.0,
-            1e3,
-        ),
-        "crush_force": Param(
-            "range", [6.0, 15.0], "grasp force beyond which the object is damaged", "N", 0.01, 1e4
-        ),
-    },
+    "object": common.two_finger_object_schema(),
     "transport": {
         "distance": Param(
             "range", [0.2, 0.6], "distance D carried to the fixture", "m", 1e-3, 100.0
@@ -234,13 +217,7 @@ class TactilePreloadTask(Task):
         self.observed = common.resolve_observed(cfg, OBSERVED)
         self.hidden = common.resolve_observed(cfg, HIDDEN)
         self.action_bounds = {name: cfg["action"][name] for name in ACTIONS[1:]}
-        curvature = cfg["object"]["curvature"]
-        if 1.0 / cfg["fingertip_radius"] + curvature[0] <= 0:
-            raise ValueError(
-                "config key 'object.curvature': a concave side must be flatter than the pads, "
-                f"1/R_f + curvature > 0; got curvature {curvature[0]!r} with "
-                f"R_f {cfg['fingertip_radius']!r}"
-            )
+        common.check_side_curvature(cfg)
         t_high = cfg["action"]["transport_time"][1]
         self.time_span = (self.max_preload_steps + self.max_hold_steps) * self.dt + t_high
         self.sensor = tactile.Sensor(
@@ -354,7 +331,6 @@ class TactilePreloadTask(Task):
         hold = lifted - carry
         transport_time = common.from_unit(unit_action[1], bounds["transport_time"])
         correction = common.from_unit(unit_action[2], bounds["correction"])
-        excess = xp.maximum(force / params["crush_force"] - 1.0, 0.0)
         new_state = dict(state)
         new_state.update(
             {
@@ -381,7 +357,7 @@ class TactilePreloadTask(Task):
             "offset": offset,
             "force": force,
             "time_cost": cfg_r["time_cost"] * ((wait + hold) * dt + carry * transport_time),
-            "crush_cost": close * cfg_r["crush_cost"] * excess * excess,
+            "crush_cost": close * self.crush_cost(params, force, xp),
         }
 
     def effective_radius(self, params: dict):
@@ -404,10 +380,7 @@ class TactilePreloadTask(Task):
         """Return the planar entries and contacts of the two-finger grasp at the ages."""
         a, k_n, k_t, k_m = self.pad(params, force, t_n, t_t, xp)
         w, mu = params["half_width"], params["friction"]
-        contacts = (
-            (w, offset, -1.0, 0.0, k_n, k_t, k_m, force, mu, a),
-            (-w, offset, 1.0, 0.0, k_n, k_t, k_m, force, mu, a),
-        )
+        contacts = common.two_finger_contacts(w, offset, k_n, k_t, k_m, force, mu, a)
         return planar_entries((c[:7] for c in contacts), xp), contacts
 
     def peak_load(self, params: dict, transport_time):
@@ -617,12 +590,16 @@ class TactilePreloadTask(Task):
         else:  # the share of [(1 - spread) P, P] inside [low, high]
             covered = np.minimum(high, p_max) - np.maximum(low, (1.0 - spread) * p_max)
             prob = np.maximum(covered, 0.0) / (spread * p_max)
-        excess = np.maximum(force / params["crush_force"] - 1.0, 0.0)
         return (
             cfg_r["success"] * test["holds"] * prob
             - cfg_r["time_cost"] * (preload + held + transport_time)
-            - cfg_r["crush_cost"] * excess * excess
+            - self.crush_cost(params, force, NUMPY)
         )
+
+    def crush_cost(self, params: dict, force, xp=NUMPY):
+        """Return the cost of a grasp force beyond the object's, ``c_c max(0, F/F_crush - 1)^2``."""
+        excess = xp.maximum(force / params["crush_force"] - 1.0, 0.0)
+        return self.config["reward"]["crush_cost"] * excess * excess
 
     def contact_law(self, params: dict):
         """Return the pads' law ``(forces, t_n, t_t) -> (K_n, K_t, K_m)`` of an episode."""

@@ -103,6 +103,8 @@ def run(env_id: str, episodes: int, sweep: int, workers: int, seed: int) -> dict
     blind = np.array([e["return"] for e in base["blind"][:sweep]])
     rows = []
     for factor, (label, _, _) in zip(FACTORS, sweep_runs, strict=True):
+        if not sweep:  # --sweep-episodes 0: no sweep
+            break
         returns = np.array([e["return"] for e in gather(label)["estimate_then_act"]])
         recovered, half = mean_ci((returns - blind) / (clair.mean() - blind.mean()))
         rows.append(
@@ -174,7 +176,8 @@ def main() -> int:
     for env_id in ids:
         result = run(env_id, args.episodes, args.sweep_episodes, args.workers, args.seed)
         name = TASKS[next(n for n, s in TASKS.items() if env_id in s.env_ids)].name
-        plot(env_id, result, args.figures / f"{name}_noise.png")
+        if result["sweep"]["rows"]:
+            plot(env_id, result, args.figures / f"{name}_noise.png")
         for label in ("default", "ideal"):
             result[label].pop("episodes_detail")
         report[env_id] = result

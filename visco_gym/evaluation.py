@@ -76,17 +76,20 @@ def paired_margin(results: dict, a: str, b: str) -> tuple[float, float]:
     return mean_ci(diff)
 
 
-def _play_chunk(job) -> dict:
-    """Play the named policies of a task on a chunk of seeds (one worker's share)."""
-    env_id, config, seeds, names = job
-    from .registration import spec_of
-
-    env = gym.make(env_id, **config)
-    spec = spec_of(env_id)
-    task = env.unwrapped.task
+def _reference_policies(env) -> dict:
+    """Return a task's reference policies and heuristics by name (its record's parts)."""
+    spec, task = env.unwrapped.task_spec, env.unwrapped.task
     policies = dict(spec.part("references")(task))
     for heuristic in spec.part("baselines")(task, 0):
         policies[heuristic.name] = heuristic
+    return policies
+
+
+def _play_chunk(job) -> dict:
+    """Play the named policies of a task on a chunk of seeds (one worker's share)."""
+    env_id, config, seeds, names = job
+    env = gym.make(env_id, **config)
+    policies = _reference_policies(env)
     chosen = policies if names is None else {name: policies[name] for name in names}
     out = {name: play(env, policy, seeds) for name, policy in chosen.items()}
     env.close()
@@ -116,10 +119,7 @@ def play_references(
         raise ValueError(f"--workers must be a positive integer, got {workers!r}")
     config = dict(config or {})
     env = gym.make(env_id, **config)  # a bad config fails here, in this process
-    known = [
-        *spec.part("references")(env.unwrapped.task),
-        *(h.name for h in spec.part("baselines")(env.unwrapped.task, 0)),
-    ]
+    known = list(_reference_policies(env))
     env.close()
     unknown = [name for name in (names or ()) if name not in known]
     if unknown:

@@ -74,7 +74,7 @@ def normals_scalar(key: int, start: int, count: int) -> list[float]:
     and low 32 bits are the uniforms ``u1, u2`` of the pair of deviates ``2p, 2p + 1``:
     ``r cos(2 pi u2), r sin(2 pi u2)`` with ``r = sqrt(-2 log(1 - u1))`` (32-bit uniforms reach
     6.7 standard deviations, enough for sensor noise; the sine from the cosine, which saves a
-    transcendental). :func:`normals_array` gives the same numbers.
+    transcendental). :func:`normals_array` gives the same numbers (within an ulp).
     """
     if start % 2 or count % 2:
         raise ValueError(f"start and count must be even, got {start!r} and {count!r}")
@@ -96,18 +96,41 @@ def normals_scalar(key: int, start: int, count: int) -> list[float]:
 
 def normals_array(keys: np.ndarray, start, count: int) -> np.ndarray:
     """``(N, count)`` normal deviates; row i is ``normals_scalar(keys[i], start[i], count)``."""
+    return normals_columns(keys, start, count).T
+
+
+def normals_columns(keys: np.ndarray, start, count: int) -> np.ndarray:
+    """``(count, N)`` normal deviates: column i is ``normals_scalar(keys[i], start[i], count)``.
+
+    The layout a batch of readings uses (a row per deviate, contiguous), computed in place:
+    the same operations on the same doubles as :func:`normals_scalar`, so the same numbers up
+    to numpy's vectorized ``log`` and ``cos``, which may differ from the C library's in the
+    last bit.
+    """
     keys = np.asarray(keys, dtype=np.uint64)
-    pairs = np.arange(count // 2, dtype=np.uint64)
-    base = (keys + np.asarray(start, dtype=np.uint64) // np.uint64(2))[..., None] + pairs
-    bits = _splitmix64_array(base)
-    u1 = (bits >> np.uint64(32)).astype(np.float64) * _TO_UNIT_32
-    u2 = (bits & np.uint64(_LOW_32)).astype(np.float64) * _TO_UNIT_32
-    radius = np.sqrt(-2.0 * np.log(1.0 - u1))
-    cos = np.cos(_TWO_PI * u2)
-    sin = np.sqrt(np.maximum(1.0 - cos * cos, 0.0))
-    out = np.empty((*base.shape[:-1], count))
-    out[..., 0::2] = radius * cos
-    out[..., 1::2] = radius * np.where(u2 < 0.5, sin, -sin)
+    first = keys + np.asarray(start, dtype=np.uint64) // np.uint64(2)
+    pairs = np.arange(count // 2, dtype=np.uint64).reshape(-1, *([1] * first.ndim))
+    bits = _splitmix64_array(first + pairs)
+    radius = (bits >> np.uint64(32)).astype(np.float64)
+    radius *= _TO_UNIT_32
+    np.subtract(1.0, radius, out=radius)
+    np.log(radius, out=radius)
+    radius *= -2.0
+    np.sqrt(radius, out=radius)
+    low = bits & np.uint64(_LOW_32)
+    cos = low.astype(np.float64)
+    cos *= _TO_UNIT_32
+    cos *= _TWO_PI
+    np.cos(cos, out=cos)
+    sin = cos * cos
+    np.subtract(1.0, sin, out=sin)
+    np.maximum(sin, 0.0, out=sin)
+    np.sqrt(sin, out=sin)
+    # u2 >= 0.5 (bit 31 of the low word set): the lower half of the circle, sine negative
+    np.negative(sin, out=sin, where=low >= np.uint64(1 << 31))
+    out = np.empty((count, *first.shape))
+    np.multiply(radius, cos, out=out[0::2])
+    np.multiply(radius, sin, out=out[1::2])
     return out
 
 

@@ -29,7 +29,7 @@ import numpy as np
 from ..model.backend import NUMPY, SCALAR
 from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
 from .config import Param
-from .rng import normals_array, normals_scalar
+from .rng import normals_columns, normals_scalar
 
 # What one reading holds, per pad for the first four (pad 1, pad 2), in observation order.
 QUANTITIES = ("indentation", "radius", "shear", "force")
@@ -132,6 +132,8 @@ class Sensor:
         quantum = np.array([q for _, q in self._noise])[:, None]
         self._noise_columns = (noise, quantum)
         self._safe_quantum = np.where(quantum > 0, quantum, 1.0)
+        self._noisy = bool((noise > 0).any())
+        self._quantized_all, self._quantized_any = bool((quantum > 0).all()), bool(quantum.any())
         # obs = value * gain - 1 per field (full scale -> 1), the time with its offset
         self._gain = [2.0 / self.scales[q] for q in QUANTITIES for _ in (1, 2)]
         self._gain_column = np.array(self._gain)[:, None]
@@ -159,11 +161,19 @@ class Sensor:
                     value = quantum * round(value / quantum)
                 out.append(value)
             return out
-        z = deviates(params, tick, xp)
-        values = np.array(np.broadcast_arrays(*true), dtype=float)  # one pass over a block
+        shape = np.broadcast_shapes(*(np.shape(value) for value in true))
+        values = np.empty((len(true), *shape))  # one block, a row each
+        for row, value in zip(values, true, strict=True):
+            row[...] = value
         noise, quantum = self._noise_columns
-        values += noise * z
-        values = np.where(quantum > 0, quantum * np.round(values / self._safe_quantum), values)
+        if self._noisy:
+            values += noise * deviates(params, tick, xp)
+        if self._quantized_all:  # the same operations as the scalar path, in place
+            values /= quantum
+            np.round(values, out=values)
+            values *= quantum
+        elif self._quantized_any:
+            values = np.where(quantum > 0, quantum * np.round(values / self._safe_quantum), values)
         return list(values)
 
     def normalized(self, reading: list, t, xp=NUMPY):
@@ -242,7 +252,7 @@ def deviates(params: dict, tick, xp=NUMPY):
     if xp is SCALAR:
         return normals_scalar(int(params["noise_key"]), int(start), NOISE_PER_READING)
     keys = np.asarray(params["noise_key"]).astype(np.uint64)
-    return normals_array(keys, np.asarray(start).astype(np.uint64), NOISE_PER_READING).T
+    return normals_columns(keys, np.asarray(start).astype(np.uint64), NOISE_PER_READING)
 
 
 def pad_contact(material, creep, force, radius, g_n, g_t, scale, xp=NUMPY):

@@ -371,7 +371,8 @@ class TactilePreloadTask(Task):
             g_n = m.g_kernel(t_n / gamma, creep, xp)
             g_t = 1.0 if t_t == 0 else m.g_kernel(t_t / gamma, creep, xp)
         else:  # both ages in one pass
-            g_n, g_t = m.g_kernel(np.stack(np.broadcast_arrays(t_n, t_t)) / gamma, creep, xp)
+            t_n, t_t, gamma = np.broadcast_arrays(t_n, t_t, gamma)  # a grid over materials
+            g_n, g_t = m.g_kernel(np.stack((t_n, t_t)) / gamma, creep, xp)
         return tactile.pad_contact(
             m, creep, force, self.effective_radius(params), g_n, g_t, params["stiffness_scale"], xp
         )

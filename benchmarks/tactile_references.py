@@ -7,7 +7,8 @@ factor), against the clairvoyant and blind returns of the same tasks. Writes a J
 summaries and the plot ``docs/figures/<task>_noise.png``.
 
 Run:  python benchmarks/tactile_references.py [--episodes 500] [--sweep-episodes 100]
-      [--workers 2] [--json benchmarks/results/tactile_references.json]
+      [--workers 2] [--env ID ...] [--json benchmarks/results/tactile_references.json]
+(an existing JSON keeps the results of the ids not run)
 """
 
 from __future__ import annotations
@@ -159,6 +160,20 @@ def plot(env_id: str, result: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def _commit() -> str:
+    """The checkout's commit (and ``+changes`` when the tree differs from it), or ``unknown``."""
+    import subprocess
+
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain"], capture_output=True, text=True)
+        return head + ("+changes" if dirty.stdout.strip() else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=500)
@@ -172,7 +187,10 @@ def main() -> int:
     parser.add_argument("--figures", type=Path, default=Path("docs/figures"))
     args = parser.parse_args()
     ids = args.env or [s.analytic_id for s in TASKS.values() if s.references is not None]
-    report = {"visco_gym": visco_gym.__version__, "goals": GOALS}
+    report = {}
+    if args.json.exists():  # keep the ids not run this time
+        report = json.loads(args.json.read_text())
+    report.update({"visco_gym": visco_gym.__version__, "goals": GOALS})
     for env_id in ids:
         result = run(env_id, args.episodes, args.sweep_episodes, args.workers, args.seed)
         name = TASKS[next(n for n, s in TASKS.items() if env_id in s.env_ids)].name
@@ -180,6 +198,8 @@ def main() -> int:
             plot(env_id, result, args.figures / f"{name}_noise.png")
         for label in ("default", "ideal"):
             result[label].pop("episodes_detail")
+        result["visco_gym"] = visco_gym.__version__
+        result["commit"] = _commit()
         report[env_id] = result
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(report, indent=1))

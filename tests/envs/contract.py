@@ -71,6 +71,7 @@ REWARD_TERMS = {
     "preload": ((1, "metric"), (1, "survival"), (-1, "time_cost"), (-1, "crush_cost")),
     "regrasp": ((1, "metric"), (1, "survival"), (-1, "time_cost"), (-1, "regrasp_cost")),
     "tactile_preload": ((1, "success"), (-1, "time_cost"), (-1, "crush_cost")),
+    "tactile_regrasp": ((1, "success"), (-1, "time_cost"), (-1, "regrasp_cost")),
 }
 INFO_KEYS = ("G1", "G2", "G3", "survived", "dropped", "t_n", "t_t", "t_m", "time_used", "reward")
 

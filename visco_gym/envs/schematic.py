@@ -133,3 +133,34 @@ def tactile_preload_schematic(task, params: dict, state: dict, info: dict | None
     ratios.append(shear / task.config["placement"]["translation"])
     canvas.bars(ratios)
     return canvas.image
+
+
+def tactile_regrasp_schematic(task, params: dict, state: dict, info: dict | None) -> np.ndarray:
+    """Return the Tactile Regrasp frame: the sphere, the three pads, what fingertip 1 reads.
+
+    Pads grey until the insertion, then green (inserted) or red (not); the arrow is the press
+    axis. The bars: fingertip 1's contact radius and indentation relative to their first
+    reading, and the drift in the hand over the fixture's clearance (the reference line is 1).
+    """
+    canvas = Canvas()
+    radius = params["radius"]
+    canvas.disc(0.0, 0.0, radius, OBJECT)
+    canvas.arrow(params["axis"])
+    done = info is not None and info["t_t"] > info["held"]  # the insertion came
+    colour = PAD[bool(info["survived"])] if done else PAD[None]
+    index = round(float(np.ravel(state["theta_index"])[0]))
+    theta = float(task.thetas[index])
+    for phi in (np.pi / 2, 1.5 * np.pi - theta, 1.5 * np.pi + theta):
+        canvas.disc((radius + 0.004) * np.sin(phi), (radius + 0.004) * np.cos(phi), 0.006, colour)
+    sensor = task.sensor
+    held = [j for j in range(task.history) if sensor.entry(state, "time", j) > -1.0]
+    first = held[-1] if held else 0  # the oldest reading held
+    ratios = []
+    for key in ("radius_1", "indentation_1"):
+        old = sensor.physical(sensor.entry(state, key, first), key)
+        new = sensor.physical(sensor.entry(state, key), key)
+        ratios.append(new / old if old > 0 else 0.0)
+    drift = float(info["drift"]) if info is not None else 0.0
+    ratios.append(abs(drift) / task.config["placement"]["translation"])
+    canvas.bars(ratios)
+    return canvas.image

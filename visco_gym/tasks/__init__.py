@@ -6,13 +6,14 @@ Config schema, sampling, spaces, decisions, measurement and score (docs/envs.md)
 registers them. ``TASKS`` maps their names to their task classes (the table before 0.2).
 """
 
-from . import preload, regrasp, tactile_preload
+from . import preload, regrasp, tactile_preload, tactile_regrasp
 from .base import StiffnessLaw, Task, TaskSpec
 from .preload import PreloadTask
 from .regrasp import RegraspTask
 from .tactile_preload import TactilePreloadTask
+from .tactile_regrasp import TactileRegraspTask
 
-BUILTIN = (preload.SPEC, regrasp.SPEC, tactile_preload.SPEC)
+BUILTIN = (preload.SPEC, regrasp.SPEC, tactile_preload.SPEC, tactile_regrasp.SPEC)
 TASKS = {spec.name: spec.task for spec in BUILTIN}
 
 __all__ = [
@@ -22,6 +23,7 @@ __all__ = [
     "RegraspTask",
     "StiffnessLaw",
     "TactilePreloadTask",
+    "TactileRegraspTask",
     "Task",
     "TaskSpec",
 ]

@@ -215,6 +215,7 @@ def survival_interval(
     planned_z=0.0,
     tol_z=None,
     with_holds=False,
+    planned_x=0.0,
 ):
     """Perturbation magnitudes the grasp survives, quasi-statically: ``(low, high, d_g, d_1)``.
 
@@ -232,10 +233,11 @@ def survival_interval(
     displacement under gravity ``d_g`` and per unit perturbation ``d_1`` (3-tuples).
 
     ``total=True`` bounds the object's whole displacement in the hand instead, the sag under
-    the weight included, relative to a planned vertical displacement ``planned_z`` (what a
-    placement compensates): ``|d_g,x + P d_1,x|`` and ``|d_g,z - planned_z + P d_1,z|`` within
-    the translation tolerance (``tol_z`` for the second, if given; ``inf`` drops it),
-    ``|d_g,theta + P d_1,theta|`` within the rotation tolerance (a placement's clearance).
+    the weight included, relative to a planned displacement ``(planned_x, planned_z)`` (what a
+    placement compensates): ``|d_g,x - planned_x + P d_1,x|`` and
+    ``|d_g,z - planned_z + P d_1,z|`` within the translation tolerance (``tol_z`` for the
+    second, if given; ``inf`` drops it), ``|d_g,theta + P d_1,theta|`` within the rotation
+    tolerance (a placement's clearance).
 
     ``with_holds=True`` returns also whether the grasp carries the weight alone (the contact
     conditions at ``P = 0``, :func:`holds_load`), from the same solve.
@@ -244,7 +246,7 @@ def survival_interval(
     if total:
         constraints = []
         tol_z = tol_translation if tol_z is None else tol_z
-        sag = (d_g[0], d_g[1] - planned_z, d_g[2])
+        sag = (d_g[0] - planned_x, d_g[1] - planned_z, d_g[2])
         for axis, tol in ((0, tol_translation), (1, tol_z), (2, tol_rotation)):
             if tol == math.inf:
                 continue

@@ -17,7 +17,7 @@ GelSight-type sensor reads the pad's indentation (the normal deflection of the c
 Gaussian noise and is quantized to the sensor's resolution; noise is drawn from a counter-based
 stream keyed per episode (:func:`~visco_gym.tasks.rng.normals_scalar`), so the vector and the
 single environments read the same numbers. The observation holds the last ``sensor.history``
-readings (:func:`history_keys`, layout in :data:`READING_FIELDS`).
+readings (layout: :func:`reading_fields`).
 """
 
 from __future__ import annotations
@@ -31,10 +31,16 @@ from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
 from .config import Param
 from .rng import normals_columns, normals_scalar
 
-# What one reading holds, per pad for the first four (pad 1, pad 2), in observation order.
 QUANTITIES = ("indentation", "radius", "shear", "force")
-READING_FIELDS = (*(f"{q}_{pad}" for q in QUANTITIES for pad in (1, 2)), "time")
-NOISE_PER_READING = 2 * len(QUANTITIES)
+
+
+def reading_fields(pads: int = 2) -> tuple[str, ...]:
+    """Return the fields of one reading in observation order: each quantity per pad, the time."""
+    return (*(f"{q}_{pad}" for q in QUANTITIES for pad in range(1, pads + 1)), "time")
+
+
+READING_FIELDS = reading_fields(2)  # a two-finger gripper's (pad 1, pad 2)
+NOISE_PER_READING = len(READING_FIELDS) - 1
 
 
 def hidden_material_schema() -> dict:
@@ -112,21 +118,29 @@ class Sensor:
         so that a reading at t = 0 reads above -1 and an empty slot reads -1.
     interval : float
         The control interval (s).
+    pads : int
+        The sensorized pads (2: a two-finger gripper's; 1: one sensorized fingertip).
 
     The state holds the history already normalized under one key, ``"history"``: a list of
-    ``9 k`` floats for one episode, an array of ``9 k`` columns for a batch (newest reading
-    first, :data:`READING_FIELDS` each), so an observation is a plain copy of it; the physical
+    ``(4 pads + 1) k`` floats for one episode, an array of as many columns for a batch (newest
+    reading first, :attr:`fields` each), so an observation is a plain copy of it; the physical
     readings go to ``info``.
     """
 
-    def __init__(self, config: dict, largest: dict, time_span: float, interval: float):
+    def __init__(
+        self, config: dict, largest: dict, time_span: float, interval: float, pads: int = 2
+    ):
         self.config = config
         self.history = config["history"]
-        self.width = len(READING_FIELDS) * self.history
+        self.fields = reading_fields(pads)
+        self.deviates_per_reading = len(self.fields) - 1
+        if self.deviates_per_reading % 2:  # Box-Muller pairs: one spare deviate, unused
+            self.deviates_per_reading += 1
+        self.width = len(self.fields) * self.history
         self.scales = reading_scales(largest)
         self.time_span, self.interval = time_span, interval
         self._noise = [
-            (config[q]["noise"], config[q]["resolution"]) for q in QUANTITIES for _ in (1, 2)
+            (config[q]["noise"], config[q]["resolution"]) for q in QUANTITIES for _ in range(pads)
         ]
         noise = np.array([n for n, _ in self._noise])[:, None]
         quantum = np.array([q for _, q in self._noise])[:, None]
@@ -135,7 +149,7 @@ class Sensor:
         self._noisy = bool((noise > 0).any())
         self._quantized_all, self._quantized_any = bool((quantum > 0).all()), bool(quantum.any())
         # obs = value * gain - 1 per field (full scale -> 1), the time with its offset
-        self._gain = [2.0 / self.scales[q] for q in QUANTITIES for _ in (1, 2)]
+        self._gain = [2.0 / self.scales[q] for q in QUANTITIES for _ in range(pads)]
         self._gain_column = np.array(self._gain)[:, None]
         self._time_gain = 2.0 / (time_span + interval)
 
@@ -146,15 +160,18 @@ class Sensor:
         return {"history": np.full((np.size(like), self.width), -1.0)}
 
     def read(self, true: list, params: dict, tick, xp=NUMPY) -> list:
-        """Return the readings of the true values (:data:`READING_FIELDS` order but the time).
+        """Return the readings of the true values (:attr:`fields` order but the time).
 
         Each value plus its noise times a standard normal deviate of the episode's stream at
         reading ``tick``, quantized to the resolution.
         """
+        count = self.deviates_per_reading
         if xp is SCALAR:
-            z = deviates(params, tick, xp)
+            z = deviates(params, tick, xp, count)
             out = []
-            for value, (noise, quantum), deviate in zip(true, self._noise, z, strict=True):
+            for value, (noise, quantum), deviate in zip(
+                true, self._noise, z[: len(true)], strict=True
+            ):
                 if noise > 0:
                     value = value + noise * deviate
                 if quantum > 0:
@@ -167,7 +184,7 @@ class Sensor:
             row[...] = value
         noise, quantum = self._noise_columns
         if self._noisy:
-            values += noise * deviates(params, tick, xp)
+            values += noise * deviates(params, tick, xp, count)[: len(true)]
         if self._quantized_all:  # the same operations as the scalar path, in place
             values /= quantum
             np.round(values, out=values)
@@ -188,7 +205,7 @@ class Sensor:
             out.append(min(max((t + self.interval) * self._time_gain - 1.0, -1.0), 1.0))
             return out
         # a batch: one block (environments x fields), the push copies it whole
-        rows = len(READING_FIELDS)
+        rows = len(self.fields)
         block = np.empty((rows, np.size(t)))
         block[:-1] = np.asarray(reading) * self._gain_column - 1.0
         block[-1] = (t + self.interval) * self._time_gain - 1.0
@@ -197,14 +214,15 @@ class Sensor:
 
     def push(self, state: dict, entries: list, xp=NUMPY) -> None:
         """Put a reading's observation entries into ``state``'s history as the newest."""
-        keep = self.width - len(READING_FIELDS)
+        width = len(self.fields)
+        keep = self.width - width
         if xp is SCALAR:
             state["history"] = entries + state["history"][:keep]
             return
         old = state["history"]
         new = np.empty_like(old)
-        new[:, : len(READING_FIELDS)] = entries
-        new[:, len(READING_FIELDS) :] = old[:, :keep]
+        new[:, :width] = entries
+        new[:, width:] = old[:, :keep]
         state["history"] = new
 
     def observe(self, state: dict, xp=NUMPY) -> list:
@@ -213,7 +231,7 @@ class Sensor:
 
     def entry(self, state: dict, field: str, reading: int = 0):
         """Return the normalized entry of ``field`` of the ``reading``-th newest reading."""
-        return state["history"][reading * len(READING_FIELDS) + READING_FIELDS.index(field)]
+        return state["history"][reading * len(self.fields) + self.fields.index(field)]
 
     def physical(self, entry, field: str):
         """Return the physical value (m, N or s) of one observation entry of ``field``."""
@@ -228,7 +246,7 @@ class Sensor:
         without a reading are left out.
         """
         obs = np.asarray(observation, dtype=np.float64)
-        width = len(READING_FIELDS)
+        width = len(self.fields)
         out = []
         for j in range(self.history):
             block = obs[offset + j * width : offset + (j + 1) * width]
@@ -237,22 +255,22 @@ class Sensor:
             out.append(
                 {
                     field: float(self.physical(value, field))
-                    for field, value in zip(READING_FIELDS, block, strict=True)
+                    for field, value in zip(self.fields, block, strict=True)
                 }
             )
         return out
 
 
-def deviates(params: dict, tick, xp=NUMPY):
-    """Return the :data:`NOISE_PER_READING` normal deviates of reading ``tick`` of an episode.
+def deviates(params: dict, tick, xp=NUMPY, count: int = NOISE_PER_READING):
+    """Return the ``count`` (even) normal deviates of reading ``tick`` of an episode.
 
     A list of floats for one episode; for a batch an array, a row per deviate.
     """
-    start = tick * NOISE_PER_READING
+    start = tick * count
     if xp is SCALAR:
-        return normals_scalar(int(params["noise_key"]), int(start), NOISE_PER_READING)
+        return normals_scalar(int(params["noise_key"]), int(start), count)
     keys = np.asarray(params["noise_key"]).astype(np.uint64)
-    return normals_columns(keys, np.asarray(start).astype(np.uint64), NOISE_PER_READING)
+    return normals_columns(keys, np.asarray(start).astype(np.uint64), count)
 
 
 def pad_contact(material, creep, force, radius, g_n, g_t, scale, xp=NUMPY):

@@ -1,0 +1,351 @@
+"""The Tactile Regrasp task: readings against closed forms, the drift, the insertion, timeline."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import visco_gym  # noqa: F401  (registers the ids)
+from visco_gym.constants import GRAVITY
+from visco_gym.model import Material, planar_grasp_stiffness
+from visco_gym.model.backend import NUMPY
+from visco_gym.model.contact import contact_stiffness, hertz_radius
+from visco_gym.tasks.regrasp import KEEP, LIFT, REGRASP
+from visco_gym.tasks.rng import uniforms_scalar
+from visco_gym.tasks.tactile import QUANTITIES, ideal_sensor
+from visco_gym.tasks.tactile_regrasp import RANDOM_SLOTS, TactileRegraspTask
+
+ENV_ID = "visco_gym/TactileRegraspAnalytic-v0"
+TASK = TactileRegraspTask()
+VHB = Material.from_dict({"preset": "VHB 4910"})
+ELASTIC = Material.elastic(359344.0, VHB.nu, "fingertips 2-3")
+
+
+def _params(seed: int, task=TASK) -> dict:
+    return task.sample(uniforms_scalar(seed, 0, RANDOM_SLOTS))
+
+
+def _scaled_material(s: float) -> Material:
+    """VHB 4910 with every modulus times ``s`` (the hidden stiffness scale), built by hand."""
+    return Material(VHB.e_inf * s, tuple(e * s for e in VHB.e_branches), VHB.tau, VHB.nu)
+
+
+def _pad_1(params, force, t_n, t_t):
+    """``(a, K_n, K_t, K_m)`` of fingertip 1 from the model's public functions."""
+    material = _scaled_material(params["stiffness_scale"])
+    r_b = params["radius"]
+    gamma = params["time_scale"]
+    k_n, k_t, k_m = contact_stiffness(material, force, t_n, t_t, t_t, 0.1, r_b, "exact", gamma)
+    a = hertz_radius(material, force, 0.1, r_b) / np.sqrt(material.g(t_n / gamma))
+    return float(a), float(k_n), float(k_t), float(k_m)
+
+
+def _grasp_by_hand(params, theta, fraction, t_n, t_t):
+    """The grasp's 3x3 stiffness, the contacts and fingertip 1's force, assembled by hand."""
+    r, force = params["radius"], params["force"] * fraction
+    force_1 = 2.0 * force * math.cos(theta)
+    a_1, kn1, kt1, km1 = _pad_1(params, force_1, t_n, t_t)
+    kn2, kt2, km2 = (float(k) for k in contact_stiffness(ELASTIC, force, 0, 0, 0, 0.1, r))
+    a_2 = float(hertz_radius(ELASTIC, force, 0.1, r))
+    pos = np.array(
+        [[r, 0.0], [-r * math.cos(theta), -r * math.sin(theta)],
+         [-r * math.cos(theta), r * math.sin(theta)]]
+    )  # fmt: skip
+    nrm = -pos / r
+    k_n, k_t, k_m = np.array([kn1, kn2, kn2]), np.array([kt1, kt2, kt2]), np.array([km1, km2, km2])
+    k = planar_grasp_stiffness(pos, nrm, k_n, k_t, k_m)
+    forces = np.array([force_1, force, force])
+    return k, pos, nrm, (k_n, k_t, k_m), forces, np.array([a_1, a_2, a_2])
+
+
+def _step(env, command, index=None, correction=(0.0, 0.0)):
+    return env.step(env.task.unit_action(command, index, correction))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_readings_equal_their_closed_forms_at_zero_noise(seed):
+    """Indentation F_1 / K_n1(t), radius a_1(t) (Hertz, Eq. 14-15), the pad's shear deflection
+    under the weight from a direct 3x3 solve, the force 2 F cos(theta), through a regrasp (at
+    the hold fraction while it moves), the lift and a hold."""
+    env = gym.make(ENV_ID, **ideal_sensor()).unwrapped
+    _, info = env.reset(seed=seed)
+    params, task = info["task"], env.task
+    assert task.move_steps == 2
+    first = int(params["initial_index"])
+    target = 0 if first > 7 else 14
+    dt, h = task.dt, task.config["regrasp"]["hold_fraction"]
+    # (command, expected angle index, force fraction, time since the close, since the lift)
+    plan = [
+        (REGRASP, first, h, dt, None),  # the move's first interval: the old angle, eased
+        (KEEP, target, 1.0, 2 * dt, None),  # the move ends: the new angle, full force
+        (KEEP, target, 1.0, 3 * dt, None),
+        (LIFT, target, 1.0, 3 * dt, 0.0),  # the lift takes no time
+        (KEEP, target, 1.0, 4 * dt, dt),  # a hold
+    ]
+    for command, index, fraction, t, t_t in plan:
+        obs, _, _, _, step = _step(env, command, target if command == REGRASP else None)
+        theta = float(task.thetas[index])
+        k, pos, _, (k_n, _, _), forces, a = _grasp_by_hand(params, theta, fraction, t, t_t or 0.0)
+        assert step["theta"] == pytest.approx(theta, rel=1e-12)
+        assert step["force_1"] == pytest.approx(forces[0], rel=1e-12)
+        assert step["indentation_1"] == pytest.approx(forces[0] / k_n[0], rel=1e-9)
+        assert step["radius_1"] == pytest.approx(a[0], rel=1e-9)
+        shear = 0.0
+        if t_t is not None:
+            d = np.linalg.solve(k, [0.0, -params["mass"] * GRAVITY, 0.0])
+            # the contact point's displacement along the pad's tangent (0, -1)
+            shear = -(d[1] - d[2] * pos[0, 0])
+            assert shear > 0  # the object sags
+        assert step["shear_1"] == pytest.approx(shear, rel=1e-9, abs=1e-15)
+        assert step["time"] == pytest.approx(t, abs=1e-12)
+        newest = task.decode_readings(obs)[0]  # the observation holds them to float32
+        assert newest["indentation_1"] == pytest.approx(forces[0] / k_n[0], rel=1e-5)
+        assert newest["time"] == pytest.approx(t, abs=1e-9)
+
+
+def test_the_first_reading_is_in_the_first_observation():
+    """The hand has closed when the episode starts: the pad's reading at t = 0 is observed."""
+    env = gym.make(ENV_ID, **ideal_sensor()).unwrapped
+    obs, info = env.reset(seed=5)
+    params = info["task"]
+    reading = env.task.decode_readings(obs)
+    assert len(reading) == 1 and reading[0]["time"] == pytest.approx(0.0, abs=1e-7)
+    theta = float(env.task.thetas[int(params["initial_index"])])
+    force_1 = 2.0 * params["force"] * math.cos(theta)
+    _, k_n, _, _ = _pad_1(params, force_1, 0.0, 0.0)
+    assert reading[0]["indentation_1"] == pytest.approx(force_1 / k_n, rel=1e-5)
+    assert params["initial_indentation"] == pytest.approx(force_1 / k_n, rel=1e-12)
+
+
+def test_sensor_noise_has_the_configured_spread_and_quantum():
+    """Readings minus their truth: standard deviation sigma within 5 % (2400 draws give a
+    standard error of 1.4 %), mean zero, on the quantum grid."""
+    env = gym.make(ENV_ID).unwrapped
+    errors = {q: [] for q in ("indentation", "radius", "force")}
+    readings = {q: [] for q in errors}
+    for seed in range(600):
+        _, info = env.reset(seed=seed)
+        force = info["task"]["force"]
+        for _ in range(4):
+            *_, step = _step(env, KEEP)
+            force_1 = 2.0 * force * math.cos(step["theta"])
+            truth = {
+                "indentation": force_1 / step["K_n"],
+                "radius": step["contact_radius"],
+                "force": force_1,
+            }
+            for q, value in truth.items():
+                errors[q].append(step[f"{q}_1"] - value)
+                readings[q].append(step[f"{q}_1"])
+    sensor = env.task.config["sensor"]
+    for q in errors:
+        sigma = math.sqrt(sensor[q]["noise"] ** 2 + sensor[q]["resolution"] ** 2 / 12.0)
+        assert np.std(errors[q]) == pytest.approx(sigma, rel=0.05), q
+        assert abs(np.mean(errors[q])) < 4 * sigma / math.sqrt(len(errors[q])), q
+        quanta = np.asarray(readings[q]) / sensor[q]["resolution"]
+        assert np.allclose(quanta, np.round(quanta), atol=1e-6), q
+    assert set(QUANTITIES) == {"indentation", "radius", "shear", "force"}
+
+
+def test_the_hidden_material_is_never_observed():
+    """Episodes that differ only in fingertip 1's material start from observations that differ
+    only in the reading (touch tells them apart, nothing else does)."""
+    soft = gym.make(ENV_ID, **{"hidden.stiffness_scale": 0.5, "hidden.time_scale": 0.25})
+    stiff = gym.make(ENV_ID, **{"hidden.stiffness_scale": 2.0, "hidden.time_scale": 4.0})
+    width = soft.unwrapped.task.sensor.width
+    for seed in range(5):
+        a, _ = soft.reset(seed=seed)
+        b, _ = stiff.reset(seed=seed)
+        assert np.array_equal(a[:5], b[:5]) and np.array_equal(a[5 + width :], b[5 + width :])
+        assert not np.array_equal(a[5 : 5 + width], b[5 : 5 + width])
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_drift_is_the_growth_of_fingertip_1s_indentation(seed):
+    """The object drifts toward fingertip 1 as its pad creeps: the drift grows with time under a
+    constant force (Eqs. 14, 19: K_n ~ a E(t) falls), faster for a smaller time scale."""
+    params = _params(seed)
+    index = int(params["initial_index"])
+    times = np.linspace(0.0, 10.0, 41)
+    _, contacts = TASK.grasp(params, index, 1.0, times, 0.0 * times, NUMPY)
+    drift = TASK.drift(params, contacts)
+    theta = float(TASK.thetas[index])
+    force_1 = 2.0 * params["force"] * math.cos(theta)
+    by_hand = [force_1 / _pad_1(params, force_1, t, 0.0)[1] for t in times]
+    assert drift == pytest.approx(np.array(by_hand) - by_hand[0], rel=1e-9, abs=1e-15)
+    assert drift[0] == pytest.approx(0.0, abs=1e-15)
+    assert np.all(np.diff(drift) > 0)
+    fast = dict(params, time_scale=params["time_scale"] / 2)
+    assert np.all(
+        TASK.drift(fast, TASK.grasp(fast, index, 1.0, times, 0 * times)[1])[1:] > drift[1:]
+    )
+
+
+@given(
+    seed=st.integers(0, 10_000),
+    index=st.integers(0, 14),
+    preload=st.floats(0.0, 5.0),
+    held=st.floats(0.0, 2.0),
+    miss_x=st.floats(-3e-4, 3e-4),
+    miss_z=st.floats(-3e-4, 3e-4),
+    fraction=st.floats(0.5, 1.0),
+)
+@settings(max_examples=60, deadline=None)
+def test_insertion_interval_equals_direct_checks(
+    seed, index, preload, held, miss_x, miss_z, fraction
+):
+    """A press lies in the insertion interval exactly when every condition holds, checked one
+    by one with a full linear solve of the hand-assembled grasp stiffness (an independent
+    path): no separation, no slip, no twist slip, the displacement minus the correction within
+    the clearance per axis, the rotation within its tolerance."""
+    params = _params(seed)
+    t_t = held + params["transport"]
+    t_n = preload + t_t
+    terms = TASK.insertion_terms(params, index, t_n, t_t)
+    c_x, c_z = TASK.best_correction(terms)
+    c_x, c_z = float(c_x) + miss_x, float(c_z) + miss_z
+    entries, contacts = TASK.grasp(params, index, 1.0, t_n, t_t, NUMPY)
+    drift = float(TASK.drift(params, contacts))
+    low, high, *_ = TASK._interval(params, entries, contacts, NUMPY, (c_x - drift, c_z))
+    press = fraction * params["press"]
+    inside = float(low) <= press <= float(high)
+    theta = float(TASK.thetas[index])
+    k, pos, nrm, (k_n, k_t, k_m), forces, a = _grasp_by_hand(params, theta, 1.0, t_n, t_t)
+    psi = params["axis"]
+    wrench = np.array([0.0, -params["mass"] * GRAVITY, 0.0])
+    wrench += press * np.array([math.cos(psi), math.sin(psi), 0.0])
+    d = np.linalg.solve(k, wrench)
+    clearance = TASK.config["placement"]
+    ok = abs(drift + d[0] - c_x) <= clearance["translation"]
+    ok &= abs(d[1] - c_z) <= clearance["translation"]
+    ok &= abs(d[2]) <= clearance["rotation"]
+    mu = params["friction"]
+    for j in range(3):
+        (x, z), (nx, nz) = pos[j], nrm[j]
+        ux, uz = d[0] + d[2] * z, d[1] - d[2] * x
+        e_n, e_t = nx * ux + nz * uz, nx * uz - nz * ux
+        normal = forces[j] - k_n[j] * e_n
+        ok &= normal >= 0
+        ok &= abs(k_t[j] * e_t) <= mu * normal
+        ok &= abs(k_m[j] * d[2]) <= (3 * math.pi / 16) * mu * a[j] * normal
+    margin = 1e-9 * max(1.0, press)
+    if abs(press - float(low)) > margin and abs(press - float(high)) > margin:
+        assert inside == bool(ok)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_success_probability_is_the_share_of_presses_that_succeed(seed):
+    """The closed-form expectation over the realized press equals the share of 4000 presses
+    whose interval test succeeds (two paths: windows in press fractions, the affine interval)."""
+    params = _params(seed)
+    rng = np.random.default_rng(seed)
+    for _ in range(3):
+        index, preload, held = int(rng.integers(0, 15)), rng.uniform(0, 5), rng.uniform(0, 2)
+        t_t = held + params["transport"]
+        t_n = preload + t_t
+        terms = TASK.insertion_terms(params, index, t_n, t_t)
+        c_x, c_z = (float(c) + rng.uniform(-1e-4, 1e-4) for c in TASK.best_correction(terms))
+        probability = float(TASK.success_probability(terms, c_x, c_z))
+        entries, contacts = TASK.grasp(params, index, 1.0, t_n, t_t, NUMPY)
+        drift = float(TASK.drift(params, contacts))
+        low, high, _, _, holds = TASK._interval(
+            params, entries, contacts, NUMPY, (c_x - drift, c_z)
+        )
+        spread = TASK.config["insertion"]["spread"]
+        presses = (1.0 - spread * (np.arange(4000) + 0.5) / 4000) * params["press"]
+        share = float(holds) * np.mean((presses >= low) & (presses <= high))
+        assert probability == pytest.approx(share, abs=1e-3)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_best_correction_is_the_brute_force_best(seed):
+    """The closed-form correction is as good as the best of 201 x 201 corrections."""
+    params = _params(seed)
+    rng = np.random.default_rng(seed)
+    for _ in range(3):
+        index, preload = int(rng.integers(0, 15)), rng.uniform(0, 5)
+        t_t = params["transport"]
+        terms = TASK.insertion_terms(params, index, preload + t_t, t_t)
+        c_x, c_z = (float(c) for c in TASK.best_correction(terms))
+        best = float(TASK.success_probability(terms, c_x, c_z))
+        grid_x = c_x + np.linspace(-1e-3, 1e-3, 201)[:, None]
+        grid_z = c_z + np.linspace(-1e-3, 1e-3, 201)[None, :]
+        expanded = {key: np.asarray(value)[..., None, None] for key, value in terms.items()}
+        brute = TASK.success_probability(expanded, grid_x, grid_z)
+        assert best >= brute.max() - 1e-12
+
+
+def test_timeline_regrasp_lift_hold_insert_and_costs():
+    """A regrasp takes its duration (decisions meanwhile are ignored), the lift takes no time,
+    holds take an interval, the insertion the transport; every cost in ``info``."""
+    env = gym.make(ENV_ID).unwrapped
+    _, info = env.reset(seed=11)
+    params, task = info["task"], env.task
+    first = int(params["initial_index"])
+    target = (first + 5) % 15
+    cfg_r = task.config["reward"]
+    *_, step = _step(env, REGRASP, target)
+    assert step["regrasped"] and step["regrasp_cost"] == cfg_r["regrasp_cost"]
+    assert step["time_cost"] == pytest.approx(cfg_r["time_cost"] * task.dt)
+    *_, step = _step(env, LIFT)  # ignored: the move is under way
+    assert not step["lifted"] and step["theta"] == pytest.approx(task.thetas[target])
+    *_, step = _step(env, LIFT)
+    assert step["lifted"] and step["time_cost"] == 0.0 and step["preload"] == pytest.approx(0.5)
+    *_, step = _step(env, KEEP)  # a hold
+    assert step["held"] == pytest.approx(task.dt) and step["time_cost"] > 0
+    _, reward, terminated, _, step = _step(env, LIFT, None, (1e-4, -2e-4))
+    assert terminated
+    assert step["time_cost"] == pytest.approx(cfg_r["time_cost"] * params["transport"])
+    assert step["correction_x"] == pytest.approx(1e-4, rel=1e-6)
+    assert step["correction_z"] == pytest.approx(-2e-4, rel=1e-6)
+    assert reward == pytest.approx(step["success"] - step["time_cost"] - step["regrasp_cost"])
+
+
+def test_lift_and_insertion_are_forced():
+    """Keeping forever lifts at ``timing.max_preload`` and inserts at ``timing.max_hold``."""
+    env = gym.make(ENV_ID).unwrapped
+    env.reset(seed=3)
+    task = env.task
+    steps, terminated, lifted_at = 0, False, None
+    while not terminated:
+        *_, terminated, _, step = _step(env, KEEP)
+        steps += 1
+        if step["lifted"] and lifted_at is None:
+            lifted_at = steps
+            assert step["preload"] == pytest.approx(task.config["timing"]["max_preload"])
+    assert step["held"] == pytest.approx(task.config["timing"]["max_hold"])
+    assert steps == task.max_preload_steps + task.max_hold_steps + 2
+    assert steps <= task.horizon
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        ({"theta.range": [0.6, 1.6]}, "theta.range"),
+        ({"theta.initial": [1.31, 1.4]}, "theta.initial"),
+        ({"regrasp.duration": 0.3}, "regrasp.duration"),
+        ({"insertion.press": [0.0, 5.0]}, "insertion.press"),
+        ({"insertion.spread": 0.0}, "insertion.spread"),
+        ({"hidden.time_scale": [-1.0, 2.0]}, "hidden.time_scale"),
+        ({"placement.translation": float("nan")}, "placement.translation"),
+    ],
+)
+def test_bad_config_names_the_key_and_value(overrides, message):
+    """Bad input is a ValueError naming the parameter, before any episode."""
+    with pytest.raises(ValueError, match=message.replace(".", r"\.")):
+        gym.make(ENV_ID, **overrides)
+
+
+def test_bad_action_is_an_error_naming_it():
+    """A NaN action is a clear error; an action outside the box is clipped and flagged."""
+    env = gym.make(ENV_ID)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action must be finite"):
+        env.step(np.array([np.nan, 0, 0, 0], dtype=np.float32))
+    *_, info = env.step(np.array([-3.0, 0, 0, 0], dtype=np.float32))
+    assert info["action_clipped"]

@@ -1,0 +1,808 @@
+"""The Tactile Regrasp task: feel fingertip 1 creep, regrasp for the insertion, correct the drift.
+
+Three fingertips hold a sphere in the vertical x-z plane, as in the Regrasp task (paper
+§III-C): fingertip 1 at ``phi = pi/2`` (contact ``(r, 0)``) balances fingertips 2-3 at
+``phi = 3 pi/2 -+ theta``, ``F_1 = 2 F cos(theta)``. Fingertip 1 carries a GelSight-type pad
+whose material is hidden: each episode draws its stiffness scale and creep time scale
+(:mod:`visco_gym.tasks.tactile`). Fingertips 2-3 are elastic and known.
+
+Physics beyond the Regrasp task:
+
+- **in-hand drift**: fingertips 2-3 are force-controlled and fingertip 1 is the fixed thumb, so
+  the object moves toward fingertip 1 (+x) by the growth of its pad's indentation
+  ``F_1 / K_n1(t)`` (the creep, Eqs. 14, 19) and by its change when a regrasp changes ``F_1``.
+  The robot localized the object when the hand closed (t = 0); the drift is measured from there;
+- **the insertion**: after a transport of known duration ``T`` the object is pressed into a
+  fixture with a press force of known nominal magnitude ``P`` along the fixture axis ``psi``
+  (both observed; the realized press is uniform on ``[(1 - spread) P, P]``). It succeeds when the
+  grasp holds (no separation, no slip) and the object's whole displacement in the hand (the
+  drift, the sag under the weight, the press's deflection) minus the robot's correction
+  ``(c_x, c_z)`` stays within the fixture's clearance per axis, its rotation within tolerance:
+  :func:`~visco_gym.tasks.common.survival_interval` with ``total=True``.
+
+Timeline, one decision per control interval Δ; the hand has closed at the episode's first
+grasp angle ``theta_0`` (drawn on the grid: wherever the object could be reached), the object
+supported, and the pad has read the first contact (t = 0):
+
+1. **preload**: keep (wait one interval), **regrasp** fingertips 2-3 to a grid angle (takes
+   ``regrasp.duration``; they slide at ``regrasp.hold_fraction`` of the force meanwhile; the
+   object rests on its support, decisions wait for the move) or **lift** (no time; the weight
+   loads the contacts). The lift is forced once the preload reaches ``timing.max_preload``;
+2. **lifted**: hold one interval or **insert** with the action's correction; forced after
+   ``timing.max_hold``. The insertion comes ``T`` later, with ages ``t_n = t_p + t_h + T``,
+   ``t_t = t_h + T``; the episode ends.
+
+A reading comes after every interval (and after the lift): fingertip 1's indentation
+``F_1 / K_n1``, contact radius ``a_1``, the pad's shear deflection under the weight (after the
+lift) and the force ``F_1``, with the sensor's noise and quantum.
+
+Why touch pays: the drift at the insertion spans several clearances over the material prior,
+and the grasp angle that keeps the press's deflection inside the clearance depends on fingertip
+1's stiffness at that time. Why regrasping pays: the first grasp is wherever the object could be
+reached, rarely where the insertion wants it.
+
+Reward: ``-c_t`` per second of preload, hold and transport, ``-c_r`` per regrasp, ``w_s`` for a
+successful insertion.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TypedDict
+
+import numpy as np
+from gymnasium import spaces
+
+from ..constants import GRAVITY
+from ..model import Material
+from ..model.backend import NUMPY, SCALAR
+from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
+from ..model.grasp import planar_entries, planar_metrics, planar_solve
+from . import common, tactile
+from .base import StepResult, Task, TaskSpec
+from .config import Param
+from .regrasp import KEEP, LIFT, REGRASP
+from .rng import stream_key
+
+SCHEMA = {
+    "material": common.material_param("nominal material of fingertip 1's pad (preset or moduli)"),
+    "others_modulus": Param(
+        "float",
+        359344.0,
+        "Young's modulus of the elastic fingertips 2-3 (default E(0) of VHB 4910)",
+        "Pa",
+        1.0,
+        1e12,
+    ),
+    "creep": common.CREEP,
+    "fingertip_radius": common.FINGERTIP_RADIUS,
+    "hidden": tactile.hidden_material_schema(),
+    "force": Param("range", [3.0, 10.0], "grasp force F of fingertips 2-3", "N", 1e-3, 1e4),
+    "object": {
+        "radius": Param(
+            "range", [0.03, 0.05], "sphere radius (also the contacts' R_b)", "m", 1e-3, 1.0
+        ),
+        "mass": Param("range", [0.05, 0.3], "sphere mass", "kg", 1e-3, 100.0),
+        "friction": common.FRICTION,
+    },
+    "theta": {
+        "initial": Param(
+            "range",
+            [0.6, 1.3],
+            "the first grasp: a grid angle in this range, uniform (wherever the object could "
+            "be reached)",
+            "rad",
+            0.01,
+            3.1,
+        ),
+        "range": Param("range", [0.6, 1.3], "theta reachable by a regrasp", "rad", 0.01, 3.1),
+        "grid": Param(
+            "int", 15, "number of reachable angles, evenly spaced over the range", "", 2, 1000
+        ),
+    },
+    "regrasp": {
+        "duration": Param(
+            "float", 0.5, "time a regrasp takes (a whole number of intervals)", "s", 0.0, 100.0
+        ),
+        "hold_fraction": Param(
+            "float",
+            0.3,
+            "force fraction of fingertips 2-3 while they move (> 0)",
+            "",
+            0.0,
+            1.0,
+            open_low=True,
+        ),
+    },
+    "insertion": {
+        "press": Param(
+            "range",
+            [5.0, 15.0],
+            "nominal press force P of the insertion (a press fit)",
+            "N",
+            1e-3,
+            1e4,
+        ),
+        "spread": Param(
+            "float",
+            0.5,
+            "the realized press is uniform on [(1 - spread), 1] times P",
+            "",
+            0.0,
+            1.0,
+            open_low=True,
+        ),
+        "axis": Param(
+            "range",
+            [-math.pi, math.pi],
+            "direction of the press on the object in the grasp plane (0: +x, toward fingertip 1)",
+            "rad",
+            -math.pi,
+            math.pi,
+        ),
+        "transport": Param(
+            "range",
+            [0.5, 2.0],
+            "transport time T to the fixture (the line's motion)",
+            "s",
+            0.0,
+            1e3,
+        ),
+    },
+    "placement": {
+        "translation": Param(
+            "float",
+            1.5e-4,
+            "fixture clearance: largest displacement in the hand, per axis",
+            "m",
+            1e-6,
+            1.0,
+        ),
+        "rotation": Param(
+            "float", 0.05, "fixture clearance: largest rotation in the hand", "rad", 1e-6, 3.0
+        ),
+    },
+    "sensor": tactile.sensor_schema(),
+    "action": {
+        "correction": Param(
+            "range",
+            [-0.003, 0.003],
+            "placement correction per axis (x, z): the fixture pose moved by the predicted "
+            "displacement",
+            "m",
+            -1.0,
+            1.0,
+        ),
+    },
+    "timing": {
+        "control_interval": Param(
+            "float", 0.25, "time between decisions (and readings), Δ", "s", 1e-3, 100.0
+        ),
+        "max_preload": Param("float", 5.0, "the lift is forced after this preload", "s", 0.0, 1e4),
+        "max_hold": Param(
+            "float", 2.0, "the insertion is forced after this hold in the air", "s", 0.0, 1e4
+        ),
+    },
+    "reward": {
+        "success": Param("float", 1.0, "w_s, reward of a successful insertion", "", 0.0, 1e3),
+        "time_cost": Param(
+            "float", 0.05, "c_t, cost per second of preload, hold and transport", "1/s", 0.0, 1e3
+        ),
+        "regrasp_cost": Param("float", 0.02, "c_r, cost per regrasp", "", 0.0, 1e3),
+    },
+}
+
+# Observed episode quantities, in observation order: (name, config path, log-scaled).
+OBSERVED = (
+    ("force", ("force",), False),
+    ("radius", ("object", "radius"), False),
+    ("mass", ("object", "mass"), False),
+    ("friction", ("object", "friction"), False),
+    ("press", ("insertion", "press"), False),
+    ("axis", ("insertion", "axis"), False),
+    ("transport", ("insertion", "transport"), False),
+)
+HIDDEN = (
+    ("stiffness_scale", ("hidden", "stiffness_scale"), True),
+    ("time_scale", ("hidden", "time_scale"), True),
+)
+# observed, hidden, then the first grasp, the realized press fraction, the noise stream's key
+RANDOM_SLOTS = len(OBSERVED) + len(HIDDEN) + 3
+ACTIONS = ("command", "angle", "correction_x", "correction_z")
+
+
+class TactileRegraspParams(TypedDict):
+    """One episode's quantities (floats, or arrays over a batch); SI units."""
+
+    force: float  # N, F of fingertips 2-3
+    radius: float  # m, sphere radius
+    mass: float  # kg
+    friction: float
+    press: float  # N, nominal press force
+    axis: float  # rad, the press's direction on the object
+    transport: float  # s
+    stiffness_scale: float  # hidden
+    time_scale: float  # hidden: gamma
+    initial_index: float  # grid index of the first grasp
+    press_fraction: float  # realized press / nominal
+    noise_key: float  # the sensor noise stream
+    effective_radius: float  # m, of every contact
+    initial_indentation: float  # m, fingertip 1's indentation at the close (the drift's zero)
+
+
+class TactileInsertion(TypedDict):
+    """The insertion's terms of a grasp (:meth:`TactileRegraspTask.insertion_terms`)."""
+
+    holds: float  # 1.0 where the grasp carries the weight
+    f_low: float  # the realized press fractions the contact conditions and rotation admit
+    f_high: float
+    x_0: float  # m, displacement in the hand before the press: drift plus sag, x
+    z_0: float  # m, z
+    b_x: float  # m per unit press fraction, x
+    b_z: float  # m per unit press fraction, z
+
+
+class TactileRegraspTask(Task):
+    """Definition of the Tactile Regrasp task (hidden fingertip 1, touch, regrasp, insertion)."""
+
+    name = "tactile_regrasp"
+    schema = SCHEMA
+    random_slots = RANDOM_SLOTS
+
+    def __init__(self, config=None, **overrides):
+        super().__init__(config, **overrides)
+        cfg = self.config
+        self.material = Material.from_dict(cfg["material"])
+        self.others = Material.elastic(cfg["others_modulus"], self.material.nu, "fingertips 2-3")
+        self.creep = cfg["creep"]
+        self.dt = cfg["timing"]["control_interval"]
+        self.max_preload_steps = math.floor(cfg["timing"]["max_preload"] / self.dt + 1e-9)
+        self.max_hold_steps = math.floor(cfg["timing"]["max_hold"] / self.dt + 1e-9)
+        duration = cfg["regrasp"]["duration"]
+        if abs(duration / self.dt - round(duration / self.dt)) > 1e-9:
+            raise ValueError(
+                "config key 'regrasp.duration': must be a whole number of control intervals "
+                f"('timing.control_interval' {self.dt!r} s), got {duration!r}"
+            )
+        self.move_steps = round(duration / self.dt)
+        low, high = cfg["theta"]["range"]
+        if high >= math.pi / 2:
+            raise ValueError(
+                "config key 'theta.range': fingertip 1 balances 2 F cos(theta), "
+                f"so theta < pi/2; got {high!r}"
+            )
+        self.thetas = np.linspace(low, high, cfg["theta"]["grid"])
+        first_low, first_high = cfg["theta"]["initial"]
+        reachable = np.flatnonzero(
+            (self.thetas >= first_low - 1e-12) & (self.thetas <= first_high + 1e-12)
+        )
+        if reachable.size == 0:
+            raise ValueError(
+                "config key 'theta.initial': holds no angle of the grid "
+                f"{[float(low), float(high)]!r} x {cfg['theta']['grid']}, got "
+                f"{[first_low, first_high]!r}"
+            )
+        self.first_indices = (int(reachable[0]), int(reachable[-1]))
+        self._cos_grid, self._sin_grid = np.cos(self.thetas), np.sin(self.thetas)
+        self._cos_list, self._sin_list = self._cos_grid.tolist(), self._sin_grid.tolist()
+        self.observed = common.resolve_observed(cfg, OBSERVED)
+        self.hidden = common.resolve_observed(cfg, HIDDEN)
+        self.correction_bounds = cfg["action"]["correction"]
+        # the preload (a move under way at the limit finishes), the lift, the holds, the insert
+        self.horizon = self.max_preload_steps + self.move_steps + self.max_hold_steps + 2
+        self.history = cfg["sensor"]["history"]
+        t_high = cfg["insertion"]["transport"][1]
+        preload_longest = (self.max_preload_steps + self.move_steps) * self.dt
+        self.time_span = preload_longest + self.max_hold_steps * self.dt + t_high
+        self.sensor = tactile.Sensor(
+            cfg["sensor"], self._largest_readings(), self.time_span, self.dt, pads=1
+        )
+        self.scales = self.sensor.scales
+        n_obs = 5 + self.sensor.width + len(OBSERVED) + 1
+        self.observation_space = spaces.Box(-1.0, 1.0, (n_obs,), np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (len(ACTIONS),), np.float32)
+        self.reference = (1.0, 1.0, 1.0)  # no metric term: the metrics are reported, not scored
+
+    def _largest_readings(self) -> dict:
+        """Largest noiseless readings the config admits (the sensor's full scale)."""
+        cfg, m, creep = self.config, self.material, self.creep
+        s_low = cfg["hidden"]["stiffness_scale"][0]
+        g_min = m.equilibrium_ratio(creep)
+        r_f = cfg["fingertip_radius"]
+        r_low, r_high = cfg["object"]["radius"]
+        roundest, flattest = 1.0 / (1.0 / r_f + 1.0 / r_low), 1.0 / (1.0 / r_f + 1.0 / r_high)
+        f_high = 2.0 * cfg["force"][1] * float(self._cos_grid.max())
+        f_low = 2.0 * cfg["force"][0] * float(self._cos_grid.min())
+        a, *_ = tactile.pad_contact(m, creep, f_high, flattest, g_min, 1.0, s_low)
+        _, k_n, *_ = tactile.pad_contact(m, creep, f_high, roundest, g_min, 1.0, s_low)
+        _, _, k_t, _ = tactile.pad_contact(m, creep, f_low, roundest, g_min, g_min, s_low)
+        weight = cfg["object"]["mass"][1] * GRAVITY
+        return {
+            "indentation": float(f_high / k_n),
+            "radius": float(a),
+            "shear": float(weight / k_t),  # pad 1 carries at most the weight tangentially
+            "force": float(f_high),
+        }
+
+    # --- episodes -------------------------------------------------------------------------------
+    def sample(self, u) -> TactileRegraspParams:
+        """Draw an episode from ``RANDOM_SLOTS`` uniforms; derive its constant contact terms."""
+        n_obs, n_hid = len(OBSERVED), len(HIDDEN)
+        params = common.draw_observed(self.observed, u)
+        params.update(common.draw_observed(self.hidden, u[n_obs : n_obs + n_hid]))
+        first, last = self.first_indices
+        k = first + u[n_obs + n_hid] * (last - first + 1)
+        params["initial_index"] = 1.0 * (math.floor(k) if isinstance(k, float) else np.floor(k))
+        params["press_fraction"] = 1.0 - self.config["insertion"]["spread"] * u[n_obs + n_hid + 1]
+        params["noise_key"] = 1.0 * stream_key(u[n_obs + n_hid + 2])
+        xp = SCALAR if isinstance(u[0], float) else NUMPY
+        params["effective_radius"] = 1.0 / (
+            1.0 / self.config["fingertip_radius"] + 1.0 / params["radius"]
+        )
+        cos, _ = self._trig(params["initial_index"], xp)
+        force_0 = 2.0 * params["force"] * cos
+        _, k_n0, _, _ = self.pad(params, force_0, 0.0 * force_0, 0.0 * force_0, xp)
+        params["initial_indentation"] = force_0 / k_n0
+        return params
+
+    def initial_state(self, params: dict, xp=NUMPY) -> dict:
+        """Return the start: closed at the first grasp, not lifted, the reading at t = 0."""
+        zero = 0.0 * params["mass"]
+        index = params["initial_index"]
+        state = {
+            "step": zero,
+            "lifted": zero,
+            "preload": zero,
+            "held": zero,
+            "theta_index": zero + index,
+            "move_left": zero,
+            "target_index": zero + index,
+            **self.sensor.empty(zero),
+        }
+        force_1 = 2.0 * params["force"] * self._trig(index, xp)[0]
+        a, k_n, _, _ = self.pad(params, force_1, zero, zero, xp)
+        true = [force_1 / k_n, a, zero, force_1]
+        reading = self.sensor.read(true, params, zero, xp)
+        self.sensor.push(state, self.sensor.normalized(reading, zero, xp), xp)
+        return state
+
+    def observe_state(self, state: dict, xp=NUMPY) -> list:
+        """Return the progress entries, then the reading history."""
+        n_theta = len(self.thetas) - 1
+        return [
+            2.0 * state["step"] / self.horizon - 1.0,
+            2.0 * state["lifted"] - 1.0,
+            2.0 * state["theta_index"] / n_theta - 1.0,
+            2.0 * state["move_left"] / max(self.move_steps, 1) - 1.0,
+            2.0 * state["target_index"] / n_theta - 1.0,
+            *self.sensor.observe(state, xp),
+        ]
+
+    def observe_episode(self, params: dict, xp=NUMPY) -> list:
+        """Return the observed quantities and the first grasp angle (the material is hidden)."""
+        n_theta = len(self.thetas) - 1
+        return [
+            *common.observe_quantities(self.observed, params, xp),
+            2.0 * params["initial_index"] / n_theta - 1.0,
+        ]
+
+    def decode_progress(self, observation) -> dict:
+        """Return ``step``, ``lifted``, ``theta_index``, ``move_left``, ``target_index``."""
+        obs = np.asarray(observation, dtype=np.float64)
+        n_theta = len(self.thetas) - 1
+        return {
+            "step": round((obs[0] + 1.0) / 2.0 * self.horizon),
+            "lifted": bool(obs[1] > 0),
+            "theta_index": round((obs[2] + 1.0) / 2.0 * n_theta),
+            "move_left": round((obs[3] + 1.0) / 2.0 * max(self.move_steps, 1)),
+            "target_index": round((obs[4] + 1.0) / 2.0 * n_theta),
+        }
+
+    def decode_readings(self, observation) -> list:
+        """Return the physical readings in an observation, newest first (times snapped to Δ)."""
+        readings = self.sensor.decode(observation, 5)
+        for reading in readings:
+            snapped = round(reading["time"] / self.dt) * self.dt
+            if abs(snapped - reading["time"]) <= 1e-6 * (self.time_span + self.dt):
+                reading["time"] = snapped
+        return readings
+
+    def theta_index_of(self, unit_angle):
+        """Return the grid index nearest to a normalized angle in [-1, 1]."""
+        n = len(self.thetas) - 1
+        position = 0.5 * (unit_angle + 1.0) * n
+        return (
+            math.floor(position + 0.5) if isinstance(position, float) else np.floor(position + 0.5)
+        ) * 1.0
+
+    def command_of(self, unit_command):
+        """KEEP (< -1/3), REGRASP (in [-1/3, 1/3]) or LIFT (> 1/3) for a normalized command."""
+        return 1.0 * (unit_command >= -1.0 / 3.0) + 1.0 * (unit_command > 1.0 / 3.0)
+
+    def unit_action(self, command: int, index=None, correction=(0.0, 0.0)) -> np.ndarray:
+        """Return the action in [-1, 1]^4 of ``command`` toward grid angle ``index``.
+
+        ``command``: KEEP, REGRASP or LIFT (after the lift, LIFT inserts and KEEP holds);
+        ``correction``: ``(c_x, c_z)`` in m.
+        """
+        n = len(self.thetas) - 1
+        angle = 0.0 if index is None else 2.0 * index / n - 1.0
+        units = [common.to_unit(c, self.correction_bounds, xp=SCALAR) for c in correction]
+        values = [{KEEP: -1.0, REGRASP: 0.0, LIFT: 1.0}[command], angle, *units]
+        return np.clip(np.array(values, dtype=np.float32), -1.0, 1.0)
+
+    # --- physics --------------------------------------------------------------------------------
+    def _trig(self, index, xp):
+        """``(cos, sin)`` of grid angles by lookup."""
+        if xp is SCALAR:
+            i = int(index)
+            return self._cos_list[i], self._sin_list[i]
+        i = np.asarray(index).astype(np.intp)
+        return self._cos_grid[i], self._sin_grid[i]
+
+    def pad(self, params: dict, force, t_n, t_t, xp=NUMPY):
+        """Return ``(a, K_n, K_t, K_m)`` of fingertip 1's pad at ages ``t_n``, ``t_t`` (s)."""
+        m, creep, gamma = self.material, self.creep, params["time_scale"]
+        if xp is SCALAR:
+            g_n = 1.0 if t_n == 0 else m.g_kernel(t_n / gamma, creep, xp)
+            g_t = 1.0 if t_t == 0 else m.g_kernel(t_t / gamma, creep, xp)
+        else:  # both ages in one pass
+            t_n, t_t, gamma = np.broadcast_arrays(t_n, t_t, gamma)
+            g_n, g_t = m.g_kernel(np.stack((t_n, t_t)) / gamma, creep, xp)
+        return tactile.pad_contact(
+            m, creep, force, params["effective_radius"], g_n, g_t, params["stiffness_scale"], xp
+        )
+
+    def elastic_pad(self, params: dict, force, xp=NUMPY):
+        """Return ``(a, K_n, K_t, K_m)`` of an elastic fingertip 2-3 at normal force ``force``."""
+        a = contact_radius_from_g(
+            self.others, self.creep, force, params["effective_radius"], 1.0, xp
+        )
+        return (a, *stiffness_from_contact_radius(self.others, self.creep, a, 1.0, 1.0, 1.0))
+
+    def grasp(self, params: dict, index, fraction, t_n, t_t, xp=NUMPY, cos_sin=None):
+        """Return the planar entries and contacts of the grasp at grid angle ``index``.
+
+        Fingertips 2-3 press with ``fraction`` of the grasp force (1 but during a move),
+        fingertip 1 balances them. Contacts are ``(x, z, n_x, n_z, K_n, K_t, K_m, F_n, mu, a)``.
+        """
+        r, mu = params["radius"], params["friction"]
+        cos, sin = self._trig(index, xp) if cos_sin is None else cos_sin
+        force = params["force"] * fraction
+        force_1 = 2.0 * force * cos
+        a_1, k_n1, k_t1, k_m1 = self.pad(params, force_1, t_n, t_t, xp)
+        a_2, k_n2, k_t2, k_m2 = self.elastic_pad(params, force, xp)
+        contacts = (
+            (r, 0.0, -1.0, 0.0, k_n1, k_t1, k_m1, force_1, mu, a_1),
+            (-r * cos, -r * sin, cos, sin, k_n2, k_t2, k_m2, force, mu, a_2),
+            (-r * cos, r * sin, cos, -sin, k_n2, k_t2, k_m2, force, mu, a_2),
+        )
+        return planar_entries((c[:7] for c in contacts), xp), contacts
+
+    def drift(self, params: dict, contacts):
+        """Return the object's drift toward fingertip 1 since the close (m): ``dF/K_n`` growth."""
+        pad_1 = contacts[0]
+        return pad_1[7] / pad_1[4] - params["initial_indentation"]
+
+    def pad_shear(self, params: dict, entries, contacts, xp=NUMPY):
+        """Return fingertip 1's tangential deflection under the weight (m, positive: sagging)."""
+        weight = (0.0, -params["mass"] * GRAVITY, 0.0)
+        d_g = planar_solve(entries, weight, xp=xp)
+        x, z, nx, nz = contacts[0][:4]
+        # the pad's tangent is (-n_z, n_x) = (0, -1): a sagging object deflects it positively
+        return common._deformation(x, z, nx, nz, d_g)[1]
+
+    def _interval(self, params: dict, entries, contacts, xp, planned=(0.0, 0.0), bounded=True):
+        """Return the survival interval of the press magnitude (N) under the clearance."""
+        psi = params["axis"]
+        tol = self.config["placement"]
+        translation = tol["translation"] if bounded else math.inf
+        return common.survival_interval(
+            entries,
+            contacts,
+            (0.0, -params["mass"] * GRAVITY, 0.0),
+            (xp.cos(psi), xp.sin(psi), 0.0),
+            translation,
+            tol["rotation"],
+            xp,
+            total=True,
+            planned_x=planned[0],
+            planned_z=planned[1],
+            tol_z=translation,
+            with_holds=True,
+        )
+
+    def insertion_terms(self, params: dict, index, t_n, t_t, grasp=None) -> TactileInsertion:
+        """Return the terms of an insertion at ages ``t_n``, ``t_t`` (s) at grid angle ``index``.
+
+        Broadcasts over the arguments and the episode's quantities (hidden ones included): one
+        call evaluates a grid of plans over a set of materials.
+        """
+        entries, contacts = grasp or self.grasp(params, index, 1.0, t_n, t_t, NUMPY)
+        low, high, d_g, d_1, holds = self._interval(params, entries, contacts, NUMPY, bounded=False)
+        press, spread = params["press"], self.config["insertion"]["spread"]
+        return {
+            "holds": holds,
+            "f_low": np.maximum(low / press, 1.0 - spread),
+            "f_high": np.minimum(high / press, 1.0),
+            "x_0": self.drift(params, contacts) + d_g[0],
+            "z_0": d_g[1],
+            "b_x": press * d_1[0],
+            "b_z": press * d_1[1],
+        }
+
+    def success_probability(self, terms: TactileInsertion, c_x, c_z):
+        """Return the probability over the realized press that the insertion succeeds."""
+        tol = self.config["placement"]["translation"]
+        spread = self.config["insertion"]["spread"]
+
+        def window(a, b):  # the press fractions f with |a + b f| <= tol
+            with np.errstate(divide="ignore", invalid="ignore"):
+                f_1, f_2 = (-tol - a) / b, (tol - a) / b
+            inside = np.abs(a) <= tol
+            low = np.where(b > 0, f_1, np.where(b < 0, f_2, np.where(inside, -np.inf, np.inf)))
+            high = np.where(b > 0, f_2, np.where(b < 0, f_1, np.where(inside, np.inf, -np.inf)))
+            return low, high
+
+        lx, hx = window(terms["x_0"] - c_x, terms["b_x"])
+        lz, hz = window(terms["z_0"] - c_z, terms["b_z"])
+        low = np.maximum(np.maximum(terms["f_low"], lx), lz)
+        high = np.minimum(np.minimum(terms["f_high"], hx), hz)
+        return terms["holds"] * np.clip(high - low, 0.0, None) / spread
+
+    def best_correction(self, terms: TactileInsertion) -> tuple:
+        """Return the correction ``(c_x, c_z)`` that centres both clearances on the admitted press.
+
+        Each axis's clearance admits a window of press fractions of fixed width, placed by the
+        correction; centring both on the fractions the contact conditions and the rotation admit
+        covers the most of them, exactly (the smaller window, or all of them). Clipped to the
+        action range.
+        """
+        spread = self.config["insertion"]["spread"]
+        f_low, f_high = terms["f_low"], terms["f_high"]
+        f = np.where(f_low <= f_high, 0.5 * (f_low + f_high), 1.0 - 0.5 * spread)
+        low, high = self.correction_bounds
+        return (
+            np.clip(terms["x_0"] + f * terms["b_x"], low, high),
+            np.clip(terms["z_0"] + f * terms["b_z"], low, high),
+        )
+
+    def plan_value(self, params: dict, index, preload, held=0.0, correction=None) -> np.ndarray:
+        """Return the expected return of a plan over the realized press.
+
+        The plan: at grid angle ``index`` (one regrasp at once if it is not the first grasp),
+        lift after ``preload`` (s), hold ``held`` (s), insert with ``correction`` ``(c_x, c_z)``
+        (None: the best). Broadcasts like :meth:`insertion_terms`.
+        """
+        cfg_r = self.config["reward"]
+        t_t = held + params["transport"]
+        terms = self.insertion_terms(params, index, preload + t_t, t_t)
+        c_x, c_z = self.best_correction(terms) if correction is None else correction
+        moved = 1.0 * (np.asarray(index) != params["initial_index"])
+        return (
+            cfg_r["success"] * self.success_probability(terms, c_x, c_z)
+            - cfg_r["time_cost"] * (preload + t_t)
+            - cfg_r["regrasp_cost"] * moved
+        )
+
+    # --- one step -------------------------------------------------------------------------------
+    def decide(self, params: dict, state: dict, unit_action, xp=NUMPY) -> dict:
+        """Return what a decision does: keep, regrasp or lift; then hold or insert."""
+        cfg_r = self.config["reward"]
+        lifted, preload, held = state["lifted"], state["preload"], state["held"]
+        index, move_left, target = state["theta_index"], state["move_left"], state["target_index"]
+        free = 1.0 * (move_left <= 0)
+        command = self.command_of(unit_action[0])
+        wanted = self.theta_index_of(unit_action[1])
+        preloading = 1.0 - lifted
+        # half an interval short of the limit: the sums of intervals carry rounding
+        forced = free * (preload >= (self.max_preload_steps - 0.5) * self.dt)
+        lift = preloading * free * xp.maximum(1.0 * (command == LIFT), forced)
+        regrasp = (
+            preloading
+            * free
+            * (1.0 - lift)
+            * (command == REGRASP)
+            * (wanted != index)
+            * (self.move_steps > 0)
+        )
+        wait = preloading - lift
+        insert = lifted * xp.maximum(
+            1.0 * (command == LIFT), 1.0 * (held >= (self.max_hold_steps - 0.5) * self.dt)
+        )
+        hold = lifted - insert
+        move_next = xp.where(regrasp > 0, 1.0 * self.move_steps, move_left)
+        move_next = xp.maximum(move_next - wait, 0.0)
+        target_next = xp.where(regrasp > 0, wanted, target)
+        arrived = 1.0 * (move_next <= 0)
+        low, high = self.correction_bounds
+        new_state = dict(state)
+        new_state.update(
+            {
+                "step": state["step"] + 1.0,
+                "lifted": lifted + lift,
+                "preload": preload + wait * self.dt,
+                "held": held + hold * self.dt,
+                "theta_index": xp.where(arrived > 0, target_next, index),
+                "move_left": move_next,
+                "target_index": target_next,
+            }
+        )
+        return {
+            "state": new_state,
+            "wait": wait,
+            "regrasp": regrasp,
+            "lift": lift,
+            "hold": hold,
+            "insert": insert,
+            "arrived": arrived,
+            "correction_x": common.from_unit(unit_action[2], (low, high)),
+            "correction_z": common.from_unit(unit_action[3], (low, high)),
+            "time_cost": cfg_r["time_cost"]
+            * ((wait + hold) * self.dt + insert * params["transport"]),
+            "regrasp_cost": cfg_r["regrasp_cost"] * regrasp,
+        }
+
+    def measure(self, params: dict, decision: dict, xp=NUMPY) -> dict:
+        """Return the reading at the decision's end, the grasp's metrics and the insertion."""
+        state = decision["state"]
+        insert, arrived = decision["insert"], decision["arrived"]
+        lifted = state["lifted"]
+        t_t = lifted * state["held"] + insert * params["transport"]
+        t = state["preload"] + t_t  # since the close
+        fraction = 1.0 + (1.0 - arrived) * (self.config["regrasp"]["hold_fraction"] - 1.0)
+        entries, contacts = self.grasp(params, state["theta_index"], fraction, t, t_t, xp)
+        pad_1 = contacts[0]
+        a, k_n, k_t, force_1 = pad_1[9], pad_1[4], pad_1[5], pad_1[7]
+        g1, g2, g3 = planar_metrics(entries, xp=xp)
+        shear = lifted * self.pad_shear(params, entries, contacts, xp)
+        true = [force_1 / k_n, a, shear, force_1]
+        reading = self.sensor.read(true, params, state["step"], xp)
+        drift = self.drift(params, contacts)
+
+        def play(pick):
+            p = pick(params)
+            planned = (pick(decision["correction_x"]) - pick(drift), pick(decision["correction_z"]))
+            low, high, d_g, _, holds = self._interval(p, pick(entries), pick(contacts), xp, planned)
+            press = p["press_fraction"] * p["press"]
+            inside = 1.0 * (press >= low) * (press <= high)
+            # the expectation over the realized press, for the true material (a training
+            # signal and a low-variance score; the reward uses the realized press)
+            terms = self.insertion_terms(
+                p, pick(state["theta_index"]), pick(t), pick(t_t), (pick(entries), pick(contacts))
+            )
+            probability = self.success_probability(
+                terms, pick(decision["correction_x"]), pick(decision["correction_z"])
+            )
+            return {
+                "inserted": holds * inside,
+                "dropped": 1.0 - holds,
+                "sag": -d_g[1],
+                "success_probability": 1.0 * probability,
+            }
+
+        fill = {"inserted": 0.0, "dropped": 0.0, "sag": 0.0, "success_probability": 0.0}
+        outcome = common.where_needed(insert, play, fill, xp)
+        return {
+            "G1": g1,
+            "G2": g2,
+            "G3": g3,
+            "K_n": k_n,
+            "K_t": k_t,
+            "contact_radius": a,
+            "drift": drift,
+            "reading": reading,
+            "time": t,
+            **outcome,
+        }
+
+    def score(self, params: dict, decision: dict, measured: dict, xp=NUMPY) -> StepResult:
+        """Return the decision's reward terms; the new reading joins the history."""
+        state = decision["state"]
+        insert = decision["insert"]
+        reading = measured["reading"]
+        self.sensor.push(state, self.sensor.normalized(reading, measured["time"], xp), xp)
+        inserted = insert * measured["inserted"]
+        success = self.config["reward"]["success"] * inserted
+        reward = success - decision["time_cost"] - decision["regrasp_cost"]
+        t_t = state["lifted"] * state["held"] + insert * params["transport"]
+        info = dict(measured)
+        del info["reading"]
+        info.update(zip(self.sensor.fields[:-1], reading, strict=True))
+        low, high = self.config["theta"]["range"]
+        info.update(
+            {
+                "success": success,
+                "time_cost": decision["time_cost"],
+                "regrasp_cost": decision["regrasp_cost"],
+                "reward": reward,
+                "survived": inserted,
+                "dropped": insert * measured["dropped"],
+                "lifted": state["lifted"],
+                "regrasped": decision["regrasp"],
+                "theta": low + state["theta_index"] * (high - low) / (len(self.thetas) - 1),
+                "t_n": state["preload"] + t_t,
+                "t_t": t_t,
+                "t_m": t_t,
+                "time_used": state["preload"] + t_t,
+                "preload": state["preload"],
+                "held": state["held"],
+                "correction_x": insert * decision["correction_x"],
+                "correction_z": insert * decision["correction_z"],
+            }
+        )
+        terminated = insert
+        if xp is SCALAR:
+            terminated = bool(terminated)
+            for key in ("survived", "dropped", "lifted", "regrasped"):
+                info[key] = bool(info[key])
+        return state, reward, terminated, False, info
+
+    # --- physics for the simulated pads ---------------------------------------------------------
+    def contact_law(self, params: dict):
+        """Return the pads' law ``(forces, t_n, t_t) -> (K_n, K_t, K_m)`` of an episode.
+
+        ``forces[..., 0]`` is fingertip 1's (hidden material), the rest elastic fingertips 2-3.
+        """
+
+        def law(forces, t_n, t_t):
+            forces = np.asarray(forces, dtype=float)
+            _, *k_1 = self.pad(params, forces[..., :1], t_n, t_t, NUMPY)
+            _, *k_2 = self.elastic_pad(params, forces[..., 1:], NUMPY)
+            return tuple(
+                np.concatenate(
+                    [
+                        np.broadcast_to(one, forces[..., :1].shape),
+                        np.broadcast_to(two, forces[..., 1:].shape),
+                    ],
+                    axis=-1,
+                )
+                for one, two in zip(k_1, k_2, strict=True)
+            )
+
+        return law
+
+
+SPEC = TaskSpec(
+    name="tactile_regrasp",
+    title="TactileRegrasp",
+    task=TactileRegraspTask,
+    module="visco_gym",
+    frame="visco_gym.envs.schematic:tactile_regrasp_schematic",
+    reference="visco_gym.policies.tactile_regrasp:clairvoyant",
+    baselines="visco_gym.policies.tactile_regrasp:baselines",
+    references="visco_gym.policies.tactile_regrasp:references",
+    best_heuristic="never-regrasp",
+    episode_keys=("theta", "preload", "correction_x", "correction_z", "survived"),
+    evaluation_episodes=500,
+    description="""
+Three fingertips hold a sphere (paper §III-C); fingertip 1's pad material is hidden (stiffness
+and creep time scale drawn per episode) and read by touch; fingertips 2-3 are elastic. The
+hand closed wherever the object could be reached; as fingertip 1 creeps the object drifts in the
+hand. The robot keeps, regrasps to a grid angle or lifts, then inserts the object into a fixture
+with a known press force, correcting the predicted displacement in the hand. Config:
+``configs/envs/tactile_regrasp.yaml``; docs/envs.md.
+""",
+    observation="""
+``Box(-1, 1, (5 + 5 k + 8,), float32)`` (k = ``sensor.history``, 4: 33 entries): decisions
+taken, lifted, current angle, remaining move, target angle; the last k readings of fingertip
+1, newest first, each ``(indentation, radius, shear, force, time)`` over the sensor's full scale
+(-1 where no reading yet); then F, sphere radius, mass, friction, press force, press axis,
+transport time and the first grasp angle. The pad's material is never observed.
+""",
+    action="""
+``Box(-1, 1, (4,), float32)``: ``(command, angle, correction_x, correction_z)``. Before the lift
+command < -1/3 keeps, in [-1/3, 1/3] regrasps to the grid angle nearest ``angle``, > 1/3 lifts;
+once lifted command > 1/3 inserts with the correction (mapped onto ``action.correction``),
+otherwise holds one interval.
+""",
+    rewards="""
+``success - time_cost - regrasp_cost``: ``w_s`` for an insertion within the clearance, ``c_t``
+per second of preload, hold and transport, ``c_r`` per regrasp; every term in ``info``.
+""",
+    episode_end="""
+Terminates at the insertion. Never truncated: the lift and the insertion are forced after
+``timing.max_preload`` (once a move has ended) and ``timing.max_hold``.
+""",
+    version_history="v0: initial version (visco-gym 0.4).",
+)

@@ -191,6 +191,7 @@ def main() -> int:
     if args.json.exists():  # keep the ids not run this time
         report = json.loads(args.json.read_text())
     report.update({"visco_gym": visco_gym.__version__, "goals": GOALS})
+    commit = _commit()  # before the run writes its figures into the tree
     for env_id in ids:
         result = run(env_id, args.episodes, args.sweep_episodes, args.workers, args.seed)
         name = TASKS[next(n for n, s in TASKS.items() if env_id in s.env_ids)].name
@@ -199,7 +200,7 @@ def main() -> int:
         for label in ("default", "ideal"):
             result[label].pop("episodes_detail")
         result["visco_gym"] = visco_gym.__version__
-        result["commit"] = _commit()
+        result["commit"] = commit
         report[env_id] = result
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(report, indent=1))

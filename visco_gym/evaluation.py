@@ -211,6 +211,14 @@ def summarize_references(env_id: str, results: dict, seed: int) -> dict:
             for name in results
             if name != "clairvoyant"
         },
+        # the paired CI of each margin (the same tasks, the same draws), over the clairvoyant
+        "below_clairvoyant_ci95": {
+            name: mean_ci(returns["clairvoyant"] - returns[name])[1] / abs(clair)
+            if clair != 0
+            else math.nan
+            for name in results
+            if name != "clairvoyant"
+        },
         "episodes_detail": results,
     }
 
@@ -221,14 +229,16 @@ def references_table(summary: dict) -> str:
         f"{summary['env']}: {summary['episodes']} seeded tasks (seeds {summary['seeds'][0]}"
         f"..{summary['seeds'][1]})",
         "",
-        "| policy | mean return | 95 % CI | below clairvoyant |",
+        "| policy | mean return | 95 % CI | below clairvoyant (paired 95 % CI) |",
         "|---|---|---|---|",
     ]
     rows = [(name, summary[name]) for name in REFERENCES] + list(summary["heuristics"].items())
     for name, mean in rows:
         below = summary["below_clairvoyant"].get(name, 0.0)
+        margin = summary.get("below_clairvoyant_ci95", {}).get(name)
+        margin = "" if margin is None else f" (±{100 * margin:.1f} %)"
         half = summary["ci95"][name]
-        lines.append(f"| {name} | {mean:.4f} | ±{half:.4f} | {100 * below:.1f} % |")
+        lines.append(f"| {name} | {mean:.4f} | ±{half:.4f} | {100 * below:.1f} %{margin} |")
     lines += [
         "",
         f"value of touch: {100 * summary['value_of_touch']:.1f} % of the clairvoyant return "

@@ -57,6 +57,10 @@ def play(env, policy: Policy, seeds) -> list[dict]:
         for key in spec.episode_keys:
             if key in info:
                 episode[key] = float(info[key])
+        if "expected_success" in info:  # the realized success replaced by its expectation
+            episode["expected_return"] = (
+                total - float(info["success"]) + float(info["expected_success"])
+            )
         episodes.append(episode)
     return episodes
 
@@ -186,18 +190,39 @@ def compare_references(
 
 
 def summarize_references(env_id: str, results: dict, seed: int) -> dict:
-    """Return the summary of :func:`compare_references` from the played episodes."""
+    """Return the summary of :func:`compare_references` from the played episodes.
+
+    Where every episode carries an ``expected_return`` (the task reports the expectation of
+    its success over the draws that follow the last decision, ``info["expected_success"]``),
+    ``expected`` holds the same figures for it: the same comparison with the outcome's
+    variance removed.
+    """
     returns = {name: np.array([e["return"] for e in eps]) for name, eps in results.items()}
+    first = next(iter(results.values()))
+    summary = {
+        "env": env_id,
+        "episodes": len(first),
+        "seeds": [seed, seed + len(first) - 1],
+        **_figures(returns, [name for name in results if name not in REFERENCES]),
+    }
+    if all("expected_return" in e for eps in results.values() for e in eps):
+        expected = {
+            name: np.array([e["expected_return"] for e in eps]) for name, eps in results.items()
+        }
+        summary["expected"] = _figures(expected, list(summary["heuristics"]))
+    summary["episodes_detail"] = results
+    return summary
+
+
+def _figures(returns: dict, heuristics: list) -> dict:
+    """Means, CIs, the value of touch and every margin below the clairvoyant of some returns."""
     means, halves = {}, {}
     for name, values in returns.items():
         means[name], halves[name] = mean_ci(values)
     clair, blind = means["clairvoyant"], means["blind"]
     touch, touch_half = mean_ci(returns["clairvoyant"] - returns["blind"])
-    heuristics = [name for name in results if name not in REFERENCES]
+    others = [name for name in returns if name != "clairvoyant"]
     return {
-        "env": env_id,
-        "episodes": len(returns["clairvoyant"]),
-        "seeds": [seed, seed + len(returns["clairvoyant"]) - 1],
         **{name: means[name] for name in REFERENCES},
         "heuristics": {name: means[name] for name in heuristics},
         "ci95": halves,
@@ -207,19 +232,15 @@ def summarize_references(env_id: str, results: dict, seed: int) -> dict:
         if clair != blind
         else math.nan,
         "below_clairvoyant": {
-            name: 1.0 - means[name] / clair if clair != 0 else math.nan
-            for name in results
-            if name != "clairvoyant"
+            name: 1.0 - means[name] / clair if clair != 0 else math.nan for name in others
         },
         # the paired CI of each margin (the same tasks, the same draws), over the clairvoyant
         "below_clairvoyant_ci95": {
             name: mean_ci(returns["clairvoyant"] - returns[name])[1] / abs(clair)
             if clair != 0
             else math.nan
-            for name in results
-            if name != "clairvoyant"
+            for name in others
         },
-        "episodes_detail": results,
     }
 
 
@@ -228,21 +249,28 @@ def references_table(summary: dict) -> str:
     lines = [
         f"{summary['env']}: {summary['episodes']} seeded tasks (seeds {summary['seeds'][0]}"
         f"..{summary['seeds'][1]})",
-        "",
-        "| policy | mean return | 95 % CI | below clairvoyant (paired 95 % CI) |",
-        "|---|---|---|---|",
     ]
-    rows = [(name, summary[name]) for name in REFERENCES] + list(summary["heuristics"].items())
-    for name, mean in rows:
-        below = summary["below_clairvoyant"].get(name, 0.0)
-        margin = summary.get("below_clairvoyant_ci95", {}).get(name)
-        margin = "" if margin is None else f" (±{100 * margin:.1f} %)"
-        half = summary["ci95"][name]
-        lines.append(f"| {name} | {mean:.4f} | ±{half:.4f} | {100 * below:.1f} %{margin} |")
-    lines += [
-        "",
-        f"value of touch: {100 * summary['value_of_touch']:.1f} % of the clairvoyant return "
-        f"(±{100 * summary['value_of_touch_ci95']:.1f} %); estimate-then-act recovers "
-        f"{100 * summary['estimate_then_act_recovered']:.1f} % of it",
-    ]
+    blocks = [("mean return", summary)]
+    if "expected" in summary:
+        blocks.append(("expected return (the outcome's draw averaged out)", summary["expected"]))
+    for title, figures in blocks:
+        lines += [
+            "",
+            f"| policy | {title} | 95 % CI | below clairvoyant (paired 95 % CI) |",
+            "|---|---|---|---|",
+        ]
+        rows = [(name, figures[name]) for name in REFERENCES]
+        rows += list(figures["heuristics"].items())
+        for name, mean in rows:
+            below = figures["below_clairvoyant"].get(name, 0.0)
+            margin = figures.get("below_clairvoyant_ci95", {}).get(name)
+            margin = "" if margin is None else f" (±{100 * margin:.1f} %)"
+            half = figures["ci95"][name]
+            lines.append(f"| {name} | {mean:.4f} | ±{half:.4f} | {100 * below:.1f} %{margin} |")
+        lines += [
+            "",
+            f"value of touch: {100 * figures['value_of_touch']:.1f} % of the clairvoyant return "
+            f"(±{100 * figures['value_of_touch_ci95']:.1f} %); estimate-then-act recovers "
+            f"{100 * figures['estimate_then_act_recovered']:.1f} % of it",
+        ]
     return "\n".join(lines) + "\n"

@@ -3,7 +3,7 @@
 The decision figures over 500 seeded tasks are the benchmark's
 (``benchmarks/tactile_references.py``); here fewer tasks with a margin, scored by each
 episode's expected return under the true material (the realized press averaged out), which
-the environment reports as ``info["success_probability"]``.
+the environment reports as ``info["expected_success"]``.
 """
 
 from __future__ import annotations
@@ -164,7 +164,7 @@ def _expected_returns(config: dict, seeds) -> dict:
                 obs, _, terminated, _, step = env.step(policy.act(obs))
                 total -= step["time_cost"] + step["regrasp_cost"]
                 if terminated:
-                    total += step["success_probability"]
+                    total += step["expected_success"]
                     break
             out[name].append(total)
     return {name: float(np.mean(values)) for name, values in out.items()}

@@ -211,7 +211,7 @@ def test_insertion_interval_equals_direct_checks(
     c_x, c_z = float(c_x) + miss_x, float(c_z) + miss_z
     entries, contacts = TASK.grasp(params, index, 1.0, t_n, t_t, NUMPY)
     drift = float(TASK.drift(params, contacts))
-    low, high, *_ = TASK._interval(params, entries, contacts, NUMPY, (c_x - drift, c_z))
+    low, high, *_ = TASK.clearance_interval(params, entries, contacts, (c_x - drift, c_z))
     press = fraction * params["press"]
     inside = float(low) <= press <= float(high)
     theta = float(TASK.thetas[index])
@@ -253,8 +253,8 @@ def test_success_probability_is_the_share_of_presses_that_succeed(seed):
         probability = float(TASK.success_probability(terms, c_x, c_z))
         entries, contacts = TASK.grasp(params, index, 1.0, t_n, t_t, NUMPY)
         drift = float(TASK.drift(params, contacts))
-        low, high, _, _, holds = TASK._interval(
-            params, entries, contacts, NUMPY, (c_x - drift, c_z)
+        low, high, _, _, holds = TASK.clearance_interval(
+            params, entries, contacts, (c_x - drift, c_z)
         )
         spread = TASK.config["insertion"]["spread"]
         presses = (1.0 - spread * (np.arange(4000) + 0.5) / 4000) * params["press"]

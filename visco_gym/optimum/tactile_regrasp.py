@@ -37,7 +37,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares, minimize
 
-from ..model.backend import NUMPY
 from ..tasks import tactile
 from ..tasks.regrasp import KEEP, LIFT, REGRASP
 from ..tasks.tactile_regrasp import OBSERVED, TactileRegraspTask
@@ -69,17 +68,12 @@ def observed_part(params: dict) -> dict:
 def with_material(task: TactileRegraspTask, params: dict, stiffness_scale, time_scale) -> dict:
     """Return ``params`` with the hidden material set (floats, or arrays of candidates).
 
-    The derived terms that depend on it (the drift's zero) are recomputed.
+    The derived terms (the drift's zero among them) are recomputed: :meth:`~visco_gym.tasks.
+    tactile_regrasp.TactileRegraspTask.derive`.
     """
     out = dict(params)
     out["stiffness_scale"], out["time_scale"] = stiffness_scale, time_scale
-    out["effective_radius"] = 1.0 / (1.0 / task.config["fingertip_radius"] + 1.0 / out["radius"])
-    cos = task._trig(out["initial_index"], NUMPY)[0]
-    force_0 = 2.0 * out["force"] * cos
-    zero = 0.0 * np.asarray(stiffness_scale, dtype=float)
-    k_n0 = task.pad(out, force_0, zero, zero)[1]
-    out["initial_indentation"] = force_0 / k_n0
-    return out
+    return task.derive(out)
 
 
 def _plan_axes(task: TactileRegraspTask, first_step: int = 0, index_now=None, held_from=None):

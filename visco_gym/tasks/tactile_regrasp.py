@@ -228,6 +228,11 @@ class TactileRegraspParams(TypedDict):
     noise_key: float  # the sensor noise stream
     effective_radius: float  # m, of every contact
     initial_indentation: float  # m, fingertip 1's indentation at the close (the drift's zero)
+    initial_radius: float  # m, fingertip 1's contact radius at the close
+    elastic_contact_radius: float  # m, fingertips 2-3 at the full force
+    elastic_k_n: float  # N/m
+    elastic_k_t: float  # N/m
+    elastic_k_m: float  # N m/rad
 
 
 class TactileInsertion(TypedDict):
@@ -336,13 +341,41 @@ class TactileRegraspTask(Task):
         params["press_fraction"] = 1.0 - self.config["insertion"]["spread"] * u[n_obs + n_hid + 1]
         params["noise_key"] = 1.0 * stream_key(u[n_obs + n_hid + 2])
         xp = SCALAR if isinstance(u[0], float) else NUMPY
+        return self.derive(params, xp)
+
+    def derive(self, params: dict, xp=NUMPY) -> TactileRegraspParams:
+        """Add an episode's constant contact terms to its drawn quantities (in place).
+
+        The effective radius, the elastic fingertips' contact at the full force, fingertip 1's
+        contact at the close (the drift's zero). Depends on the hidden material: the
+        references call it for candidate materials (arrays broadcast).
+        """
         params["effective_radius"] = 1.0 / (
             1.0 / self.config["fingertip_radius"] + 1.0 / params["radius"]
         )
+        a_2, k_n2, k_t2, k_m2 = self.elastic_pad(params, params["force"], xp)
+        params.update(
+            {
+                "elastic_contact_radius": a_2,
+                "elastic_k_n": k_n2,
+                "elastic_k_t": k_t2,
+                "elastic_k_m": k_m2,
+            }
+        )
         cos, _ = self._trig(params["initial_index"], xp)
         force_0 = 2.0 * params["force"] * cos
-        _, k_n0, _, _ = self.pad(params, force_0, 0.0 * force_0, 0.0 * force_0, xp)
+        a_0, k_n0, _, _ = tactile.pad_contact(  # at the close: no creep yet, g = 1
+            self.material,
+            self.creep,
+            force_0,
+            params["effective_radius"],
+            1.0,
+            1.0,
+            params["stiffness_scale"],
+            xp,
+        )
         params["initial_indentation"] = force_0 / k_n0
+        params["initial_radius"] = a_0
         return params
 
     def initial_state(self, params: dict, xp=NUMPY) -> dict:
@@ -360,8 +393,7 @@ class TactileRegraspTask(Task):
             **self.sensor.empty(zero),
         }
         force_1 = 2.0 * params["force"] * self._trig(index, xp)[0]
-        a, k_n, _, _ = self.pad(params, force_1, zero, zero, xp)
-        true = [force_1 / k_n, a, zero, force_1]
+        true = [params["initial_indentation"], params["initial_radius"], zero, force_1]
         reading = self.sensor.read(true, params, zero, xp)
         self.sensor.push(state, self.sensor.normalized(reading, zero, xp), xp)
         return state
@@ -471,7 +503,15 @@ class TactileRegraspTask(Task):
         force = params["force"] * fraction
         force_1 = 2.0 * force * cos
         a_1, k_n1, k_t1, k_m1 = self.pad(params, force_1, t_n, t_t, xp)
-        a_2, k_n2, k_t2, k_m2 = self.elastic_pad(params, force, xp)
+        a_2, k_n2, k_t2, k_m2 = (
+            params["elastic_contact_radius"],
+            params["elastic_k_n"],
+            params["elastic_k_t"],
+            params["elastic_k_m"],
+        )
+        if not (isinstance(fraction, float) and fraction == 1.0):  # a ~ F^(1/3), K_m ~ a^3
+            scale = xp.cbrt(fraction)
+            a_2, k_n2, k_t2, k_m2 = a_2 * scale, k_n2 * scale, k_t2 * scale, k_m2 * fraction
         contacts = (
             (r, 0.0, -1.0, 0.0, k_n1, k_t1, k_m1, force_1, mu, a_1),
             (-r * cos, -r * sin, cos, sin, k_n2, k_t2, k_m2, force, mu, a_2),
@@ -492,23 +532,29 @@ class TactileRegraspTask(Task):
         # the pad's tangent is (-n_z, n_x) = (0, -1): a sagging object deflects it positively
         return common._deformation(x, z, nx, nz, d_g)[1]
 
-    def _interval(self, params: dict, entries, contacts, xp, planned=(0.0, 0.0), bounded=True):
-        """Return the survival interval of the press magnitude (N) under the clearance."""
+    def clearance_interval(self, params: dict, entries, contacts, planned=(0.0, 0.0), xp=NUMPY):
+        """Return the press magnitudes (N) whose insertion succeeds, and more.
+
+        :func:`~visco_gym.tasks.common.survival_interval` of the whole displacement in the
+        hand with the fixture's clearance, relative to ``planned`` ``(x, z)`` (m: the
+        correction minus the drift): ``(low, high, d_g, d_1, holds)``. The direct form of the
+        test; the environment scores the same test through :meth:`insertion_terms`.
+        """
+        return self._interval(params, entries, contacts, xp, planned, self.config["placement"])
+
+    def _interval(self, params, entries, contacts, xp, planned, clearance):
         psi = params["axis"]
-        tol = self.config["placement"]
-        translation = tol["translation"] if bounded else math.inf
         return common.survival_interval(
             entries,
             contacts,
             (0.0, -params["mass"] * GRAVITY, 0.0),
             (xp.cos(psi), xp.sin(psi), 0.0),
-            translation,
-            tol["rotation"],
+            clearance["translation"],
+            clearance["rotation"],
             xp,
             total=True,
             planned_x=planned[0],
             planned_z=planned[1],
-            tol_z=translation,
             with_holds=True,
         )
 
@@ -519,7 +565,11 @@ class TactileRegraspTask(Task):
         call evaluates a grid of plans over a set of materials.
         """
         entries, contacts = grasp or self.grasp(params, index, 1.0, t_n, t_t, NUMPY)
-        low, high, d_g, d_1, holds = self._interval(params, entries, contacts, NUMPY, bounded=False)
+        # the contact conditions and the rotation; the translations are windows in the press
+        unbounded = {"translation": math.inf, "rotation": self.config["placement"]["rotation"]}
+        low, high, d_g, d_1, holds = self._interval(
+            params, entries, contacts, NUMPY, (0.0, 0.0), unbounded
+        )
         press, spread = params["press"], self.config["insertion"]["spread"]
         return {
             "holds": holds,
@@ -531,10 +581,14 @@ class TactileRegraspTask(Task):
             "b_z": press * d_1[1],
         }
 
-    def success_probability(self, terms: TactileInsertion, c_x, c_z):
-        """Return the probability over the realized press that the insertion succeeds."""
+    def admitted_fractions(self, terms: TactileInsertion, c_x, c_z) -> tuple:
+        """Return the realized press fractions ``[low, high]`` whose insertion succeeds.
+
+        Those the contact conditions and the rotation admit, within which each axis's
+        displacement minus the correction stays inside the clearance: ``|a + b f| <= tol``.
+        Empty when ``low > high``; the grasp must also hold (``terms["holds"]``).
+        """
         tol = self.config["placement"]["translation"]
-        spread = self.config["insertion"]["spread"]
 
         def window(a, b):  # the press fractions f with |a + b f| <= tol
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -548,6 +602,12 @@ class TactileRegraspTask(Task):
         lz, hz = window(terms["z_0"] - c_z, terms["b_z"])
         low = np.maximum(np.maximum(terms["f_low"], lx), lz)
         high = np.minimum(np.minimum(terms["f_high"], hx), hz)
+        return low, high
+
+    def success_probability(self, terms: TactileInsertion, c_x, c_z):
+        """Return the probability over the realized press that the insertion succeeds."""
+        low, high = self.admitted_fractions(terms, c_x, c_z)
+        spread = self.config["insertion"]["spread"]
         return terms["holds"] * np.clip(high - low, 0.0, None) / spread
 
     def best_correction(self, terms: TactileInsertion) -> tuple:
@@ -662,26 +722,26 @@ class TactileRegraspTask(Task):
 
         def play(pick):
             p = pick(params)
-            planned = (pick(decision["correction_x"]) - pick(drift), pick(decision["correction_z"]))
-            low, high, d_g, _, holds = self._interval(p, pick(entries), pick(contacts), xp, planned)
-            press = p["press_fraction"] * p["press"]
-            inside = 1.0 * (press >= low) * (press <= high)
-            # the expectation over the realized press, for the true material (a training
-            # signal and a low-variance score; the reward uses the realized press)
             terms = self.insertion_terms(
                 p, pick(state["theta_index"]), pick(t), pick(t_t), (pick(entries), pick(contacts))
             )
-            probability = self.success_probability(
-                terms, pick(decision["correction_x"]), pick(decision["correction_z"])
-            )
+            c_x, c_z = pick(decision["correction_x"]), pick(decision["correction_z"])
+            low, high = self.admitted_fractions(terms, c_x, c_z)
+            f = p["press_fraction"]
+            spread = self.config["insertion"]["spread"]
             return {
-                "inserted": holds * inside,
-                "dropped": 1.0 - holds,
-                "sag": -d_g[1],
-                "success_probability": 1.0 * probability,
+                "inserted": terms["holds"] * (f >= low) * (f <= high),
+                "dropped": 1.0 - terms["holds"],
+                "sag": -terms["z_0"],
+                # the expectation over the realized press for the true material (a training
+                # signal and a low-variance score; the reward uses the realized press)
+                "expected_success": self.config["reward"]["success"]
+                * terms["holds"]
+                * np.clip(high - low, 0.0, None)
+                / spread,
             }
 
-        fill = {"inserted": 0.0, "dropped": 0.0, "sag": 0.0, "success_probability": 0.0}
+        fill = {"inserted": 0.0, "dropped": 0.0, "sag": 0.0, "expected_success": 0.0}
         outcome = common.where_needed(insert, play, fill, xp)
         return {
             "G1": g1,

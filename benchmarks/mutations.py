@@ -173,6 +173,37 @@ MUTATIONS = (
             "test_the_fit_recovers_the_time_scale_within_1_percent_from_the_first_readings",
         ),
     ),
+    Mutation(
+        "the in-hand drift of fingertip 1's creep left out",
+        "visco_gym/tasks/tactile_regrasp.py",
+        'return pad_1[7] / pad_1[4] - params["initial_indentation"]',
+        "return 0.0 * pad_1[4]",
+        ("tests/tasks/test_tactile_regrasp.py",),
+    ),
+    Mutation(
+        "the elastic fingertips' torsional stiffness scaled like the others during a move",
+        "visco_gym/tasks/tactile_regrasp.py",
+        "k_n2 * scale, k_t2 * scale, k_m2 * fraction",
+        "k_n2 * scale, k_t2 * scale, k_m2 * scale",
+        ("tests/tasks/test_tactile_regrasp.py",),
+    ),
+    Mutation(
+        "the lift may wait past the preload limit",
+        "visco_gym/optimum/tactile_regrasp.py",
+        "latest = np.maximum(task.max_preload_steps, earliest)",
+        "latest = np.maximum(task.max_preload_steps + 2, earliest)",
+        ("tests/optimum/test_tactile_regrasp_references.py",),
+    ),
+    Mutation(
+        "the Tactile Regrasp fit never estimates the time scale",
+        "visco_gym/optimum/tactile_regrasp.py",
+        "identified = time_identified(readings)",
+        "identified = False",
+        (
+            "tests/optimum/test_tactile_regrasp_references.py::"
+            "test_the_fit_recovers_the_time_scale_within_1_percent_from_the_first_readings",
+        ),
+    ),
 )
 
 

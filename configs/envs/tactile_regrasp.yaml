@@ -31,7 +31,7 @@ theta:
   # number of reachable angles, evenly spaced over the range; admissible 2 .. 1000
   grid: 15
 regrasp:
-  # time a regrasp takes (a whole number of intervals) [s]; admissible 0 .. 100
+  # time a regrasp takes (a whole number of decisions) [s]; admissible 0 .. 100
   duration: 0.5
   # force fraction of fingertips 2-3 while they move (> 0); admissible > 0 .. 1
   hold_fraction: 0.3

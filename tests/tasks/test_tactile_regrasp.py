@@ -349,3 +349,15 @@ def test_bad_action_is_an_error_naming_it():
         env.step(np.array([np.nan, 0, 0, 0], dtype=np.float32))
     *_, info = env.step(np.array([-3.0, 0, 0, 0], dtype=np.float32))
     assert info["action_clipped"]
+
+
+def test_contact_law_is_the_grasps_stiffness():
+    """The simulated pads' law gives the analytic grasp's stiffnesses at its forces and ages:
+    fingertip 1 creeping with the hidden material, fingertips 2-3 elastic."""
+    params = _params(21)
+    law = TASK.contact_law(params)
+    theta = float(TASK.thetas[3])
+    _, _, _, (k_n, k_t, k_m), forces, _ = _grasp_by_hand(params, theta, 1.0, 2.5, 1.0)
+    got = law(forces[None, :], 2.5, 1.0)
+    for mine, expected in zip(got, (k_n, k_t, k_m), strict=True):
+        assert mine[0] == pytest.approx(expected, rel=1e-9)

@@ -121,18 +121,22 @@ def tactile_preload_schematic(task, params: dict, state: dict, info: dict | None
     for sign in (1.0, -1.0):
         x = info["offset"]
         canvas.box(sign * w, x - 0.008, sign * (w + 0.006), x + 0.008, colour)
+    shear = task.sensor.physical(task.sensor.entry(state, "shear_1"), "shear_1")
+    canvas.bars([*_creep_ratios(task, state), shear / task.config["placement"]["translation"]])
+    return canvas.image
+
+
+def _creep_ratios(task, state: dict) -> list:
+    """Pad 1's contact radius and indentation over their oldest reading held: the creep."""
     sensor = task.sensor
     held = [j for j in range(task.history) if sensor.entry(state, "time", j) > -1.0]
-    first = held[-1] if held else 0  # the oldest reading held
+    first = held[-1] if held else 0
     ratios = []
     for key in ("radius_1", "indentation_1"):
         old = sensor.physical(sensor.entry(state, key, first), key)
         new = sensor.physical(sensor.entry(state, key), key)
         ratios.append(new / old if old > 0 else 0.0)
-    shear = sensor.physical(sensor.entry(state, "shear_1"), "shear_1")
-    ratios.append(shear / task.config["placement"]["translation"])
-    canvas.bars(ratios)
-    return canvas.image
+    return ratios
 
 
 def tactile_regrasp_schematic(task, params: dict, state: dict, info: dict | None) -> np.ndarray:
@@ -152,15 +156,7 @@ def tactile_regrasp_schematic(task, params: dict, state: dict, info: dict | None
     theta = float(task.thetas[index])
     for phi in (np.pi / 2, 1.5 * np.pi - theta, 1.5 * np.pi + theta):
         canvas.disc((radius + 0.004) * np.sin(phi), (radius + 0.004) * np.cos(phi), 0.006, colour)
-    sensor = task.sensor
-    held = [j for j in range(task.history) if sensor.entry(state, "time", j) > -1.0]
-    first = held[-1] if held else 0  # the oldest reading held
-    ratios = []
-    for key in ("radius_1", "indentation_1"):
-        old = sensor.physical(sensor.entry(state, key, first), key)
-        new = sensor.physical(sensor.entry(state, key), key)
-        ratios.append(new / old if old > 0 else 0.0)
     drift = float(info["drift"]) if info is not None else 0.0
-    ratios.append(abs(drift) / task.config["placement"]["translation"])
-    canvas.bars(ratios)
+    clearance = task.config["placement"]["translation"]
+    canvas.bars([*_creep_ratios(task, state), abs(drift) / clearance])
     return canvas.image

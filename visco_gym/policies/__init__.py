@@ -31,6 +31,19 @@ class Policy:
         raise NotImplementedError
 
 
+class PlannedPolicy(Policy):
+    """A policy that makes a plan of the episode at its start (:meth:`plan`) and plays it."""
+
+    def plan(self, env, info):
+        """Return the episode's plan (``env`` unwrapped, ``info`` of the reset)."""
+        raise NotImplementedError
+
+    def reset(self, env, obs, info) -> None:
+        """Take the episode and make its plan."""
+        super().reset(env, obs, info)
+        self._plan = self.plan(env, info)
+
+
 class RandomPolicy(Policy):
     """Uniform random actions, seeded."""
 
@@ -74,4 +87,4 @@ def baselines(env, seed: int = 0) -> list[Policy]:
     return [RandomPolicy(seed), *heuristics, OptimalPolicy()]
 
 
-__all__ = ["OptimalPolicy", "Policy", "RandomPolicy", "baselines"]
+__all__ = ["OptimalPolicy", "PlannedPolicy", "Policy", "RandomPolicy", "baselines"]

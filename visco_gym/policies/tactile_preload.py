@@ -26,23 +26,14 @@ import numpy as np
 
 from ..optimum import tactile_preload as optimum
 from ..tasks.tactile_preload import TactilePreloadTask
-from . import Policy
+from . import PlannedPolicy, Policy
 
 NOMINAL_TRANSPORT = 1.0  # s: a 0.2-0.6 m move at 0.2-0.6 m/s
 SETTLED_GROWTH = 0.005  # relative growth of the contact radius per interval
 
 
-class PlanPolicy(Policy):
+class PlanPolicy(PlannedPolicy):
     """Play a plan open loop: close, wait its preload steps, lift, carry in its time."""
-
-    def plan(self, env, info) -> optimum.TactilePreloadPlan:
-        """Return the episode's plan."""
-        raise NotImplementedError
-
-    def reset(self, env, obs, info) -> None:
-        """Make the episode's plan."""
-        super().reset(env, obs, info)
-        self._plan = self.plan(env, info)
 
     def act(self, obs) -> np.ndarray:
         """Return the plan's action at this step."""

@@ -27,20 +27,11 @@ import numpy as np
 from ..optimum import tactile_regrasp as optimum
 from ..tasks.regrasp import KEEP, LIFT, REGRASP
 from ..tasks.tactile_regrasp import TactileRegraspTask
-from . import Policy
+from . import PlannedPolicy, Policy
 
 
-class PlanPolicy(Policy):
+class PlanPolicy(PlannedPolicy):
     """Play a plan open loop: regrasp at once (if it moves), lift, hold, insert."""
-
-    def plan(self, env, info) -> optimum.TactileRegraspPlan:
-        """Return the episode's plan."""
-        raise NotImplementedError
-
-    def reset(self, env, obs, info) -> None:
-        """Make the episode's plan."""
-        super().reset(env, obs, info)
-        self._plan = self.plan(env, info)
 
     def act(self, obs) -> np.ndarray:
         """Return the plan's action at this step."""

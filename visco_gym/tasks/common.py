@@ -70,6 +70,19 @@ def two_finger_contacts(half_width, offset, k_n, k_t, k_m, force, mu, a) -> tupl
     )
 
 
+def fingertip_columns(first, rest, forces) -> tuple:
+    """Join fingertip 1's stiffnesses and the others' along the last axis (the fingertip).
+
+    ``first``, ``rest``: ``(K_n, K_t, K_m)`` of fingertip 1 and of fingertips 2.., each
+    broadcastable to ``forces[..., :1]`` and ``forces[..., 1:]``.
+    """
+    one, others = forces[..., :1].shape, forces[..., 1:].shape
+    return tuple(
+        np.concatenate([np.broadcast_to(a, one), np.broadcast_to(b, others)], axis=-1)
+        for a, b in zip(first, rest, strict=True)
+    )
+
+
 def material_param(doc: str) -> Param:
     """Return the schema entry of a fingertip material."""
     return Param("material", {"preset": "VHB 4910"}, doc)

@@ -397,11 +397,7 @@ class RegraspTask(Task):
         k_1 = stiffness_from_contact_radius(m, creep, a_1, g_n, g_t, g_t)
         a_2 = contact_radius_from_g(self.others, creep, forces[..., 1:], radius, 1.0, xp)
         k_2 = stiffness_from_contact_radius(self.others, creep, a_2, 1.0, 1.0, 1.0)
-        first, rest = forces[..., :1].shape, forces[..., 1:].shape
-        return tuple(
-            np.concatenate([np.broadcast_to(one, first), np.broadcast_to(others, rest)], axis=-1)
-            for one, others in zip(k_1, k_2, strict=True)
-        )
+        return common.fingertip_columns(k_1, k_2, forces)
 
     def survival(self, params: dict, entries, contacts, xp=NUMPY, direction=None) -> dict:
         """Survival interval of the perturbation magnitude, and the sag under the weight."""

@@ -225,6 +225,19 @@ class Sensor:
         new[:, width:] = old[:, :keep]
         state["history"] = new
 
+    def record(self, state: dict, measured: dict, xp=NUMPY) -> dict:
+        """Push a measurement's reading into ``state``'s history; return its ``info`` part.
+
+        ``measured`` holds the reading (``"reading"``, :attr:`fields` but the time) and its
+        time (``"time"``); the returned dict is ``measured`` with the reading spread into its
+        fields, as the tasks report it.
+        """
+        reading = measured["reading"]
+        self.push(state, self.normalized(reading, measured["time"], xp), xp)
+        info = {key: value for key, value in measured.items() if key != "reading"}
+        info.update(zip(self.fields[:-1], reading, strict=True))
+        return info
+
     def observe(self, state: dict, xp=NUMPY) -> list:
         """Return the history's observation entries (newest first): floats, or one block."""
         return state["history"] if xp is SCALAR else [state["history"]]

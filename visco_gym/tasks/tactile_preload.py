@@ -529,16 +529,12 @@ class TactilePreloadTask(Task):
         """Return the decision's reward terms; the new reading joins the history."""
         carry = decision["carry"]
         state = decision["state"]
-        reading = measured["reading"]
-        self.sensor.push(state, self.sensor.normalized(reading, measured["time"], xp), xp)
+        info = self.sensor.record(state, measured, xp)
         placed = carry * measured["placed"]
         success = self.config["reward"]["success"] * placed
         reward = success - decision["time_cost"] - decision["crush_cost"]
         t_p, t_h = decision["preload"], decision["held"]
         t_tr = carry * decision["transport_time"]
-        info = dict(measured)
-        del info["reading"]
-        info.update(zip(tactile.READING_FIELDS[:-1], reading, strict=True))
         info.update(
             {
                 "success": success,

@@ -58,7 +58,7 @@ from ..model import Material
 from ..model.backend import NUMPY, SCALAR
 from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
 from ..model.grasp import planar_entries, planar_metrics, planar_solve
-from . import common, tactile
+from . import common, regrasp, tactile
 from .base import StepResult, Task, TaskSpec
 from .config import Param
 from .regrasp import KEEP, LIFT, REGRASP
@@ -66,25 +66,12 @@ from .rng import stream_key
 
 SCHEMA = {
     "material": common.material_param("nominal material of fingertip 1's pad (preset or moduli)"),
-    "others_modulus": Param(
-        "float",
-        359344.0,
-        "Young's modulus of the elastic fingertips 2-3 (default E(0) of VHB 4910)",
-        "Pa",
-        1.0,
-        1e12,
-    ),
+    "others_modulus": regrasp.SCHEMA["others_modulus"],
     "creep": common.CREEP,
     "fingertip_radius": common.FINGERTIP_RADIUS,
     "hidden": tactile.hidden_material_schema(),
     "force": Param("range", [3.0, 10.0], "grasp force F of fingertips 2-3", "N", 1e-3, 1e4),
-    "object": {
-        "radius": Param(
-            "range", [0.03, 0.05], "sphere radius (also the contacts' R_b)", "m", 1e-3, 1.0
-        ),
-        "mass": Param("range", [0.05, 0.3], "sphere mass", "kg", 1e-3, 100.0),
-        "friction": common.FRICTION,
-    },
+    "object": regrasp.SCHEMA["object"],
     "theta": {
         "initial": Param(
             "range",
@@ -95,25 +82,10 @@ SCHEMA = {
             0.01,
             3.1,
         ),
-        "range": Param("range", [0.6, 1.3], "theta reachable by a regrasp", "rad", 0.01, 3.1),
-        "grid": Param(
-            "int", 15, "number of reachable angles, evenly spaced over the range", "", 2, 1000
-        ),
+        "range": regrasp.SCHEMA["theta"]["range"],
+        "grid": regrasp.SCHEMA["theta"]["grid"],
     },
-    "regrasp": {
-        "duration": Param(
-            "float", 0.5, "time a regrasp takes (a whole number of intervals)", "s", 0.0, 100.0
-        ),
-        "hold_fraction": Param(
-            "float",
-            0.3,
-            "force fraction of fingertips 2-3 while they move (> 0)",
-            "",
-            0.0,
-            1.0,
-            open_low=True,
-        ),
-    },
+    "regrasp": regrasp.SCHEMA["regrasp"],
     "insertion": {
         "press": Param(
             "range",
@@ -760,15 +732,11 @@ class TactileRegraspTask(Task):
         """Return the decision's reward terms; the new reading joins the history."""
         state = decision["state"]
         insert = decision["insert"]
-        reading = measured["reading"]
-        self.sensor.push(state, self.sensor.normalized(reading, measured["time"], xp), xp)
+        info = self.sensor.record(state, measured, xp)
         inserted = insert * measured["inserted"]
         success = self.config["reward"]["success"] * inserted
         reward = success - decision["time_cost"] - decision["regrasp_cost"]
         t_t = state["lifted"] * state["held"] + insert * params["transport"]
-        info = dict(measured)
-        del info["reading"]
-        info.update(zip(self.sensor.fields[:-1], reading, strict=True))
         low, high = self.config["theta"]["range"]
         info.update(
             {
@@ -809,16 +777,7 @@ class TactileRegraspTask(Task):
             forces = np.asarray(forces, dtype=float)
             _, *k_1 = self.pad(params, forces[..., :1], t_n, t_t, NUMPY)
             _, *k_2 = self.elastic_pad(params, forces[..., 1:], NUMPY)
-            return tuple(
-                np.concatenate(
-                    [
-                        np.broadcast_to(one, forces[..., :1].shape),
-                        np.broadcast_to(two, forces[..., 1:].shape),
-                    ],
-                    axis=-1,
-                )
-                for one, two in zip(k_1, k_2, strict=True)
-            )
+            return common.fingertip_columns(k_1, k_2, forces)
 
         return law
 

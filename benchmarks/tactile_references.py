@@ -100,13 +100,15 @@ def run(env_id: str, episodes: int, sweep: int, workers: int, seed: int) -> dict
         print(f"{label} sensor\n" + references_table(summary))
     out["wall_time_s"] = elapsed
     base = out["default"]["episodes_detail"]
-    clair = np.array([e["return"] for e in base["clairvoyant"][:sweep]])
-    blind = np.array([e["return"] for e in base["blind"][:sweep]])
+    # the expected return where the task reports it: the outcome's draw averaged out
+    key = "expected_return" if "expected" in out["default"] else "return"
+    clair = np.array([e[key] for e in base["clairvoyant"][:sweep]])
+    blind = np.array([e[key] for e in base["blind"][:sweep]])
     rows = []
     for factor, (label, _, _) in zip(FACTORS, sweep_runs, strict=True):
         if not sweep:  # --sweep-episodes 0: no sweep
             break
-        returns = np.array([e["return"] for e in gather(label)["estimate_then_act"]])
+        returns = np.array([e[key] for e in gather(label)["estimate_then_act"]])
         recovered, half = mean_ci((returns - blind) / (clair.mean() - blind.mean()))
         rows.append(
             {
@@ -122,6 +124,7 @@ def run(env_id: str, episodes: int, sweep: int, workers: int, seed: int) -> dict
         )
     out["sweep"] = {
         "episodes": sweep,
+        "score": key,
         "clairvoyant": float(clair.mean()),
         "blind": float(blind.mean()),
         "rows": rows,
@@ -153,7 +156,9 @@ def plot(env_id: str, result: dict, path: Path) -> None:
     ax.set_xticks(x, ["0"] + [f"x{f:g}" for f in factors[1:]])
     ax.set_xlabel("sensor noise and quantum (x the default)")
     ax.set_ylabel("value of touch recovered [%]")
-    ax.set_title(f"{env_id.split('/')[-1]}: {result['sweep']['episodes']} seeded tasks", fontsize=9)
+    score = "expected returns" if result["sweep"]["score"] == "expected_return" else "returns"
+    title = f"{env_id.split('/')[-1]}: {result['sweep']['episodes']} seeded tasks, {score}"
+    ax.set_title(title, fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=130)

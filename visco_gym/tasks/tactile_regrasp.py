@@ -530,23 +530,26 @@ class TactileRegraspTask(Task):
             with_holds=True,
         )
 
-    def insertion_terms(self, params: dict, index, t_n, t_t, grasp=None) -> TactileInsertion:
+    def insertion_terms(
+        self, params: dict, index, t_n, t_t, grasp=None, xp=NUMPY
+    ) -> TactileInsertion:
         """Return the terms of an insertion at ages ``t_n``, ``t_t`` (s) at grid angle ``index``.
 
         Broadcasts over the arguments and the episode's quantities (hidden ones included): one
-        call evaluates a grid of plans over a set of materials.
+        call evaluates a grid of plans over a set of materials. ``xp=SCALAR`` for one episode's
+        floats (with its ``grasp``).
         """
-        entries, contacts = grasp or self.grasp(params, index, 1.0, t_n, t_t, NUMPY)
+        entries, contacts = grasp or self.grasp(params, index, 1.0, t_n, t_t, xp)
         # the contact conditions and the rotation; the translations are windows in the press
         unbounded = {"translation": math.inf, "rotation": self.config["placement"]["rotation"]}
         low, high, d_g, d_1, holds = self._interval(
-            params, entries, contacts, NUMPY, (0.0, 0.0), unbounded
+            params, entries, contacts, xp, (0.0, 0.0), unbounded
         )
         press, spread = params["press"], self.config["insertion"]["spread"]
         return {
             "holds": holds,
-            "f_low": np.maximum(low / press, 1.0 - spread),
-            "f_high": np.minimum(high / press, 1.0),
+            "f_low": xp.maximum(low / press, 1.0 - spread),
+            "f_high": xp.minimum(high / press, 1.0),
             "x_0": self.drift(params, contacts) + d_g[0],
             "z_0": d_g[1],
             "b_x": press * d_1[0],
@@ -561,6 +564,16 @@ class TactileRegraspTask(Task):
         Empty when ``low > high``; the grasp must also hold (``terms["holds"]``).
         """
         tol = self.config["placement"]["translation"]
+        if isinstance(terms["b_x"], float):  # one episode: plain floats
+            low, high = terms["f_low"], terms["f_high"]
+            for a, b in ((terms["x_0"] - c_x, terms["b_x"]), (terms["z_0"] - c_z, terms["b_z"])):
+                if b == 0:
+                    if abs(a) > tol:
+                        return math.inf, -math.inf
+                    continue
+                f_1, f_2 = (-tol - a) / b, (tol - a) / b
+                low, high = max(low, min(f_1, f_2)), min(high, max(f_1, f_2))
+            return low, high
 
         def window(a, b):  # the press fractions f with |a + b f| <= tol
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -694,9 +707,8 @@ class TactileRegraspTask(Task):
 
         def play(pick):
             p = pick(params)
-            terms = self.insertion_terms(
-                p, pick(state["theta_index"]), pick(t), pick(t_t), (pick(entries), pick(contacts))
-            )
+            grasp = (pick(entries), pick(contacts))
+            terms = self.insertion_terms(p, None, None, None, grasp, xp)
             c_x, c_z = pick(decision["correction_x"]), pick(decision["correction_z"])
             low, high = self.admitted_fractions(terms, c_x, c_z)
             f = p["press_fraction"]
@@ -709,7 +721,7 @@ class TactileRegraspTask(Task):
                 # signal and a low-variance score; the reward uses the realized press)
                 "expected_success": self.config["reward"]["success"]
                 * terms["holds"]
-                * np.clip(high - low, 0.0, None)
+                * xp.maximum(high - low, 0.0)
                 / spread,
             }
 

@@ -77,6 +77,32 @@ def test_clairvoyant_plan_is_the_best_of_every_action_sequence(seed):
         assert plan.value == pytest.approx(brute, abs=1e-9)
 
 
+@pytest.mark.parametrize("time_cost", [0.05, 0.0])
+def test_clairvoyant_plan_replayed_in_the_environment_returns_its_value(time_cost):
+    """The clairvoyant policy played through the environment earns, in expectation over the
+    press, exactly its plan's value, and lifts within the forced limit: no plan the timeline
+    does not allow. Free waiting (``time_cost`` 0) and a short limit make late lifts tempting."""
+    overrides = {"reward.time_cost": time_cost, "timing.max_preload": 0.75}
+    env = gym.make(ENV_ID, **overrides).unwrapped
+    task = env.task
+    for seed in range(8):
+        obs, info = env.reset(seed=seed)
+        policy = policies.Clairvoyant()
+        policy.reset(env, obs, info)
+        plan = policy._plan
+        moved = plan.index != int(info["task"]["initial_index"])
+        assert plan.lift_step <= max(task.max_preload_steps, task.move_steps * moved)
+        total = 0.0
+        while True:
+            obs, _, terminated, _, step = env.step(policy.act(obs))
+            total -= step["time_cost"] + step["regrasp_cost"]
+            if terminated:
+                total += step["expected_success"]
+                break
+        assert total == pytest.approx(plan.value, abs=1e-9)
+        assert step["preload"] == pytest.approx(plan.lift_step * task.dt)
+
+
 @pytest.mark.parametrize("seed", [0, 7, 11])
 def test_clairvoyant_plan_is_the_brute_force_optimum_on_pinned_materials(seed):
     """The default task: the plan's value is what replaying it gives, and no plan on the

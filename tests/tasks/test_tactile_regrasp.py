@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 import visco_gym  # noqa: F401  (registers the ids)
 from visco_gym.constants import GRAVITY
-from visco_gym.model import Material, planar_grasp_stiffness
+from visco_gym.model import Material, grasp_metrics, planar_grasp_stiffness
 from visco_gym.model.backend import NUMPY
 from visco_gym.model.contact import contact_stiffness, hertz_radius
 from visco_gym.tasks.regrasp import KEEP, LIFT, REGRASP
@@ -103,6 +103,9 @@ def test_readings_equal_their_closed_forms_at_zero_noise(seed):
             assert shear > 0  # the object sags
         assert step["shear_1"] == pytest.approx(shear, rel=1e-9, abs=1e-15)
         assert step["time"] == pytest.approx(t, abs=1e-12)
+        # the grasp's metrics from the hand-assembled stiffness (fingertips 2-3 eased in a move)
+        for name, value in zip(("G1", "G2", "G3"), grasp_metrics(k), strict=True):
+            assert step[name] == pytest.approx(float(value), rel=1e-9), name
         newest = task.decode_readings(obs)[0]  # the observation holds them to float32
         assert newest["indentation_1"] == pytest.approx(forces[0] / k_n[0], rel=1e-5)
         assert newest["time"] == pytest.approx(t, abs=1e-9)

@@ -700,7 +700,10 @@ class TactileRegraspTask(Task):
         pad_1 = contacts[0]
         a, k_n, k_t, force_1 = pad_1[9], pad_1[4], pad_1[5], pad_1[7]
         g1, g2, g3 = planar_metrics(entries, xp=xp)
-        shear = lifted * self.pad_shear(params, entries, contacts, xp)
+        if xp is SCALAR:  # one episode: no solve before the lift
+            shear = self.pad_shear(params, entries, contacts, xp) if lifted else 0.0
+        else:
+            shear = lifted * self.pad_shear(params, entries, contacts, xp)
         true = [force_1 / k_n, a, shear, force_1]
         reading = self.sensor.read(true, params, state["step"], xp)
         drift = self.drift(params, contacts)

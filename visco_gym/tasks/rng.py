@@ -80,15 +80,16 @@ def normals_scalar(key: int, start: int, count: int) -> list[float]:
         raise ValueError(f"start and count must be even, got {start!r} and {count!r}")
     out = []
     first = key + start // 2
+    sqrt, log, cos_of = math.sqrt, math.log, math.cos  # local names: every reading draws these
     for counter in range(first, first + count // 2):
-        x = (counter + _GOLDEN) & _MASK  # _splitmix64_int inlined: every reading draws these
+        x = (counter + _GOLDEN) & _MASK  # _splitmix64_int inlined
         x = ((x ^ (x >> 30)) * _M1) & _MASK
         x = ((x ^ (x >> 27)) * _M2) & _MASK
         x ^= x >> 31
-        radius = math.sqrt(-2.0 * math.log(1.0 - (x >> 32) * _TO_UNIT_32))
+        radius = sqrt(-2.0 * log(1.0 - (x >> 32) * _TO_UNIT_32))
         u2 = (x & _LOW_32) * _TO_UNIT_32
-        cos = math.cos(_TWO_PI * u2)
-        sin = math.sqrt(max(1.0 - cos * cos, 0.0))  # one transcendental: the sign from u2
+        cos = cos_of(_TWO_PI * u2)
+        sin = sqrt(max(1.0 - cos * cos, 0.0))  # one transcendental: the sign from u2
         out.append(radius * cos)
         out.append(radius * (sin if u2 < 0.5 else -sin))
     return out

@@ -29,3 +29,13 @@ def materials(draw, max_branches: int = 6) -> Material:
         tau=tuple(draw(TIMES) for _ in range(m)),
         nu=draw(st.floats(0.05, 0.495)),
     )
+
+
+def scaled_material(material: Material, scale: float) -> Material:
+    """``material`` with every modulus times ``scale`` (a hidden stiffness scale), by hand."""
+    return Material(
+        material.e_inf * scale,
+        tuple(e * scale for e in material.e_branches),
+        material.tau,
+        material.nu,
+    )

@@ -77,6 +77,17 @@ def test_clairvoyant_plan_is_the_best_of_every_action_sequence(seed):
         assert plan.value == pytest.approx(brute, abs=1e-9)
 
 
+def _expected_return(env, policy, obs) -> tuple[float, dict]:
+    """Play a reset episode to its end; its return with the success replaced by its expectation
+    over the press (the costs summed here, not by the library), and the last step's info."""
+    total = 0.0
+    while True:
+        obs, _, terminated, _, step = env.step(policy.act(obs))
+        total -= step["time_cost"] + step["regrasp_cost"]
+        if terminated:
+            return total + step["expected_success"], step
+
+
 @pytest.mark.parametrize("time_cost", [0.05, 0.0])
 def test_clairvoyant_plan_replayed_in_the_environment_returns_its_value(time_cost):
     """The clairvoyant policy played through the environment earns, in expectation over the
@@ -92,13 +103,7 @@ def test_clairvoyant_plan_replayed_in_the_environment_returns_its_value(time_cos
         plan = policy._plan
         moved = plan.index != int(info["task"]["initial_index"])
         assert plan.lift_step <= max(task.max_preload_steps, task.move_steps * moved)
-        total = 0.0
-        while True:
-            obs, _, terminated, _, step = env.step(policy.act(obs))
-            total -= step["time_cost"] + step["regrasp_cost"]
-            if terminated:
-                total += step["expected_success"]
-                break
+        total, step = _expected_return(env, policy, obs)
         assert total == pytest.approx(plan.value, abs=1e-9)
         assert step["preload"] == pytest.approx(plan.lift_step * task.dt)
 
@@ -185,14 +190,7 @@ def _expected_returns(config: dict, seeds) -> dict:
         for name, policy in roster.items():
             obs, info = env.reset(seed=seed)
             policy.reset(env, obs, info)
-            total = 0.0
-            while True:
-                obs, _, terminated, _, step = env.step(policy.act(obs))
-                total -= step["time_cost"] + step["regrasp_cost"]
-                if terminated:
-                    total += step["expected_success"]
-                    break
-            out[name].append(total)
+            out[name].append(_expected_return(env, policy, obs)[0])
     return {name: float(np.mean(values)) for name, values in out.items()}
 
 

@@ -11,6 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import visco_gym  # noqa: F401  (registers the ids)
+from tests.strategies import scaled_material
 from visco_gym.constants import GRAVITY
 from visco_gym.model import Material, planar_grasp_stiffness
 from visco_gym.model.contact import contact_stiffness, hertz_radius
@@ -27,14 +28,9 @@ def _params(seed: int, task=TASK) -> dict:
     return task.sample(uniforms_scalar(seed, 0, RANDOM_SLOTS))
 
 
-def _scaled_material(s: float) -> Material:
-    """VHB 4910 with every modulus times ``s`` (the hidden stiffness scale), built by hand."""
-    return Material(VHB.e_inf * s, tuple(e * s for e in VHB.e_branches), VHB.tau, VHB.nu)
-
-
 def _by_hand(params, force, t_n, t_t):
     """``(a, K_n, K_t)`` from the model's public functions (an independent path)."""
-    material = _scaled_material(params["stiffness_scale"])
+    material = scaled_material(VHB, params["stiffness_scale"])
     r_b = math.inf if params["curvature"] == 0 else 1.0 / params["curvature"]
     k_n, k_t, _ = contact_stiffness(
         material, force, t_n, t_t, t_t, 0.1, r_b, "exact", params["time_scale"]
@@ -155,7 +151,7 @@ def test_placement_interval_equals_direct_checks(seed, t_p, transport, miss, off
         (16.0 / 3.0)
         * a**3
         * (
-            _scaled_material(params["stiffness_scale"]).e_glassy
+            scaled_material(VHB, params["stiffness_scale"]).e_glassy
             * float(VHB.g(t_t / params["time_scale"]))
         )
         / (2 * (1 + VHB.nu))

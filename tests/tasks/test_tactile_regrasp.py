@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import visco_gym  # noqa: F401  (registers the ids)
+from tests.strategies import scaled_material
 from visco_gym.constants import GRAVITY
 from visco_gym.model import Material, grasp_metrics, planar_grasp_stiffness
 from visco_gym.model.backend import NUMPY
@@ -30,14 +31,9 @@ def _params(seed: int, task=TASK) -> dict:
     return task.sample(uniforms_scalar(seed, 0, RANDOM_SLOTS))
 
 
-def _scaled_material(s: float) -> Material:
-    """VHB 4910 with every modulus times ``s`` (the hidden stiffness scale), built by hand."""
-    return Material(VHB.e_inf * s, tuple(e * s for e in VHB.e_branches), VHB.tau, VHB.nu)
-
-
 def _pad_1(params, force, t_n, t_t):
     """``(a, K_n, K_t, K_m)`` of fingertip 1 from the model's public functions."""
-    material = _scaled_material(params["stiffness_scale"])
+    material = scaled_material(VHB, params["stiffness_scale"])
     r_b = params["radius"]
     gamma = params["time_scale"]
     k_n, k_t, k_m = contact_stiffness(material, force, t_n, t_t, t_t, 0.1, r_b, "exact", gamma)

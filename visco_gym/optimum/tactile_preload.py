@@ -35,12 +35,11 @@ import numpy as np
 from scipy.optimize import least_squares, minimize
 
 from ..constants import GRAVITY
-from ..tasks import tactile
+from ..tasks.tactile import PRIOR_NODES, prior_nodes, reading_sigma, time_identified
 from ..tasks.tactile_preload import OBSERVED, TactilePreloadTask
 
 GRID = {"offset": 5, "force": 15, "transport_time": 16}
 BLIND_GRID = {"offset": 3, "force": 8, "transport_time": 10, "correction": 13}
-PRIOR_NODES = (7, 5)  # stiffness scale, time scale
 
 
 @dataclass(frozen=True)
@@ -197,14 +196,6 @@ def clairvoyant_plan(
     return _refine(task, params, axes, values)
 
 
-def prior_nodes(task: TactilePreloadTask, nodes=PRIOR_NODES) -> tuple:
-    """Return the quadrature ``(stiffness scales, time scales, weights)`` of the prior."""
-    s_nodes, s_w = tactile.log_uniform_nodes(task.config["hidden"]["stiffness_scale"], nodes[0])
-    g_nodes, g_w = tactile.log_uniform_nodes(task.config["hidden"]["time_scale"], nodes[1])
-    s, g = np.meshgrid(s_nodes, g_nodes, indexing="ij")
-    return s.ravel(), g.ravel(), np.outer(s_w, g_w).ravel()
-
-
 @dataclass(frozen=True)
 class PriorAnalysis:
     """What the prior alone decides for an episode: the blind plan, the adaptive pose."""
@@ -342,12 +333,6 @@ def best_continuation(
     )
 
 
-def _noise_scale(cfg: dict, scale: float) -> float:
-    """Return a reading's standard deviation: noise and quantization (floored when ideal)."""
-    sigma = math.sqrt(cfg["noise"] ** 2 + cfg["resolution"] ** 2 / 12.0)
-    return max(sigma, 1e-9 * scale)
-
-
 def predicted_readings(
     task: TactilePreloadTask,
     params: dict,
@@ -374,11 +359,6 @@ def predicted_readings(
     }
 
 
-def time_identified(readings: list) -> bool:
-    """Return whether readings identify the time scale: some reading after the close."""
-    return any(r["time"] > 0 for r in readings)
-
-
 def fit_material(
     task: TactilePreloadTask, params: dict, force: float, readings: list
 ) -> tuple[float, float]:
@@ -398,7 +378,7 @@ def fit_material(
     lifted_for = np.array([r["lifted_for"] for r in readings])
     quantities = ("indentation", "radius", "shear")
     observed = {q: np.array([[r[f"{q}_1"], r[f"{q}_2"]] for r in readings]) for q in quantities}
-    sigma = {q: _noise_scale(sensor[q], task.scales[q]) for q in quantities}
+    sigma = {q: reading_sigma(sensor[q], task.scales[q]) for q in quantities}
     (s_low, s_high), (g_low, g_high) = cfg["hidden"]["stiffness_scale"], cfg["hidden"]["time_scale"]
     median = math.sqrt(g_low * g_high)
     identified = time_identified(readings) and g_high > g_low

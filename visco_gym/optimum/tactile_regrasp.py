@@ -37,11 +37,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares, minimize
 
-from ..tasks import tactile
 from ..tasks.regrasp import KEEP, LIFT, REGRASP
+from ..tasks.tactile import PRIOR_NODES, prior_nodes, reading_sigma, time_identified
 from ..tasks.tactile_regrasp import OBSERVED, TactileRegraspTask
 
-PRIOR_NODES = (7, 5)  # stiffness scale, time scale
 BLIND_GRID = (31, 21)  # corrections c_x, c_z searched per plan
 REFINED = 3  # plans whose best correction is refined
 FIT_GRID = 41  # per log scale
@@ -120,28 +119,12 @@ def clairvoyant_plan(task: TactileRegraspTask, params: dict, regrasp: bool = Tru
     return TactileRegraspPlan(jj, kk, hh, (float(c_x), float(c_z)), float(values[a, b, c]))
 
 
-def prior_nodes(task: TactileRegraspTask, nodes=PRIOR_NODES) -> tuple:
-    """Return the prior's quadrature: stiffness scales, time scales and weights (arrays)."""
-    hidden = task.config["hidden"]
-    s, w_s = tactile.log_uniform_nodes(hidden["stiffness_scale"], nodes[0])
-    g, w_g = tactile.log_uniform_nodes(hidden["time_scale"], nodes[1])
-    ss, gg = np.meshgrid(s, g, indexing="ij")
-    return ss.ravel(), gg.ravel(), np.outer(w_s, w_g).ravel()
-
-
 def _prior_terms(task, params, nodes, jj, kk, hh) -> dict:
     """Return the insertion terms of plans (flat ``jj, kk, hh``) over the prior's nodes (last)."""
     s, g, _ = nodes
     candidates = with_material(task, params, s[None, :], g[None, :])
     t_t = hh[:, None] * task.dt + params["transport"]
     return task.insertion_terms(candidates, jj[:, None], kk[:, None] * task.dt + t_t, t_t)
-
-
-def _averaged(task, terms, weights, c_x, c_z, plans: slice = slice(None)) -> np.ndarray:
-    """Prior-averaged success of corrections (trailing axes) for the plans of ``terms``."""
-    picked = {key: value[plans][..., None, None] for key, value in terms.items()}
-    success = task.success_probability(picked, c_x, c_z)  # plans x nodes x c_x x c_z
-    return np.einsum("pnxz,n->pxz", success, weights)
 
 
 def blind_plan(task: TactileRegraspTask, params: dict, nodes=PRIOR_NODES) -> TactileRegraspPlan:
@@ -239,13 +222,6 @@ def best_continuation(task: TactileRegraspTask, params: dict, progress: dict, li
     return (LIFT if kk <= step else KEEP), None, (0.0, 0.0)
 
 
-def _noise(cfg: dict, quantity: str) -> float:
-    """Return the standard deviation of a reading: its noise and its quantum's uniform error."""
-    sensor = cfg["sensor"][quantity]
-    sigma2 = sensor["noise"] ** 2 + sensor["resolution"] ** 2 / 12.0
-    return math.sqrt(sigma2) if sigma2 > 0 else 1e-9
-
-
 def predicted_readings(task: TactileRegraspTask, params: dict, readings: list):
     """Return the noiseless indentation, radius and shear of each reading for ``params``.
 
@@ -268,11 +244,6 @@ def predicted_readings(task: TactileRegraspTask, params: dict, readings: list):
     return pad_1[7] / pad_1[4], pad_1[9], shear
 
 
-def time_identified(readings: list) -> bool:
-    """Whether the readings span time (two reading times): only then is gamma identified."""
-    return len({round(r["time"], 9) for r in readings}) >= 2
-
-
 def fit_material(task: TactileRegraspTask, observed: dict, readings: list) -> tuple:
     """Return the maximum-likelihood ``(stiffness_scale, time_scale)`` of the readings.
 
@@ -281,8 +252,11 @@ def fit_material(task: TactileRegraspTask, observed: dict, readings: list) -> tu
     time the time scale is the prior's median.
     """
     cfg = task.config
-    (s_low, s_high), (g_low, g_high) = cfg["hidden"]["stiffness_scale"], cfg["hidden"]["time_scale"]
-    sigma = [_noise(cfg, q) for q in ("indentation", "radius", "shear")]
+    s_low, s_high = cfg["hidden"]["stiffness_scale"]
+    g_low, g_high = cfg["hidden"]["time_scale"]
+    sigma = [
+        reading_sigma(cfg["sensor"][q], task.scales[q]) for q in ("indentation", "radius", "shear")
+    ]
     data = [np.array([r[f"{q}_1"] for r in readings]) for q in ("indentation", "radius", "shear")]
     lifted = np.array([r["lifted_for"] >= 0 for r in readings])
 
@@ -299,8 +273,9 @@ def fit_material(task: TactileRegraspTask, observed: dict, readings: list) -> tu
 
     identified = time_identified(readings)
     log_s = np.linspace(math.log(s_low), math.log(s_high), FIT_GRID)
-    log_g = np.linspace(math.log(g_low), math.log(g_high), FIT_GRID if identified else 1)
-    if not identified:
+    if identified:
+        log_g = np.linspace(math.log(g_low), math.log(g_high), FIT_GRID)
+    else:  # the prior's median
         log_g = np.array([0.5 * (math.log(g_low) + math.log(g_high))])
     ss, gg = np.meshgrid(np.exp(log_s), np.exp(log_g), indexing="ij")
     cost = sum((b**2).sum(axis=0) for b in residual_blocks(ss.ravel(), gg.ravel()))

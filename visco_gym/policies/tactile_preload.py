@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..optimum import tactile_preload as optimum
+from ..tasks import tactile
 from ..tasks.tactile_preload import TactilePreloadTask
 from . import PlannedPolicy, Policy
 
@@ -174,9 +175,7 @@ class EstimateThenAct(Policy):
         weights = None
         if not optimum.time_identified(self.readings):
             # Readings at the close fix the stiffness, not the time scale: average its prior.
-            times, weights = optimum.tactile.log_uniform_nodes(
-                task.config["hidden"]["time_scale"], 9
-            )
+            times, weights = tactile.log_uniform_nodes(task.config["hidden"]["time_scale"], 9)
             estimate = optimum.with_material(self.observed, np.full(len(times), s_hat), times)
         waited = round(newest["time"] / task.dt) if not lifted else round(self.lift_time / task.dt)
         plan = optimum.best_continuation(

@@ -315,3 +315,34 @@ def log_uniform_nodes(bounds, count: int) -> tuple[np.ndarray, np.ndarray]:
     x, w = np.polynomial.legendre.leggauss(count)
     log_low, log_high = math.log(low), math.log(high)
     return np.exp(log_low + 0.5 * (x + 1.0) * (log_high - log_low)), 0.5 * w
+
+
+PRIOR_NODES = (7, 5)  # quadrature nodes of the stiffness scale and of the time scale
+
+
+def prior_nodes(task, nodes=PRIOR_NODES) -> tuple:
+    """Return the quadrature ``(stiffness scales, time scales, weights)`` of a task's prior.
+
+    A tensor Gauss-Legendre rule in the logs of the two hidden scales (``task.config["hidden"]``),
+    flattened: one node per material.
+    """
+    hidden = task.config["hidden"]
+    s_nodes, s_w = log_uniform_nodes(hidden["stiffness_scale"], nodes[0])
+    g_nodes, g_w = log_uniform_nodes(hidden["time_scale"], nodes[1])
+    s, g = np.meshgrid(s_nodes, g_nodes, indexing="ij")
+    return s.ravel(), g.ravel(), np.outer(s_w, g_w).ravel()
+
+
+def reading_sigma(config: dict, scale: float) -> float:
+    """Return a reading's standard deviation: noise and quantization (floored when ideal).
+
+    ``config`` is one quantity's sensor config (``noise``, ``resolution``), ``scale`` its full
+    scale: the floor, ``1e-9`` of it, keeps the likelihood of an ideal sensor finite.
+    """
+    sigma = math.sqrt(config["noise"] ** 2 + config["resolution"] ** 2 / 12.0)
+    return max(sigma, 1e-9 * scale)
+
+
+def time_identified(readings: list) -> bool:
+    """Return whether readings identify the time scale: some reading after the close."""
+    return any(r["time"] > 0 for r in readings)

@@ -1,7 +1,17 @@
 """Behaviour unchanged: every id replays its golden rollouts (recorded before issue 9's refactor).
 
-Bitwise for the analytic ids (observations, rewards, flags and every numeric info entry), within
-1e-9 (relative and absolute) for PyBullet; the data come from :mod:`tests.envs.golden`.
+For the analytic ids, flags exactly and every number (observations, rewards, every numeric info
+entry) to 1e-12, relative and absolute; within 1e-9 for PyBullet; the data come from
+:mod:`tests.envs.golden`.
+
+Why not bitwise: the recording machine and a CI machine may differ in CPU, and numpy's SIMD
+ufuncs (``exp``, ``log``, ``cbrt``, ...) and OpenBLAS/LAPACK (the reference grasp's metrics)
+dispatch per CPU, so the same code gives results a few ulp apart. Measured on 2026-12-17, an
+AMD EPYC (numpy dispatch X86_V3, no AVX-512) against the recording: 743 numbers differ, all in
+the Preload metric term and rewards and one Regrasp vector reward, by at most 128 ulp (1.7e-14
+relative, from cancellation in ``metric - costs``); everything else bitwise. 1e-12 is two orders
+above that noise and far below any change of the physics or the logic (which moves numbers by
+more than 1e-9).
 """
 
 from __future__ import annotations
@@ -48,17 +58,20 @@ def _compare(new: dict, old: dict, tol: float, where: str) -> None:
             _same(a["info"][key], value, tol, f"{at} info[{key}]")
 
 
+ANALYTIC_TOL = 1e-12  # a few ulp of CPU-dependent ufuncs, see the module docstring
+
+
 @pytest.mark.parametrize("env_id", golden.ANALYTIC)
-def test_analytic_rollouts_are_bitwise_unchanged(env_id):
+def test_analytic_rollouts_are_unchanged(env_id):
     for seed, old in zip(golden.SEEDS, DATA["episodes"][env_id], strict=True):
-        _compare(golden.rollout(env_id, seed), old, 0.0, f"{env_id} seed {seed}")
+        _compare(golden.rollout(env_id, seed), old, ANALYTIC_TOL, f"{env_id} seed {seed}")
 
 
 @pytest.mark.parametrize("env_id", golden.ANALYTIC)
-def test_native_vector_rollouts_are_bitwise_unchanged(env_id):
+def test_native_vector_rollouts_are_unchanged(env_id):
     new, old = golden.vector_rollout(env_id), DATA["vector"][env_id]
     for key in ("obs", "reward", "terminated"):
-        _same(new[key], old[key], 0.0, f"{env_id} vector {key}")
+        _same(new[key], old[key], ANALYTIC_TOL, f"{env_id} vector {key}")
 
 
 @pytest.mark.parametrize("env_id", golden.SIMULATED)

@@ -14,6 +14,7 @@ with ``s`` reproduces single environments seeded with ``s, s + 1, ...`` bit for 
 from __future__ import annotations
 
 import math
+import operator
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -23,7 +24,7 @@ from gymnasium.vector.utils import batch_space
 
 from ..model.backend import NUMPY, SCALAR
 from ..tasks.base import TaskSpec
-from ..tasks.rng import seed_from_generator, uniforms_array, uniforms_scalar
+from ..tasks.rng import seed_from_generator, uniforms_columns, uniforms_scalar
 
 
 def check_action(action, space: gym.spaces.Box, batch: int | None = None):
@@ -32,28 +33,62 @@ def check_action(action, space: gym.spaces.Box, batch: int | None = None):
     Returns ``(clipped action, clipped flag)``: a list of floats for one environment, a float64
     array and a flag per environment for a batch.
     """
-    shape = space.shape if batch is None else (batch, *space.shape)
+    if batch is not None:
+        columns, clipped = check_action_columns(action, space, batch)
+        return columns.T, clipped
+    return check_action_values(action, space.shape, space.low.tolist(), space.high.tolist())
+
+
+def check_action_values(action, shape: tuple, low: list, high: list):
+    """:func:`check_action` of one action given its space's shape and bounds as lists.
+
+    One small action: plain floats are faster than numpy here.
+    """
+    if type(action) is np.ndarray and action.dtype.kind == "f" and action.shape == shape:
+        values = action.ravel().tolist()  # float32 or float64 entries, exact as Python floats
+    else:
+        values = _as_action(action, shape).ravel().tolist()
+    if not all(map(math.isfinite, values)):
+        raise ValueError(f"action must be finite, got {values!r}")
+    if all(map(operator.le, low, values)) and all(map(operator.le, values, high)):
+        return values, False
+    clipped = [min(max(v, lo), hi) for v, lo, hi in zip(values, low, high, strict=True)]
+    return clipped, True
+
+
+def check_action_columns(actions, space: gym.spaces.Box, batch: int, bounds=None):
+    """:func:`check_action` of a batch, as columns: ``(clipped (d, batch) float64, flags)``.
+
+    The layout the tasks take (one contiguous row per action entry), so that a vector step
+    converts, clips and flags its actions in a handful of whole-array operations.
+    ``bounds``: the space's :func:`column_bounds`, if kept.
+    """
+    a = _as_action(actions, (batch, *space.shape))
+    columns = np.array(a.reshape(batch, -1).T, dtype=np.float64, order="C")
+    # one sum finds a NaN or an inf (a huge finite sum that overflows is checked element-wise)
+    if not math.isfinite(columns.sum()) and not np.isfinite(columns).all():
+        raise ValueError(f"action must be finite, got {a.tolist()!r}")
+    low, high = column_bounds(space) if bounds is None else bounds
+    clipped = np.minimum(np.maximum(columns, low), high)  # cheaper than np.clip
+    return clipped, (clipped != columns).any(axis=0)
+
+
+def _as_action(action, shape: tuple) -> np.ndarray:
+    """Return ``action`` as a float64 array of ``shape`` (or of its size), else a ValueError."""
     try:
         a = np.asarray(action, dtype=np.float64)
     except (TypeError, ValueError):
         raise ValueError(f"action must be numeric with shape {shape}, got {action!r}") from None
     if a.shape != shape:
         if a.size == int(np.prod(shape)):
-            a = a.reshape(shape)
-        else:
-            raise ValueError(f"action must have shape {shape}, got shape {a.shape}")
-    if batch is None:  # one small action: plain floats are faster than numpy here
-        values = a.ravel().tolist()
-        if not all(map(math.isfinite, values)):
-            raise ValueError(f"action must be finite, got {values!r}")
-        low, high = space.low.tolist(), space.high.tolist()
-        clipped = [min(max(v, lo), hi) for v, lo, hi in zip(values, low, high, strict=True)]
-        return clipped, clipped != values
-    if not np.isfinite(a).all():
-        raise ValueError(f"action must be finite, got {a.tolist()!r}")
-    outside = (a < space.low) | (a > space.high)
-    clipped = np.minimum(np.maximum(a, space.low), space.high)  # cheaper than np.clip
-    return clipped, outside.reshape(batch, -1).any(axis=1)
+            return a.reshape(shape)
+        raise ValueError(f"action must have shape {shape}, got shape {a.shape}")
+    return a
+
+
+def column_bounds(space: gym.spaces.Box) -> tuple[np.ndarray, np.ndarray]:
+    """Return a Box's bounds as float64 columns of shape ``(d, 1)``."""
+    return tuple(np.asarray(b, dtype=np.float64).reshape(-1, 1) for b in (space.low, space.high))
 
 
 class TaskEnv(gym.Env):
@@ -89,6 +124,8 @@ class TaskEnv(gym.Env):
         self.task = self.task_spec.make_task(config, **overrides)
         self.observation_space = self.task.observation_space
         self.action_space = self.task.action_space
+        space = self.action_space
+        self._action_checks = (space.shape, space.low.tolist(), space.high.tolist())
         self._key: int | None = None
         self._episode = -1
         self._params: dict | None = None
@@ -149,7 +186,7 @@ class TaskEnv(gym.Env):
         params = self._params
         if params is None:
             raise RuntimeError("call reset() before step()")
-        unit, clipped = check_action(action, self.action_space)
+        unit, clipped = check_action_values(action, *self._action_checks)
         task = self.task
         decision = task.decide(params, self._state, unit, SCALAR)
         measured = self.measure(decision)
@@ -258,6 +295,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self.single_action_space = self.task.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._action_bounds = column_bounds(self.single_action_space)
         self._keys = np.zeros(self.num_envs, dtype=np.uint64)
         self._episodes = np.zeros(self.num_envs, dtype=np.uint64)
         self._params: dict | None = None
@@ -266,8 +304,8 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
 
     # --- episodes -------------------------------------------------------------------------------
     def _sample(self, index: np.ndarray) -> tuple[dict, dict]:
-        u = uniforms_array(self._keys[index], self._episodes[index], self.task.random_slots)
-        params = self.task.sample(tuple(u.T))
+        u = uniforms_columns(self._keys[index], self._episodes[index], self.task.random_slots)
+        params = self.task.sample(tuple(u))
         return params, self.task.initial_state(params, NUMPY)
 
     def _restart(self, index: np.ndarray) -> None:
@@ -335,7 +373,9 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         """Take one decision in every environment (autoreset as ``autoreset_mode`` says)."""
         if self._params is None:
             raise RuntimeError("call reset() before step()")
-        unit, clipped = check_action(actions, self.single_action_space, self.num_envs)
+        unit, clipped = check_action_columns(
+            actions, self.single_action_space, self.num_envs, self._action_bounds
+        )
         n = self.num_envs
         resetting = self._autoreset.copy()
         if resetting.any():  # NEXT_STEP: these envs start their next episode instead of stepping
@@ -343,7 +383,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             self._episodes[index] += np.uint64(1)
             self._restart(index)
         state, reward, terminated, truncated, info = self.task.transition(
-            self._params, self._state, tuple(np.ascontiguousarray(unit.T)), NUMPY
+            self._params, self._state, tuple(unit), NUMPY
         )
         reward = np.broadcast_to(reward, (n,))
         terminated = np.broadcast_to(np.asarray(terminated, dtype=bool), (n,))

@@ -96,8 +96,9 @@ class _Numpy:
 
     @staticmethod
     def feasible_interval(constraints):
-        shape = np.broadcast_shapes(*(np.shape(v) for pair in constraints for v in pair))
-        size = len(constraints) * int(np.prod(shape))
+        # the distinct shapes first: a batch's constraints share one or two
+        shape = np.broadcast_shapes(*{np.shape(v) for pair in constraints for v in pair})
+        size = len(constraints) * math.prod(shape)
         # a coefficient b of ~1e-311 overflows a / b to inf, which is the right bound
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             if size <= 1 << 17:  # a batch of environments: all constraints in one stack

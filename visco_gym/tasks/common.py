@@ -371,6 +371,9 @@ def where_needed(mask, compute, fill: dict, xp) -> dict:
     if xp is SCALAR:
         return compute(lambda value: value) if mask else dict(fill)
     index = np.flatnonzero(mask)
+    if index.size == np.size(mask):  # every environment: no picking
+        shape = np.shape(mask)
+        return {key: np.full(shape, v, dtype=float) for key, v in compute(lambda v: v).items()}
     out = {key: np.full(np.shape(mask), value, dtype=float) for key, value in fill.items()}
     if index.size:
 

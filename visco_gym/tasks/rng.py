@@ -23,6 +23,8 @@ _TO_UNIT = 2.0**-53
 _TWO_PI = 2.0 * math.pi
 _TO_UNIT_32 = 2.0**-32
 _LOW_32 = (1 << 32) - 1
+_GOLDEN_U64, _M1_U64, _M2_U64 = np.uint64(_GOLDEN), np.uint64(_M1), np.uint64(_M2)
+_S11, _S27, _S30, _S31, _S32 = (np.uint64(k) for k in (11, 27, 30, 31, 32))
 
 
 def _splitmix64_int(x: int) -> int:
@@ -32,12 +34,19 @@ def _splitmix64_int(x: int) -> int:
     return x ^ (x >> 31)
 
 
-def _splitmix64_array(x: np.ndarray) -> np.ndarray:
-    # uint64 array arithmetic wraps modulo 2**64, as the algorithm intends.
-    x = x + np.uint64(_GOLDEN)
-    x = (x ^ (x >> np.uint64(30))) * np.uint64(_M1)
-    x = (x ^ (x >> np.uint64(27))) * np.uint64(_M2)
-    return x ^ (x >> np.uint64(31))
+def _splitmix64_array(x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    # uint64 array arithmetic wraps modulo 2**64, as the algorithm intends. In place (into
+    # ``out``, ``x`` itself allowed) with one scratch array: the batch paths run every step.
+    x = np.add(x, _GOLDEN_U64, out=out)
+    scratch = np.right_shift(x, _S30)
+    x ^= scratch
+    x *= _M1_U64
+    np.right_shift(x, _S27, out=scratch)
+    x ^= scratch
+    x *= _M2_U64
+    np.right_shift(x, _S31, out=scratch)
+    x ^= scratch
+    return x
 
 
 def uniforms_scalar(seed: int, episode: int, count: int) -> list[float]:
@@ -54,12 +63,25 @@ def uniforms_scalar(seed: int, episode: int, count: int) -> list[float]:
 
 def uniforms_array(seeds: np.ndarray, episodes: np.ndarray, count: int) -> np.ndarray:
     """``(N, count)`` uniforms for N environments; row i is ``uniforms_scalar(seeds[i], ...)``."""
+    return uniforms_columns(seeds, episodes, count).T
+
+
+def uniforms_columns(seeds: np.ndarray, episodes: np.ndarray, count: int) -> np.ndarray:
+    """``(count, N)`` uniforms: column i is ``uniforms_scalar(seeds[i], episodes[i], count)``.
+
+    The layout a batch of episodes samples from (a contiguous row per slot).
+    """
     seeds = np.asarray(seeds, dtype=np.uint64)
     episodes = np.asarray(episodes, dtype=np.uint64)
-    base = _splitmix64_array(_splitmix64_array(seeds) + episodes)
-    slots = np.arange(count, dtype=np.uint64)
-    bits = _splitmix64_array(base[:, None] + slots[None, :])
-    return (bits >> np.uint64(11)).astype(np.float64) * _TO_UNIT
+    base = _splitmix64_array(seeds)
+    base += episodes
+    _splitmix64_array(base, out=base)
+    bits = np.arange(count, dtype=np.uint64)[:, None] + base
+    _splitmix64_array(bits, out=bits)
+    bits >>= _S11
+    out = bits.astype(np.float64)
+    out *= _TO_UNIT
+    return out
 
 
 def seed_from_generator(rng: np.random.Generator) -> int:
@@ -110,25 +132,28 @@ def normals_columns(keys: np.ndarray, start, count: int) -> np.ndarray:
     """
     keys = np.asarray(keys, dtype=np.uint64)
     first = keys + np.asarray(start, dtype=np.uint64) // np.uint64(2)
-    pairs = np.arange(count // 2, dtype=np.uint64).reshape(-1, *([1] * first.ndim))
-    bits = _splitmix64_array(first + pairs)
-    radius = (bits >> np.uint64(32)).astype(np.float64)
+    bits = first + np.arange(count // 2, dtype=np.uint64).reshape(-1, *([1] * first.ndim))
+    _splitmix64_array(bits, out=bits)
+    low = bits & np.uint64(_LOW_32)
+    bits >>= _S32
+    radius = bits.astype(np.float64)
     radius *= _TO_UNIT_32
     np.subtract(1.0, radius, out=radius)
     np.log(radius, out=radius)
     radius *= -2.0
     np.sqrt(radius, out=radius)
-    low = bits & np.uint64(_LOW_32)
-    cos = low.astype(np.float64)
-    cos *= _TO_UNIT_32
-    cos *= _TWO_PI
+    u2 = low.astype(np.float64)
+    u2 *= _TO_UNIT_32
+    cos = u2 * _TWO_PI
     np.cos(cos, out=cos)
     sin = cos * cos
     np.subtract(1.0, sin, out=sin)
     np.maximum(sin, 0.0, out=sin)
     np.sqrt(sin, out=sin)
-    # u2 >= 0.5 (bit 31 of the low word set): the lower half of the circle, sine negative
-    np.negative(sin, out=sin, where=low >= np.uint64(1 << 31))
+    # u2 >= 0.5: the lower half of the circle, sine negative (0.5 - u2 carries that sign; at
+    # u2 = 0.5 the sine is zero either way)
+    np.subtract(0.5, u2, out=u2)
+    np.copysign(sin, u2, out=sin)
     out = np.empty((count, *first.shape))
     np.multiply(radius, cos, out=out[0::2])
     np.multiply(radius, sin, out=out[1::2])

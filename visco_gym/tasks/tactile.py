@@ -147,6 +147,7 @@ class Sensor:
         self._noise_columns = (noise, quantum)
         self._safe_quantum = np.where(quantum > 0, quantum, 1.0)
         self._noisy = bool((noise > 0).any())
+        self._noisy_all = bool((noise > 0).all())
         self._quantized_all, self._quantized_any = bool((quantum > 0).all()), bool(quantum.any())
         # obs = value * gain - 1 per field (full scale -> 1), the time with its offset
         self._gain = [2.0 / self.scales[q] for q in QUANTITIES for _ in range(pads)]
@@ -159,15 +160,21 @@ class Sensor:
             return {"history": [-1.0] * self.width}
         return {"history": np.full((np.size(like), self.width), -1.0)}
 
-    def read(self, true: list, params: dict, tick, xp=NUMPY) -> list:
+    def read(self, true: list, params: dict, tick, xp=NUMPY):
         """Return the readings of the true values (:attr:`fields` order but the time).
 
         Each value plus its noise times a standard normal deviate of the episode's stream at
-        reading ``tick``, quantized to the resolution.
+        reading ``tick``, quantized to the resolution. A list of floats for one episode; for a
+        batch one array, a row per field.
         """
         count = self.deviates_per_reading
         if xp is SCALAR:
-            z = deviates(params, tick, xp, count)
+            z = normals_scalar(int(params["noise_key"]), int(tick * count), count)
+            if self._noisy_all and self._quantized_all:  # the default sensor: one comprehension
+                return [
+                    quantum * round((value + noise * deviate) / quantum)
+                    for value, (noise, quantum), deviate in zip(true, self._noise, z, strict=False)
+                ]
             out = []
             for value, (noise, quantum), deviate in zip(
                 true, self._noise, z[: len(true)], strict=True
@@ -178,7 +185,7 @@ class Sensor:
                     value = quantum * round(value / quantum)
                 out.append(value)
             return out
-        shape = np.broadcast_shapes(*(np.shape(value) for value in true))
+        shape = max((np.shape(value) for value in true), key=len)  # rows broadcast to it
         values = np.empty((len(true), *shape))  # one block, a row each
         for row, value in zip(values, true, strict=True):
             row[...] = value
@@ -191,7 +198,7 @@ class Sensor:
             values *= quantum
         elif self._quantized_any:
             values = np.where(quantum > 0, quantum * np.round(values / self._safe_quantum), values)
-        return list(values)
+        return values
 
     def normalized(self, reading: list, t, xp=NUMPY):
         """Return the observation entries of a reading (values then time ``t``), saturated.
@@ -207,7 +214,8 @@ class Sensor:
         # a batch: one block (environments x fields), the push copies it whole
         rows = len(self.fields)
         block = np.empty((rows, np.size(t)))
-        block[:-1] = np.asarray(reading) * self._gain_column - 1.0
+        np.multiply(reading, self._gain_column, out=block[:-1])
+        block[:-1] -= 1.0
         block[-1] = (t + self.interval) * self._time_gain - 1.0
         np.minimum(np.maximum(block, -1.0, out=block), 1.0, out=block)
         return block.T
@@ -234,7 +242,8 @@ class Sensor:
         """
         reading = measured["reading"]
         self.push(state, self.normalized(reading, measured["time"], xp), xp)
-        info = {key: value for key, value in measured.items() if key != "reading"}
+        info = dict(measured)
+        del info["reading"]
         info.update(zip(self.fields[:-1], reading, strict=True))
         return info
 

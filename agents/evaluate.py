@@ -7,7 +7,9 @@ gap ``(R_opt - R_policy) / |R_opt|`` against the optimum executed in that enviro
 survival rate, the mean G1-G3 at the perturbation; for the learned policy the paired margin
 over each baseline with its 95 % confidence interval. Written: ``report.md``, ``report.json``
 and PNG plots (returns; per task, the learned and optimal preload and pose, or for Regrasp the
-theta trajectories).
+theta trajectories). For a task with a hidden material (the tactile tasks) the blind and
+estimate-then-act references play too, and the report gives the fraction of the value of touch
+the policy recovers, :func:`touch_recovered`.
 """
 
 from __future__ import annotations
@@ -49,6 +51,36 @@ def summarize(results: dict[str, list[dict]], reference: str = "optimum") -> dic
     return out
 
 
+def touch_recovered(
+    results: dict, policy: str = "learned", resamples: int = 4000, seed: int = 0
+) -> dict:
+    """The fraction of the value of touch a policy recovers, with its 95 % CI.
+
+    ``(R - R_blind) / (R_optimum - R_blind)`` over the shared tasks (the optimum of a tactile
+    task is its clairvoyant plan), with a paired bootstrap over the tasks (``resamples``
+    resamples of the task set, seeded: the same report for the same episodes) for the
+    percentile interval: a ratio of two paired means has no exact t interval. For the
+    realized returns, and for the expected returns where every episode has one.
+    """
+    out = {}
+    keys = [("return", "return")]
+    if all("expected_return" in e for eps in results.values() for e in eps):
+        keys.append(("expected", "expected_return"))
+    rng = np.random.default_rng(seed)
+    n = len(results[policy])
+    picks = rng.integers(0, n, (resamples, n))
+    for label, key in keys:
+        r, b, c = (
+            np.array([e[key] for e in results[name]]) for name in (policy, "blind", "optimum")
+        )
+        gained, touch = r - b, c - b
+        ratio = float(gained.mean() / touch.mean()) if touch.mean() != 0 else math.nan
+        boot = gained[picks].mean(axis=1) / touch[picks].mean(axis=1)
+        low, high = np.percentile(boot, [2.5, 97.5])
+        out[label] = {"fraction": ratio, "ci95": [float(low), float(high)]}
+    return out
+
+
 def evaluate(
     run: str | Path,
     env_id: str | None = None,
@@ -73,6 +105,10 @@ def evaluate(
         )
     seeds = range(seed, seed + episodes)
     policies = [LearnedPolicy(model, normalization), *baselines(env, seed)]
+    spec = env.unwrapped.task_spec
+    if spec.references is not None:  # a hidden material: the blind and estimate-then-act too
+        refs = spec.part("references")(env.unwrapped.task)
+        policies += [refs["blind"], refs["estimate_then_act"]]
     results = {}
     for policy in policies:
         if progress is not None:
@@ -94,6 +130,8 @@ def evaluate(
         "summary": summary,
         "learned_minus": margins,
     }
+    if "blind" in results:
+        report["touch_recovered"] = touch_recovered(results)
     out = Path(out) if out is not None else run / f"evaluation_{env_id.split('/')[-1]}"
     out.mkdir(parents=True, exist_ok=True)
     (out / "report.json").write_text(json.dumps({**report, "episodes_detail": results}, indent=1))
@@ -123,6 +161,14 @@ def _markdown(report: dict) -> str:
     lines += ["", "Learned minus each policy, paired over the tasks (mean, 95 % CI):", ""]
     for name, m in report["learned_minus"].items():
         lines.append(f"- {name}: {m['mean']:+.4f} +- {m['ci95']:.4f}")
+    for label, t in report.get("touch_recovered", {}).items():
+        what = "returns" if label == "return" else "expected returns (the outcome's draw averaged)"
+        lines += [
+            "",
+            f"Value of touch recovered, (R - R_blind) / (R_clairvoyant - R_blind), {what}: "
+            f"{100 * t['fraction']:.1f} % (95 % CI {100 * t['ci95'][0]:.1f} to "
+            f"{100 * t['ci95'][1]:.1f} %, paired bootstrap over the tasks).",
+        ]
     lines += ["", "Plots: `returns.png`, and the task's plot of learned against optimal actions."]
     return "\n".join(lines) + "\n"
 

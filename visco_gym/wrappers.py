@@ -1,5 +1,10 @@
 """Training-time wrappers (evaluation always uses the environment's own reward).
 
+:class:`ExpectedSuccess` does the same for the tactile tasks: at the placement or insertion the
+realized success (0 or ``w_s``, drawn by the realized load or press) is replaced by
+``info["expected_success"]``, its expectation for the episode's (hidden) material. The policy
+still sees only its observations; the expectation is a training signal, never an input.
+
 :class:`ExpectedSurvival` replaces, at the perturbation test of an analytic Regrasp episode,
 the drawn survival outcome (0 or ``w_s``) by its expectation over the perturbation's
 directions and magnitudes, which the model gives exactly. The expected return of every policy
@@ -41,4 +46,29 @@ class ExpectedSurvival(gym.Wrapper):
                 task, params, info["t_n"], info["t_t"], info["theta"], fraction
             )
             reward = reward - info["survival"] + float(test["survival"])
+        return obs, reward, terminated, truncated, info
+
+
+class ExpectedSuccess(gym.Wrapper):
+    """A task reporting ``info["expected_success"]``: its realized success replaced by it.
+
+    For the tactile tasks (analytic): the expected return of every policy is unchanged, so is
+    the optimal policy; the variance of the return falls by the Bernoulli outcome of the
+    placement or insertion.
+    """
+
+    def __init__(self, env):
+        super().__init__(env)
+        base = env.unwrapped
+        if getattr(base, "task_spec", None) is None or base.simulated:
+            raise ValueError(
+                "training_reward 'expected' needs an analytic task environment, got "
+                f"{type(base).__name__}"
+            )
+
+    def step(self, action):
+        """Step, then replace the realized success by its expectation where it is reported."""
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if "expected_success" in info:
+            reward = reward - float(info["success"]) + float(info["expected_success"])
         return obs, reward, terminated, truncated, info

@@ -220,3 +220,49 @@ def test_learning_happens_ppo_beats_random_on_preload(tmp_path):
     }
     mean, half = paired_margin(results, "learned", "random")
     assert mean - half > 0.25, (mean, half)  # measured: +0.49 +- 0.12 (random 0.77, PPO 1.25)
+
+
+def test_touch_recovered_is_the_share_of_the_value_of_touch():
+    """Synthetic returns: a policy exactly 60 % of the way from blind to clairvoyant on every
+    task recovers 60 % with a zero-width interval; noise around it gives an interval that holds
+    the ratio of the means, computed by hand."""
+    from agents.evaluate import touch_recovered
+
+    rng = np.random.default_rng(1)
+    blind = rng.uniform(0.2, 0.6, 200)
+    clair = blind + rng.uniform(0.1, 0.5, 200)
+
+    def episodes(values):
+        return [{"return": float(v)} for v in values]
+
+    exact = {
+        "learned": episodes(blind + 0.6 * (clair - blind)),
+        "blind": episodes(blind),
+        "optimum": episodes(clair),
+    }
+    t = touch_recovered(exact)["return"]
+    assert t["fraction"] == pytest.approx(0.6, abs=1e-12)
+    assert t["ci95"] == pytest.approx([0.6, 0.6], abs=1e-12)
+    noisy = dict(exact, learned=episodes(blind + 0.6 * (clair - blind) + rng.normal(0, 0.3, 200)))
+    t = touch_recovered(noisy)["return"]
+    learned = np.array([e["return"] for e in noisy["learned"]])
+    by_hand = (learned.mean() - blind.mean()) / (clair.mean() - blind.mean())
+    assert t["fraction"] == pytest.approx(by_hand, rel=1e-12)
+    low, high = t["ci95"]
+    assert low < by_hand < high and 0.05 < high - low < 1.0
+
+
+def test_evaluation_of_a_tactile_task_reports_the_value_of_touch_recovered(tmp_path):
+    cfg = _config(
+        "ppo", "visco_gym/TactilePreloadAnalytic-v0", timesteps=1000, training_reward="expected"
+    )
+    train(cfg, tmp_path, 0, progress_bar=False)
+    report = evaluate(tmp_path / "seed_0", episodes=6, out=tmp_path / "report")
+    assert {"learned", "optimum", "blind", "estimate-then-act"} <= set(report["summary"])
+    detail = json.loads((tmp_path / "report" / "report.json").read_text())["episodes_detail"]
+    for label, key in (("return", "return"), ("expected", "expected_return")):
+        r, b, c = (np.mean([e[key] for e in detail[n]]) for n in ("learned", "blind", "optimum"))
+        t = report["touch_recovered"][label]
+        assert t["fraction"] == pytest.approx((r - b) / (c - b), rel=1e-9)
+        assert t["ci95"][0] <= t["ci95"][1]
+    assert "Value of touch recovered" in (tmp_path / "report" / "report.md").read_text()

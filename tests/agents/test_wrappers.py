@@ -77,3 +77,43 @@ def test_expected_survival_is_the_mean_of_the_drawn_outcomes():
 def test_expected_survival_needs_the_analytic_regrasp_task():
     with pytest.raises(ValueError, match="training_reward 'expected' needs"):
         ExpectedSurvival(gym.make("visco_gym/PreloadAnalytic-v0"))
+
+
+@pytest.mark.parametrize(
+    "env_id", ["visco_gym/TactilePreloadAnalytic-v0", "visco_gym/TactileRegraspAnalytic-v0"]
+)
+def test_expected_success_swaps_only_the_final_success_for_its_expectation(env_id):
+    """The tactile tasks' training reward: every step's reward as the environment's but the
+    last, where the realized success gives way to ``info["expected_success"]`` (the clairvoyant
+    plan played on 12 tasks, so that successes happen)."""
+    from visco_gym.wrappers import ExpectedSuccess
+
+    spec = visco_gym.registration.spec_of(env_id)
+    plain, wrapped = gym.make(env_id), ExpectedSuccess(gym.make(env_id))
+    clairvoyant = spec.part("reference")
+    swapped = []
+    for seed in range(12):
+        obs, start = plain.reset(seed=seed)
+        wrapped.reset(seed=seed)
+        policy = clairvoyant(plain.unwrapped.task, start["task"])
+        done = False
+        while not done:
+            action = policy(obs)
+            obs, r_plain, terminated, truncated, info = plain.step(action)
+            _, r_wrapped, *_ = wrapped.step(action)
+            done = terminated or truncated
+            if not done:
+                assert r_wrapped == r_plain
+        assert r_wrapped == pytest.approx(
+            r_plain - info["success"] + info["expected_success"], abs=1e-12
+        )
+        swapped.append(info["expected_success"])
+    assert all(0.0 <= e <= plain.unwrapped.task.config["reward"]["success"] for e in swapped)
+    assert max(swapped) > 0.5  # the clairvoyant plan succeeds in expectation on some task
+
+
+def test_expected_success_needs_an_analytic_task_environment():
+    from visco_gym.wrappers import ExpectedSuccess
+
+    with pytest.raises(ValueError, match="training_reward 'expected' needs"):
+        ExpectedSuccess(gym.make("CartPole-v1"))

@@ -194,6 +194,42 @@ def test_best_correction_is_the_brute_force_best(seed):
         assert best <= brute.max() + 2e-3  # the grid is within 1 um of the optimum
 
 
+@pytest.mark.parametrize("seed", range(5))
+def test_expected_success_is_the_share_of_realized_loads_that_succeed(seed):
+    """``info["expected_success"]`` at the carry equals the share of 2000 realized loads (the
+    episode's load fraction replaced, the same decision measured again) whose placement
+    succeeds; the reward uses the episode's own draw."""
+    from visco_gym.model.backend import SCALAR
+
+    params = _params(seed)
+    rng = np.random.default_rng(seed)
+    spread = TASK.config["transport"]["spread"]
+    for _ in range(3):
+        offset, force = rng.uniform(-0.01, 0.01), rng.uniform(4.0, 12.0)
+        waits, transport = int(rng.integers(0, 8)), rng.uniform(0.5, 2.5)
+        t_p = waits * TASK.dt
+        best = TASK.placement(params, offset, force, t_p + transport, transport, transport)
+        miss = rng.choice([-1.0, 1.0]) * rng.uniform(1e-4, 3e-4)  # off the best: shares below 1
+        commands = [0.0] + [-1.0] * waits + [1.0]  # the close, the waits, the lift
+        state = TASK.initial_state(params, SCALAR)
+        units = [
+            _unit(TASK, c, transport, float(best["correction"]) + miss, offset, force)
+            for c in [*commands, 1.0]
+        ]
+        for unit in units:
+            decision = TASK.decide(params, state, unit.tolist(), SCALAR)
+            measured = TASK.measure(params, decision, SCALAR)
+            state, _, terminated, _, info = TASK.score(params, decision, measured, SCALAR)
+        assert terminated and info["preload"] == pytest.approx(t_p)
+        fractions = 1.0 - spread * (np.arange(2000) + 0.5) / 2000
+        placed = [
+            TASK.measure({**params, "load_fraction": f}, decision, SCALAR)["placed"]
+            for f in fractions
+        ]
+        assert info["expected_success"] == pytest.approx(np.mean(placed), abs=1e-3)
+        assert info["success"] == TASK.config["reward"]["success"] * measured["placed"]
+
+
 def test_the_sag_creeps_faster_on_faster_pads_and_scales_with_the_stiffness():
     """Sag at the placement: grows with the transport time, faster for a smaller time scale;
     proportional to s^(-2/3) (K_t ~ a S ~ s^(-1/3) s)."""

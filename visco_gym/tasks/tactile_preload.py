@@ -479,6 +479,9 @@ class TactilePreloadTask(Task):
         true = [indentation, indentation, a, a, shear, shear, force, force]  # READING_FIELDS
         reading = self.sensor.read(true, params, decision["state"]["step"] - 1.0, xp)
 
+        spread = self.config["transport"]["spread"]
+        success = self.config["reward"]["success"]
+
         def play(pick):
             p = pick(params)
             transport = pick(decision["transport_time"])
@@ -493,10 +496,20 @@ class TactilePreloadTask(Task):
                 xp,
                 (pick(entries), pick(contacts)),  # the reading's grasp is the placement's
             )
-            load = p["load_fraction"] * self.peak_load(p, transport)
-            inside = 1.0 * (load >= test["placement_low"]) * (load <= test["placement_high"])
+            peak = self.peak_load(p, transport)
+            load = p["load_fraction"] * peak
+            low, high = test["placement_low"], test["placement_high"]
+            inside = 1.0 * (load >= low) * (load <= high)
+            if spread > 0:  # the share of the realized loads inside [low, high]
+                covered = xp.minimum(high, peak) - xp.maximum(low, (1.0 - spread) * peak)
+                chance = xp.maximum(covered, 0.0) / (spread * peak)
+            else:
+                chance = inside
             return {
                 "placed": test["holds"] * inside,
+                # the expectation over the realized load for the true material (a training
+                # signal and a low-variance score; the reward uses the realized load)
+                "expected_success": success * test["holds"] * chance,
                 "dropped": 1.0 - test["holds"],
                 "load": load,
                 "placement_low": test["placement_low"],
@@ -506,6 +519,7 @@ class TactilePreloadTask(Task):
 
         fill = {
             "placed": 0.0,
+            "expected_success": 0.0,
             "dropped": 0.0,
             "load": 0.0,
             "placement_low": 0.0,
@@ -630,6 +644,7 @@ SPEC = TaskSpec(
     references="visco_gym.policies.tactile_preload:references",
     best_heuristic="sag-compensated",
     episode_keys=("preload", "transport_time", "correction", "offset", "force", "survived"),
+    training_rewards={"expected": "visco_gym.wrappers:ExpectedSuccess"},
     evaluation_episodes=500,
     description="""
 A two-finger gripper grasps an object, lifts it and carries it to a fixture whose clearance
@@ -656,7 +671,8 @@ in the transport time with the correction (mapped onto ``action.transport_time``
     rewards="""
 ``success - time_cost - crush_cost``: ``w_s`` for a placement within the clearance, ``c_t`` per
 second of preload, hold and transport, ``c_c max(0, F_n / F_crush - 1)^2`` at the close; every
-term in ``info``.
+term in ``info``, and at the carry ``expected_success``, the success's expectation over the
+realized load for the episode's material (training reward ``"expected"``).
 """,
     episode_end="""
 Terminates at the carry (the transport and placement are resolved then). Never truncated: the

@@ -808,6 +808,7 @@ SPEC = TaskSpec(
     references="visco_gym.policies.tactile_regrasp:references",
     best_heuristic="never-regrasp",
     episode_keys=("theta", "preload", "correction_x", "correction_z", "survived"),
+    training_rewards={"expected": "visco_gym.wrappers:ExpectedSuccess"},
     evaluation_episodes=500,
     description="""
 Three fingertips hold a sphere (paper §III-C); fingertip 1's pad material is hidden (stiffness
@@ -832,7 +833,9 @@ otherwise holds one interval.
 """,
     rewards="""
 ``success - time_cost - regrasp_cost``: ``w_s`` for an insertion within the clearance, ``c_t``
-per second of preload, hold and transport, ``c_r`` per regrasp; every term in ``info``.
+per second of preload, hold and transport, ``c_r`` per regrasp; every term in ``info``, and at
+the insertion ``expected_success``, the success's expectation over the realized press for the
+episode's material (training reward ``"expected"``).
 """,
     episode_end="""
 Terminates at the insertion. Never truncated: the lift and the insertion are forced after

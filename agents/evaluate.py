@@ -54,7 +54,7 @@ def summarize(results: dict[str, list[dict]], reference: str = "optimum") -> dic
 def touch_recovered(
     results: dict, policy: str = "learned", resamples: int = 4000, seed: int = 0
 ) -> dict:
-    """The fraction of the value of touch a policy recovers, with its 95 % CI.
+    """Return the fraction of the value of touch a policy recovers, with its 95 % CI.
 
     ``(R - R_blind) / (R_optimum - R_blind)`` over the shared tasks (the optimum of a tactile
     task is its clairvoyant plan), with a paired bootstrap over the tasks (``resamples``

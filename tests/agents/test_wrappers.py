@@ -6,7 +6,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import visco_gym  # noqa: F401
+import visco_gym
 from agents.wrappers import ExpectedSurvival
 from visco_gym.model.backend import NUMPY
 from visco_gym.tasks import common

@@ -16,7 +16,15 @@ import visco_gym
 from visco_gym.registration import TASKS, spec_of
 from visco_gym.tasks.config import Param, load_mapping, resolve, to_yaml
 
-ALGORITHMS = ("ppo", "sac", "td3")
+ALGORITHMS = ("ppo", "sac", "td3", "recurrent_ppo")
+# The policy class each algorithm takes: RecurrentPPO (sb3-contrib) an LSTM over the
+# observations, which remembers readings older than a task's reading history.
+POLICIES = {
+    "ppo": "MlpPolicy",
+    "sac": "MlpPolicy",
+    "td3": "MlpPolicy",
+    "recurrent_ppo": "MlpLstmPolicy",
+}
 ENV_IDS = tuple(sorted(visco_gym.env_ids()))  # the built-in tasks' ids (any registered id works)
 
 SCHEMA = {
@@ -33,7 +41,12 @@ SCHEMA = {
         "observation": Param("bool", False, "VecNormalize the observations"),
         "reward": Param("bool", False, "VecNormalize the rewards"),
     },
-    "policy": Param("str", "MlpPolicy", "SB3 policy class", choices=("MlpPolicy",)),
+    "policy": Param(
+        "str",
+        "auto",
+        "SB3 policy class ('auto': MlpPolicy, MlpLstmPolicy for recurrent_ppo)",
+        choices=("auto", "MlpPolicy", "MlpLstmPolicy"),
+    ),
     "training_reward": Param(
         "str",
         "realized",
@@ -57,10 +70,19 @@ RESERVED = {"policy", "env", "seed", "tensorboard_log", "verbose", "device", "_i
 
 
 def algorithm_class(name: str):
-    """Return the SB3 class of an algorithm name."""
+    """Return the SB3 (or sb3-contrib) class of an algorithm name."""
+    if name == "recurrent_ppo":
+        from sb3_contrib import RecurrentPPO
+
+        return RecurrentPPO
     from stable_baselines3 import PPO, SAC, TD3
 
     return {"ppo": PPO, "sac": SAC, "td3": TD3}[name]
+
+
+def policy_class(cfg: dict) -> str:
+    """Return the policy class name of a resolved config (``auto``: the algorithm's)."""
+    return POLICIES[cfg["algorithm"]] if cfg["policy"] == "auto" else cfg["policy"]
 
 
 def load(config=None, **overrides) -> dict:
@@ -68,6 +90,11 @@ def load(config=None, **overrides) -> dict:
     if isinstance(config, str | Path) and not Path(config).is_file():
         raise ValueError(f"agent config file not found: {str(config)!r}")
     cfg = resolve(SCHEMA, load_mapping(config), **overrides)
+    if policy_class(cfg) != POLICIES[cfg["algorithm"]]:
+        raise ValueError(
+            f"config key 'policy': {cfg['algorithm']} takes {POLICIES[cfg['algorithm']]!r}, "
+            f"got {cfg['policy']!r}"
+        )
     _check_hyperparameters(cfg["algorithm"], cfg["hyperparameters"])
     ids = visco_gym.env_ids()  # at call time: a task registered after import counts
     if cfg["env"] not in ids:

@@ -81,6 +81,81 @@ def touch_recovered(
     return out
 
 
+def baseline_policies(env, seed: int = 0) -> list:
+    """Return the policies a learned one is compared with.
+
+    Random, the task's heuristics, the optimum, and for a task with a hidden material its blind
+    and estimate-then-act references.
+    """
+    policies = baselines(env, seed)
+    spec = env.unwrapped.task_spec
+    if spec.references is not None:
+        refs = spec.part("references")(env.unwrapped.task)
+        policies += [refs["blind"], refs["estimate_then_act"]]
+    return policies
+
+
+def _play_chunk(job) -> dict:
+    """Play the named baselines of a task on a chunk of seeds (one worker's share)."""
+    env_id, config, seeds, seed, names = job
+    env = gym.make(env_id, **config)
+    out = {p.name: play(env, p, seeds) for p in baseline_policies(env, seed) if p.name in names}
+    env.close()
+    return out
+
+
+def play_baselines(
+    env_id: str,
+    config: dict,
+    seeds,
+    seed: int = EVALUATION_SEED,
+    workers: int = 1,
+    progress=None,
+    names=None,
+) -> dict:
+    """Play every baseline of :func:`baseline_policies` on the seeded tasks.
+
+    ``workers`` processes share the tasks of all but the random policy, whose one stream of
+    actions runs through the tasks in order: the results do not depend on ``workers``.
+    Returns ``{name: episodes}`` in :func:`baseline_policies`' order (only ``names``, if given).
+    """
+    if not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"--workers must be a positive integer, got {workers!r}")
+    env = gym.make(env_id, **config)
+    policies = baseline_policies(env, seed)
+    if names is not None:
+        unknown = sorted(set(names) - {p.name for p in policies})
+        if unknown:
+            env.close()
+            raise ValueError(
+                f"unknown baselines {unknown}; {env_id} has {[p.name for p in policies]}"
+            )
+        policies = [p for p in policies if p.name in names]
+    seeds = [int(s) for s in seeds]
+    results = {}
+    for policy in policies:
+        if workers == 1 or policy.name == "random":
+            if progress is not None:
+                progress(policy.name)
+            results[policy.name] = play(env, policy, seeds)
+    env.close()
+    names = [p.name for p in policies if p.name not in results]
+    if names:
+        from concurrent.futures import ProcessPoolExecutor
+
+        if progress is not None:
+            progress(f"{', '.join(names)} ({workers} workers)")
+        size = max(1, math.ceil(len(seeds) / (4 * workers)))
+        jobs = [
+            (env_id, config, seeds[i : i + size], seed, names) for i in range(0, len(seeds), size)
+        ]
+        with ProcessPoolExecutor(workers) as pool:
+            parts = list(pool.map(_play_chunk, jobs))
+        for name in names:
+            results[name] = [e for part in parts for e in part[name]]
+    return {p.name: results[p.name] for p in policies}
+
+
 def evaluate(
     run: str | Path,
     env_id: str | None = None,
@@ -88,8 +163,15 @@ def evaluate(
     out: str | Path | None = None,
     seed: int = EVALUATION_SEED,
     progress=None,
+    workers: int = 1,
+    baseline_results: dict | None = None,
 ) -> dict:
-    """Evaluate the run's policy, every baseline and the optimum on the same seeded tasks."""
+    """Evaluate the run's policy, every baseline and the optimum on the same seeded tasks.
+
+    ``workers``: processes sharing the baselines' tasks (the report does not depend on it).
+    ``baseline_results``: the baselines' episodes on these tasks, if already played
+    (:func:`play_baselines`; several runs of one task share them).
+    """
     from .train import load_run
 
     if not (isinstance(episodes, int) and episodes >= 2):
@@ -104,17 +186,15 @@ def evaluate(
             f"{str(run)!r} expects {model.observation_space.shape}"
         )
     seeds = range(seed, seed + episodes)
-    policies = [LearnedPolicy(model, normalization), *baselines(env, seed)]
-    spec = env.unwrapped.task_spec
-    if spec.references is not None:  # a hidden material: the blind and estimate-then-act too
-        refs = spec.part("references")(env.unwrapped.task)
-        policies += [refs["blind"], refs["estimate_then_act"]]
-    results = {}
-    for policy in policies:
-        if progress is not None:
-            progress(policy.name)
-        results[policy.name] = play(env, policy, seeds)
+    if progress is not None:
+        progress("learned")
+    results = {"learned": play(env, LearnedPolicy(model, normalization), seeds)}
     env.close()
+    if baseline_results is None:
+        baseline_results = play_baselines(env_id, cfg["env_config"], seeds, seed, workers, progress)
+    elif any([e["seed"] for e in eps] != list(seeds) for eps in baseline_results.values()):
+        raise ValueError("baseline_results: not played on the evaluation's seeds")
+    results.update(baseline_results)
     summary = summarize(results)
     margins = {
         name: dict(zip(("mean", "ci95"), paired_margin(results, "learned", name), strict=True))

@@ -16,17 +16,30 @@ from visco_gym.policies.regrasp import GreedyRegrasp, NeverRegrasp, SymmetricReg
 
 
 class LearnedPolicy(Policy):
-    """An SB3 model (deterministic), with its VecNormalize observation statistics if any."""
+    """An SB3 model (deterministic), with its VecNormalize observation statistics if any.
+
+    A recurrent model (sb3-contrib's RecurrentPPO) carries its LSTM state through the episode
+    and starts each episode from a fresh one.
+    """
 
     def __init__(self, model, normalization=None, name: str = "learned"):
         self.model, self.normalization, self.name = model, normalization, name
+        self._state, self._start = None, np.ones((1,), dtype=bool)
+
+    def reset(self, env, obs, info) -> None:
+        """Start an episode (a recurrent model forgets the last one)."""
+        super().reset(env, obs, info)
+        self._state, self._start = None, np.ones((1,), dtype=bool)
 
     def act(self, obs) -> np.ndarray:
         """Return the model's deterministic action."""
         x = np.asarray(obs, dtype=np.float32)
         if self.normalization is not None:
             x = self.normalization.normalize_obs(x)
-        action, _ = self.model.predict(x, deterministic=True)
+        action, self._state = self.model.predict(
+            x, state=self._state, episode_start=self._start, deterministic=True
+        )
+        self._start = np.zeros((1,), dtype=bool)
         return np.asarray(action, dtype=np.float32)
 
 

@@ -119,7 +119,7 @@ def check(cfg: dict, seed: int | None = None) -> None:
 def _model(cfg: dict, venv, seed: int, tensorboard_log):
     cls = agent_config.algorithm_class(cfg["algorithm"])
     return cls(
-        cfg["policy"],
+        agent_config.policy_class(cfg),
         venv,
         seed=seed,
         tensorboard_log=tensorboard_log,

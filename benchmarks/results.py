@@ -2,12 +2,19 @@
 
 For every config and seed: ``visco-gym train --config CONFIG --seed S`` (skipped when the run
 is already complete), then the evaluation on held-out seeded tasks (200 for Preload, 500 for
-Regrasp, whose returns are noisier) against the heuristics and the analytic optimum, in the
-config's environment and, for the default Preload agent, also in ``visco_gym/Preload-v0``
-(PyBullet). Writes ``docs/results.md`` (the table, with the command of
-each row) and the learning curves ``docs/results/<config>.png``; prints the table.
+Regrasp and the tactile tasks, whose returns are noisier) against the heuristics and the
+analytic optimum, in the config's environment and, for the default Preload agent, also in
+``visco_gym/Preload-v0`` (PyBullet). The baselines of one environment play once and serve
+every seed (they do not depend on the learned policy). For the tactile tasks a row also gives
+the fraction of the value of touch recovered and the margins over the blind optimum, every
+heuristic and estimate-then-act, each with its paired 95 % CI.
 
-Run:  python benchmarks/results.py [--out runs/results] [--configs ...]
+Writes ``docs/results.md`` (the tables, with the command of each row) and the learning curves
+``docs/results/<config>.png``: the evaluation return of every seed, their mean and range, and
+as reference lines the optimum (the clairvoyant for a tactile task), the blind optimum and the
+best heuristic on the same evaluation tasks (cached in ``docs/results/reference_lines.json``).
+
+Run:  python benchmarks/results.py [--out runs/results] [--configs ...] [--workers N]
 """
 
 from __future__ import annotations
@@ -20,34 +27,77 @@ from pathlib import Path
 import numpy as np
 
 from agents import config as agent_config
-from agents.evaluate import evaluate
+from agents.evaluate import EVALUATION_SEED, evaluate, play_baselines
 from agents.train import METRICS, run_folder, train
 from visco_gym.registration import spec_of
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFIGS = ["ppo_preload", "sac_preload", "td3_preload", "ppo_regrasp", "ppo_regrasp_expected"]
+CONFIGS = [
+    "ppo_preload",
+    "sac_preload",
+    "td3_preload",
+    "ppo_regrasp",
+    "ppo_regrasp_expected",
+    "ppo_tactile_preload",
+    "recurrent_ppo_tactile_preload",
+    "ppo_tactile_regrasp",
+    "recurrent_ppo_tactile_regrasp",
+]
+LINES = ROOT / "docs" / "results" / "reference_lines.json"
 
 
-def _curves(name: str, runs: dict, out: Path) -> None:
+def reference_lines(cfg: dict, workers: int = 1) -> dict:
+    """Mean returns of the optimum, the blind optimum and the best heuristic on the config's
+    training-evaluation tasks (what its learning curve is measured on), cached by config."""
+    spec = spec_of(cfg["env"])
+    evaluation = cfg["evaluation"]
+    key = json.dumps([cfg["env"], cfg["env_config"], evaluation["seed"], evaluation["episodes"]])
+    cache = json.loads(LINES.read_text()) if LINES.is_file() else {}
+    if key not in cache:
+        names = ["optimum", spec.best_heuristic] + (["blind"] if spec.references else [])
+        seeds = range(evaluation["seed"], evaluation["seed"] + evaluation["episodes"])
+        played = play_baselines(cfg["env"], cfg["env_config"], seeds, workers=workers, names=names)
+        cache[key] = {
+            name: float(np.mean([e["return"] for e in eps])) for name, eps in played.items()
+        }
+        LINES.parent.mkdir(parents=True, exist_ok=True)
+        LINES.write_text(json.dumps(cache, indent=1))
+    return cache[key]
+
+
+def _curves(name: str, runs: dict, out: Path, lines: dict | None = None, spec=None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 3.4))
-    for seed, metrics in runs.items():
-        curve = metrics["evaluations"]
-        ax.plot(
-            [c["timesteps"] for c in curve],
-            [c["mean_reward"] for c in curve],
-            marker="o",
-            ms=3,
-            label=f"seed {seed}",
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    curves = {
+        seed: (
+            [c["timesteps"] for c in m["evaluations"]],
+            [c["mean_reward"] for c in m["evaluations"]],
         )
+        for seed, m in runs.items()
+        if m["evaluations"]
+    }
+    for seed, (steps, values) in curves.items():
+        ax.plot(steps, values, lw=0.8, alpha=0.6, marker="o", ms=2, label=f"seed {seed}")
+    if len(curves) > 1:  # the spread over seeds at the evaluations they share
+        length = min(len(v) for _, v in curves.values())
+        steps = next(iter(curves.values()))[0][:length]
+        stack = np.array([v[:length] for _, v in curves.values()])
+        ax.fill_between(steps, stack.min(0), stack.max(0), color="#4c72b0", alpha=0.15, lw=0)
+        ax.plot(steps, stack.mean(0), color="#4c72b0", lw=2, label=f"mean of {len(curves)} seeds")
+    styles = {"optimum": ("k", "--"), "blind": ("#c44e52", ":")}
+    for ref, value in (lines or {}).items():
+        colour, dash = styles.get(ref, ("#55a868", "-."))
+        label = "clairvoyant" if ref == "optimum" and spec is not None and spec.references else ref
+        label = label if ref in styles else f"best heuristic ({ref})"
+        ax.axhline(value, color=colour, ls=dash, lw=1.2, label=f"{label} {value:.3f}")
     ax.set_xlabel("timesteps")
     ax.set_ylabel("evaluation return (mean)")
     ax.set_title(name)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6, loc="lower right")
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=120)
@@ -73,6 +123,9 @@ def main(argv=None) -> list[dict]:
         help="configs also evaluated in the PyBullet environment",
     )
     parser.add_argument("--configs", nargs="+", default=CONFIGS)
+    parser.add_argument(
+        "--workers", type=int, default=1, help="processes sharing the baselines' tasks"
+    )
     args = parser.parse_args(argv)
     if args.render_only:  # the table from results.json, the curves from the runs' metrics
         for name in args.configs:
@@ -81,10 +134,18 @@ def main(argv=None) -> list[dict]:
                 for path in sorted((Path(args.out) / name).glob(f"seed_*/{METRICS}"))
             }
             if runs:
-                _curves(name, runs, ROOT / "docs" / "results" / f"{name}.png")
+                cfg = agent_config.load(ROOT / "configs" / "agents" / f"{name}.yaml")
+                _curves(
+                    name,
+                    runs,
+                    ROOT / "docs" / "results" / f"{name}.png",
+                    reference_lines(cfg, args.workers),
+                    spec_of(cfg["env"]),
+                )
         _write([], args)
         return []
     rows = []
+    shared = {}  # the baselines of one environment's evaluation tasks, for every seed
     for name in args.configs:
         path = ROOT / "configs" / "agents" / f"{name}.yaml"
         cfg = agent_config.load(path)
@@ -104,10 +165,24 @@ def main(argv=None) -> list[dict]:
             for env_id in envs:
                 start = time.perf_counter()
                 episodes = args.episodes or spec.evaluation_episodes
-                report = evaluate(run, env_id, episodes)
+                key = json.dumps([env_id, cfg["env_config"], episodes])
+                if key not in shared:
+                    seeds = range(EVALUATION_SEED, EVALUATION_SEED + episodes)
+                    shared[key] = play_baselines(
+                        env_id, cfg["env_config"], seeds, workers=args.workers
+                    )
+                report = evaluate(run, env_id, episodes, baseline_results=shared[key])
                 reference = spec.best_heuristic  # the heuristic to beat
                 margin = report["learned_minus"][reference]
                 learned = report["summary"]["learned"]
+                tactile = {}
+                if "touch_recovered" in report:
+                    tactile = {
+                        "touch": report["touch_recovered"],
+                        "clairvoyant": report["summary"]["optimum"]["mean_return"],
+                        "blind": report["summary"]["blind"]["mean_return"],
+                        "margins": report["learned_minus"],
+                    }
                 rows.append(
                     {
                         "config": name,
@@ -127,10 +202,17 @@ def main(argv=None) -> list[dict]:
                         "command": f"visco-gym train --config configs/agents/{name}.yaml "
                         f"--seed {seed} --out {out} && visco-gym evaluate --run {run} "
                         f"--env {env_id} --episodes {episodes}",
+                        **tactile,
                     }
                 )
                 print(json.dumps({k: v for k, v in rows[-1].items() if k != "command"}))
-        _curves(name, runs, ROOT / "docs" / "results" / f"{name}.png")
+        _curves(
+            name,
+            runs,
+            ROOT / "docs" / "results" / f"{name}.png",
+            reference_lines(cfg, args.workers),
+            spec_of(cfg["env"]),
+        )
     _write(rows, args)
     return rows
 
@@ -167,7 +249,9 @@ def _write(rows: list[dict], args) -> None:
         "margin (95 % CI) | timesteps | training time |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for r in rows:
+    plain = [r for r in rows if "touch" not in r]
+    tactile = [r for r in rows if "touch" in r]
+    for r in plain:
         lines.append(
             f"| {r['config']} | `{r['env'].split('/')[1]}` | {r['seed']} | "
             f"{r.get('episodes', spec_of(r['env']).evaluation_episodes)} | "
@@ -175,6 +259,38 @@ def _write(rows: list[dict], args) -> None:
             f"{100 * r['gap']:.1f} % | {r['reference']} | {r['margin']:+.4f} +- "
             f"{r['margin_ci95']:.4f} | {r['timesteps']:,} | {r['train_s']:.0f} s |"
         )
+    if tactile:
+        lines += [
+            "",
+            "## Tactile tasks",
+            "",
+            "The value of touch recovered, (R - R_blind) / (R_clairvoyant - R_blind), with its "
+            "paired-bootstrap 95 % CI (realized returns; in brackets the expected returns, the "
+            "outcome's draw averaged out); the learned return minus the blind optimum's, the "
+            "best heuristic's and estimate-then-act's, paired over the tasks, with 95 % CIs.",
+            "",
+            "| config | environment | seed | tasks | return (95 % CI) | clairvoyant | blind | "
+            "touch recovered (95 % CI) | minus blind | minus best heuristic | "
+            "minus estimate-then-act | timesteps | training time |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        for r in tactile:
+            t, m = r["touch"]["return"], r["margins"]
+            expected = r["touch"].get("expected")
+            bracket = f" [{100 * expected['fraction']:.1f} %]" if expected else ""
+            heuristics = [n for n in m if n not in ("random", "optimum", "blind")]
+            heuristics = [n for n in heuristics if n != "estimate-then-act"]
+            best = min(heuristics, key=lambda n: m[n]["mean"])  # the closest heuristic
+            lines.append(
+                f"| {r['config']} | `{r['env'].split('/')[1]}` | {r['seed']} | {r['episodes']} | "
+                f"{r['return']:.4f} +- {r['ci95']:.4f} | {r['clairvoyant']:.4f} | "
+                f"{r['blind']:.4f} | {100 * t['fraction']:.1f} % ({100 * t['ci95'][0]:.1f} to "
+                f"{100 * t['ci95'][1]:.1f}){bracket} | {m['blind']['mean']:+.4f} +- "
+                f"{m['blind']['ci95']:.4f} | {best}: {m[best]['mean']:+.4f} +- "
+                f"{m[best]['ci95']:.4f} | {m['estimate-then-act']['mean']:+.4f} +- "
+                f"{m['estimate-then-act']['ci95']:.4f} | {r['timesteps']:,} | "
+                f"{r['train_s']:.0f} s |"
+            )
     lines += ["", "Commands of the rows:", ""]
     for r in rows:
         lines.append(f"- `{r['command']}`")
@@ -184,8 +300,12 @@ def _write(rows: list[dict], args) -> None:
     lines.append("")
     (ROOT / "docs" / "results.md").write_text("\n".join(lines))
     summary = {
-        "gaps": {f"{r['config']}/{r['env']}/{r['seed']}": r["gap"] for r in rows},
-        "median_gap": float(np.median([r["gap"] for r in rows])),
+        "gaps": {f"{r['config']}/{r['env']}/{r['seed']}": r["gap"] for r in plain},
+        "median_gap": float(np.median([r["gap"] for r in plain])) if plain else None,
+        "touch_recovered": {
+            f"{r['config']}/{r['env']}/{r['seed']}": r["touch"]["return"]["fraction"]
+            for r in tactile
+        },
     }
     print(json.dumps(summary, indent=1))
 

@@ -183,7 +183,9 @@ def _evaluate(args) -> int:
         print(f"  {name}", file=sys.stderr, flush=True)
 
     print(f"evaluating {args.run_dir} on {args.episodes} tasks", file=sys.stderr)
-    report = evaluate(args.run_dir, args.env, args.episodes, args.out, progress=progress)
+    report = evaluate(
+        args.run_dir, args.env, args.episodes, args.out, progress=progress, workers=args.workers
+    )
     print((Path(report["out"]) / "report.md").read_text())
     return 0
 
@@ -279,6 +281,12 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--env", help="environment id (default: the run's)")
     ev.add_argument("--episodes", type=int, default=200, help="held-out tasks")
     ev.add_argument("--out", type=Path, help="report folder (default RUN/evaluation_<env>)")
+    ev.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="processes sharing the baselines' tasks (the report is the same)",
+    )
     ev.set_defaults(run=_evaluate)
 
     ref = sub.add_parser(

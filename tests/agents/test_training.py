@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -18,6 +19,7 @@ SMOKE = {
     "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "gamma": 0.0},
     "sac": {"learning_starts": 200, "batch_size": 64, "gamma": 0.0},
     "td3": {"learning_starts": 200, "batch_size": 64, "gamma": 0.0},
+    "recurrent_ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "gamma": 0.0},
 }
 
 
@@ -36,7 +38,7 @@ def _config(algorithm="ppo", env="visco_gym/PreloadAnalytic-v0", **overrides) ->
     return agent_config.load(base)
 
 
-@pytest.mark.parametrize("algorithm", ["ppo", "sac", "td3"])
+@pytest.mark.parametrize("algorithm", ["ppo", "sac", "td3", "recurrent_ppo"])
 @pytest.mark.parametrize("env", ["visco_gym/PreloadAnalytic-v0", "visco_gym/RegraspAnalytic-v0"])
 def test_every_algorithm_trains_on_both_tasks(tmp_path, algorithm, env):
     cfg = _config(algorithm, env, normalize={"observation": True, "reward": False})
@@ -266,3 +268,42 @@ def test_evaluation_of_a_tactile_task_reports_the_value_of_touch_recovered(tmp_p
         assert t["fraction"] == pytest.approx((r - b) / (c - b), rel=1e-9)
         assert t["ci95"][0] <= t["ci95"][1]
     assert "Value of touch recovered" in (tmp_path / "report" / "report.md").read_text()
+
+
+TACTILE_CONFIGS = sorted(
+    p for p in (Path(__file__).parents[2] / "configs" / "agents").glob("*tactile*.yaml")
+)
+
+
+@pytest.mark.parametrize("path", TACTILE_CONFIGS, ids=lambda p: p.stem)
+def test_the_tactile_agent_configs_train_one_rollout_and_evaluate(tmp_path, path):
+    """Each shipped tactile config as written (its algorithm, policy, hyperparameters and
+    training reward), for one rollout: it trains, saves, and its policy plays the task."""
+    cfg = agent_config.load(path)
+    steps = cfg["hyperparameters"]["n_steps"] * cfg["n_envs"]
+    cfg = agent_config.load(
+        path, timesteps=steps, seeds=[0], evaluation={"every": steps, "episodes": 2}
+    )
+    metrics = train(cfg, tmp_path, 0, progress_bar=False)
+    assert metrics["timesteps"] >= steps and metrics["evaluations"]
+    model, _, normalization = load_run(tmp_path / "seed_0")
+    from agents.evaluate import play
+    from agents.policies import LearnedPolicy
+
+    episodes = play(gym.make(cfg["env"]), LearnedPolicy(model, normalization), range(3))
+    assert len(episodes) == 3 and all(np.isfinite(e["return"]) for e in episodes)
+
+
+def test_baselines_played_by_workers_are_the_serial_ones():
+    """`--workers`: the baselines' episodes (returns, actions, every kept key) do not depend on
+    how many processes share the tasks, random's one action stream included."""
+    from agents.evaluate import play_baselines
+
+    env_id, seeds = "visco_gym/TactilePreloadAnalytic-v0", range(2_000_000, 2_000_005)
+    serial = play_baselines(env_id, {}, seeds, workers=1)
+    shared = play_baselines(env_id, {}, seeds, workers=2)
+    assert list(shared) == list(serial)  # the same policies, in the same order
+    assert {"random", "optimum", "blind", "estimate-then-act"} <= set(serial)
+    assert shared == serial
+    with pytest.raises(ValueError, match="--workers must be a positive integer, got 0"):
+        play_baselines(env_id, {}, seeds, workers=0)

@@ -104,6 +104,12 @@ def _curves(name: str, runs: dict, out: Path, lines: dict | None = None, spec=No
     plt.close(fig)
 
 
+def _config_curves(name: str, cfg: dict, runs: dict, workers: int) -> None:
+    """Draw a config's learning curves with its reference lines (docs/results/NAME.png)."""
+    lines = reference_lines(cfg, workers)
+    _curves(name, runs, ROOT / "docs" / "results" / f"{name}.png", lines, spec_of(cfg["env"]))
+
+
 def main(argv=None) -> list[dict]:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default="runs/results")
@@ -135,13 +141,7 @@ def main(argv=None) -> list[dict]:
             }
             if runs:
                 cfg = agent_config.load(ROOT / "configs" / "agents" / f"{name}.yaml")
-                _curves(
-                    name,
-                    runs,
-                    ROOT / "docs" / "results" / f"{name}.png",
-                    reference_lines(cfg, args.workers),
-                    spec_of(cfg["env"]),
-                )
+                _config_curves(name, cfg, runs, args.workers)
         _write([], args)
         return []
     rows = []
@@ -206,13 +206,7 @@ def main(argv=None) -> list[dict]:
                     }
                 )
                 print(json.dumps({k: v for k, v in rows[-1].items() if k != "command"}))
-        _curves(
-            name,
-            runs,
-            ROOT / "docs" / "results" / f"{name}.png",
-            reference_lines(cfg, args.workers),
-            spec_of(cfg["env"]),
-        )
+        _config_curves(name, cfg, runs, args.workers)
     _write(rows, args)
     return rows
 

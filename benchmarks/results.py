@@ -104,6 +104,34 @@ def _curves(name: str, runs: dict, out: Path, lines: dict | None = None, spec=No
     plt.close(fig)
 
 
+def _baselines(out: Path, env_id: str, cfg: dict, episodes: int, workers: int) -> dict:
+    """The baselines' episodes on an environment's evaluation tasks, played once per code.
+
+    Kept in ``OUT/baselines/`` under a digest of the environment, its config, the tasks and the
+    code (the package version and the git commit), so that rows of one environment evaluated
+    by separate runs of this script share one play; another commit plays them again.
+    """
+    import hashlib
+    import subprocess
+
+    import visco_gym
+
+    commit = subprocess.run(
+        ["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True
+    ).stdout.strip()
+    key = json.dumps(
+        [env_id, cfg["env_config"], EVALUATION_SEED, episodes, visco_gym.__version__, commit]
+    )
+    path = out / "baselines" / f"{hashlib.sha256(key.encode()).hexdigest()[:16]}.json"
+    if path.is_file():
+        return json.loads(path.read_text())["episodes"]
+    seeds = range(EVALUATION_SEED, EVALUATION_SEED + episodes)
+    played = play_baselines(env_id, cfg["env_config"], seeds, workers=workers)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"key": json.loads(key), "episodes": played}))
+    return played
+
+
 def _config_curves(name: str, cfg: dict, runs: dict, workers: int) -> None:
     """Draw a config's learning curves with its reference lines (docs/results/NAME.png)."""
     lines = reference_lines(cfg, workers)
@@ -167,10 +195,7 @@ def main(argv=None) -> list[dict]:
                 episodes = args.episodes or spec.evaluation_episodes
                 key = json.dumps([env_id, cfg["env_config"], episodes])
                 if key not in shared:
-                    seeds = range(EVALUATION_SEED, EVALUATION_SEED + episodes)
-                    shared[key] = play_baselines(
-                        env_id, cfg["env_config"], seeds, workers=args.workers
-                    )
+                    shared[key] = _baselines(Path(args.out), env_id, cfg, episodes, args.workers)
                 report = evaluate(run, env_id, episodes, baseline_results=shared[key])
                 reference = spec.best_heuristic  # the heuristic to beat
                 margin = report["learned_minus"][reference]

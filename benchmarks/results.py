@@ -47,22 +47,34 @@ LINES = ROOT / "docs" / "results" / "reference_lines.json"
 
 
 def reference_lines(cfg: dict, workers: int = 1) -> dict:
-    """Mean returns of the optimum, the blind optimum and the best heuristic on the config's
-    training-evaluation tasks (what its learning curve is measured on), cached by config."""
+    """Mean returns of the optimum (the clairvoyant of a tactile task), the blind optimum and
+    the best heuristic on the config's training-evaluation tasks (what its learning curve is
+    measured on). Every heuristic plays; the best on these tasks is the line. Cached per
+    policy in docs/results/reference_lines.json."""
+    import gymnasium as gym
+
     spec = spec_of(cfg["env"])
     evaluation = cfg["evaluation"]
     key = json.dumps([cfg["env"], cfg["env_config"], evaluation["seed"], evaluation["episodes"]])
     cache = json.loads(LINES.read_text()) if LINES.is_file() else {}
-    if key not in cache:
-        names = ["optimum", spec.best_heuristic] + (["blind"] if spec.references else [])
+    means = cache.setdefault(key, {})
+    env = gym.make(cfg["env"], **cfg["env_config"])
+    heuristics = [p.name for p in spec.part("baselines")(env.unwrapped.task, 0)]
+    env.close()
+    wanted = ["optimum", *heuristics] + (["blind"] if spec.references else [])
+    missing = [name for name in wanted if name not in means]
+    if missing:
         seeds = range(evaluation["seed"], evaluation["seed"] + evaluation["episodes"])
-        played = play_baselines(cfg["env"], cfg["env_config"], seeds, workers=workers, names=names)
-        cache[key] = {
-            name: float(np.mean([e["return"] for e in eps])) for name, eps in played.items()
-        }
+        played = play_baselines(
+            cfg["env"], cfg["env_config"], seeds, workers=workers, names=missing
+        )
+        means.update(
+            {name: float(np.mean([e["return"] for e in eps])) for name, eps in played.items()}
+        )
         LINES.parent.mkdir(parents=True, exist_ok=True)
         LINES.write_text(json.dumps(cache, indent=1))
-    return cache[key]
+    best = max(heuristics, key=lambda name: means[name])
+    return {name: means[name] for name in ("optimum", "blind", best) if name in means}
 
 
 def _curves(name: str, runs: dict, out: Path, lines: dict | None = None, spec=None) -> None:

@@ -4,7 +4,7 @@
 # only, agents/wrappers.py); evaluated on the environment's own reward.
 algorithm: ppo
 env: visco_gym/TactileRegraspAnalytic-v0
-timesteps: 1500000
+timesteps: 3000000
 seeds: [0, 1, 2]
 n_envs: 16
 training_reward: expected

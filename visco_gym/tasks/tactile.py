@@ -171,6 +171,7 @@ class Sensor:
         if xp is SCALAR:
             z = normals_scalar(int(params["noise_key"]), int(tick * count), count)
             if self._noisy_all and self._quantized_all:  # the default sensor: one comprehension
+                # (z may hold one spare deviate of a Box-Muller pair: zip stops at the fields)
                 return [
                     quantum * round((value + noise * deviate) / quantum)
                     for value, (noise, quantum), deviate in zip(true, self._noise, z, strict=False)

@@ -97,9 +97,13 @@ def baseline_policies(env, seed: int = 0) -> list:
 
 def _play_chunk(job) -> dict:
     """Play the named baselines of a task on a chunk of seeds (one worker's share)."""
-    env_id, config, seeds, seed, names = job
+    env_id, config, seeds, seed, names, sequential = job
     env = gym.make(env_id, **config)
-    out = {p.name: play(env, p, seeds) for p in baseline_policies(env, seed) if p.name in names}
+    out = {
+        p.name: play(env, p, seeds, sequential)
+        for p in baseline_policies(env, seed)
+        if p.name in names
+    }
     env.close()
     return out
 
@@ -112,12 +116,15 @@ def play_baselines(
     workers: int = 1,
     progress=None,
     names=None,
+    sequential: bool = False,
 ) -> dict:
     """Play every baseline of :func:`baseline_policies` on the seeded tasks.
 
     ``workers`` processes share the tasks of all but the random policy, whose one stream of
     actions runs through the tasks in order: the results do not depend on ``workers``.
-    Returns ``{name: episodes}`` in :func:`baseline_policies`' order (only ``names``, if given).
+    ``sequential``: the tasks of one environment seeded once with ``seeds[0]`` (``play``),
+    played by one process. Returns ``{name: episodes}`` in :func:`baseline_policies`' order
+    (only ``names``, if given).
     """
     if not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"--workers must be a positive integer, got {workers!r}")
@@ -134,10 +141,10 @@ def play_baselines(
     seeds = [int(s) for s in seeds]
     results = {}
     for policy in policies:
-        if workers == 1 or policy.name == "random":
+        if workers == 1 or sequential or policy.name == "random":
             if progress is not None:
                 progress(policy.name)
-            results[policy.name] = play(env, policy, seeds)
+            results[policy.name] = play(env, policy, seeds, sequential)
     env.close()
     names = [p.name for p in policies if p.name not in results]
     if names:
@@ -147,7 +154,8 @@ def play_baselines(
             progress(f"{', '.join(names)} ({workers} workers)")
         size = max(1, math.ceil(len(seeds) / (4 * workers)))
         jobs = [
-            (env_id, config, seeds[i : i + size], seed, names) for i in range(0, len(seeds), size)
+            (env_id, config, seeds[i : i + size], seed, names, False)
+            for i in range(0, len(seeds), size)
         ]
         with ProcessPoolExecutor(workers) as pool:
             parts = list(pool.map(_play_chunk, jobs))

@@ -46,7 +46,7 @@ CONFIGS = [
 LINES = ROOT / "docs" / "results" / "reference_lines.json"
 
 
-def reference_lines(cfg: dict, workers: int = 1) -> dict:
+def reference_lines(cfg: dict) -> dict:
     """Mean returns of the optimum (the clairvoyant of a tactile task), the blind optimum and
     the best heuristic on the config's training-evaluation tasks (what its learning curve is
     measured on). Every heuristic plays; the best on these tasks is the line. Cached per
@@ -55,7 +55,10 @@ def reference_lines(cfg: dict, workers: int = 1) -> dict:
 
     spec = spec_of(cfg["env"])
     evaluation = cfg["evaluation"]
-    key = json.dumps([cfg["env"], cfg["env_config"], evaluation["seed"], evaluation["episodes"]])
+    # the tasks of the training evaluation: one environment seeded once, its episodes 0, 1, ...
+    key = json.dumps(
+        [cfg["env"], cfg["env_config"], "sequence", evaluation["seed"], evaluation["episodes"]]
+    )
     cache = json.loads(LINES.read_text()) if LINES.is_file() else {}
     means = cache.setdefault(key, {})
     env = gym.make(cfg["env"], **cfg["env_config"])
@@ -66,7 +69,7 @@ def reference_lines(cfg: dict, workers: int = 1) -> dict:
     if missing:
         seeds = range(evaluation["seed"], evaluation["seed"] + evaluation["episodes"])
         played = play_baselines(
-            cfg["env"], cfg["env_config"], seeds, workers=workers, names=missing
+            cfg["env"], cfg["env_config"], seeds, names=missing, sequential=True
         )
         means.update(
             {name: float(np.mean([e["return"] for e in eps])) for name, eps in played.items()}
@@ -144,9 +147,9 @@ def _baselines(out: Path, env_id: str, cfg: dict, episodes: int, workers: int) -
     return played
 
 
-def _config_curves(name: str, cfg: dict, runs: dict, workers: int) -> None:
+def _config_curves(name: str, cfg: dict, runs: dict) -> None:
     """Draw a config's learning curves with its reference lines (docs/results/NAME.png)."""
-    lines = reference_lines(cfg, workers)
+    lines = reference_lines(cfg)
     _curves(name, runs, ROOT / "docs" / "results" / f"{name}.png", lines, spec_of(cfg["env"]))
 
 
@@ -181,7 +184,7 @@ def main(argv=None) -> list[dict]:
             }
             if runs:
                 cfg = agent_config.load(ROOT / "configs" / "agents" / f"{name}.yaml")
-                _config_curves(name, cfg, runs, args.workers)
+                _config_curves(name, cfg, runs)
         _write([], args)
         return []
     rows = []
@@ -243,7 +246,7 @@ def main(argv=None) -> list[dict]:
                     }
                 )
                 print(json.dumps({k: v for k, v in rows[-1].items() if k != "command"}))
-        _config_curves(name, cfg, runs, args.workers)
+        _config_curves(name, cfg, runs)
     _write(rows, args)
     return rows
 

@@ -23,17 +23,21 @@ REFERENCE_SEED = 3_000_000  # held out from training (< 2e6) and from agent eval
 REFERENCES = ("clairvoyant", "blind", "estimate_then_act")
 
 
-def play(env, policy: Policy, seeds) -> list[dict]:
+def play(env, policy: Policy, seeds, sequential: bool = False) -> list[dict]:
     """Play one episode per seed; per episode the return, outcome, actions, the record's keys.
 
     What is kept besides the return, survival and actions is the task record's: the last
-    step's ``episode_keys`` and, step by step, its ``trace_keys``.
+    step's ``episode_keys`` and, step by step, its ``trace_keys``. ``sequential=True`` plays
+    the tasks an environment seeded once meets instead: the first reset seeded with
+    ``seeds[0]``, the next ones unseeded (the episodes 0, 1, ... of that seed's sequence, the
+    tasks of a training evaluation, :class:`agents.train.SameTasksEvalCallback`).
     """
     base = env.unwrapped
     spec = base.task_spec
     episodes = []
-    for seed in seeds:
-        obs, info = env.reset(seed=int(seed))
+    for k, seed in enumerate(seeds):
+        reset_seed = None if sequential and k > 0 else int(seed)
+        obs, info = env.reset(seed=reset_seed)
         policy.reset(base, obs, info)
         total, actions = 0.0, []
         traces: dict[str, list] = {name: [] for name in spec.trace_keys}

@@ -307,3 +307,38 @@ def test_baselines_played_by_workers_are_the_serial_ones():
     assert shared == serial
     with pytest.raises(ValueError, match="--workers must be a positive integer, got 0"):
         play_baselines(env_id, {}, seeds, workers=0)
+
+
+def test_sequential_play_meets_the_tasks_of_the_training_evaluation():
+    """The learning curves' reference lines play the tasks the training's evaluation env
+    meets: one environment seeded once, then its episodes in turn (SB3 autoresets unseeded)."""
+    from agents.train import make_vec_env
+    from visco_gym.evaluation import play
+    from visco_gym.policies import Policy
+
+    class Recorder(Policy):
+        name = "recorder"
+
+        def __init__(self):
+            self.tasks = []
+
+        def reset(self, env, obs, info):
+            super().reset(env, obs, info)
+            self.tasks.append(dict(info["task"]))
+
+        def act(self, obs):
+            return np.zeros(self.task.action_space.shape, dtype=np.float32)
+
+    cfg = _config("ppo", "visco_gym/TactilePreloadAnalytic-v0")
+    recorder = Recorder()
+    play(gym.make(cfg["env"]), recorder, range(1_000_000, 1_000_004), sequential=True)
+    venv = make_vec_env(cfg, 1_000_000, n_envs=1, training=False)
+    venv.seed(1_000_000)
+    venv.reset()
+    seen = [dict(venv.envs[0].unwrapped.params)]
+    while len(seen) < 4:
+        _, _, done, _ = venv.step(np.zeros((1, 5), dtype=np.float32))
+        if done[0]:
+            seen.append(dict(venv.envs[0].unwrapped.params))
+    assert seen == recorder.tasks
+    assert len({t["mass"] for t in seen}) == 4  # four different tasks

@@ -345,12 +345,13 @@ def _grip_slack(normal, e_t, e_m, k_t, k_m, mu, mu_m, xp):
 def survival_probability(low, high, p_max, spread=1.0, xp=NUMPY):
     """P(low <= P <= high) for a magnitude ``P`` uniform on [(1 - spread) p_max, p_max].
 
-    A degenerate range (``p_max = 0`` or ``spread = 0``) is the point ``P = p_max``.
+    A degenerate range (``p_max = 0`` or ``spread = 0``) is the point ``P = p_max``; ``p_max``
+    may be an array (one per environment) when ``spread > 0`` and it is positive.
     """
     top = p_max
     bottom = (1.0 - spread) * p_max
     width = top - bottom
-    if width == 0:
+    if spread == 0 or (np.ndim(width) == 0 and width == 0):
         return 1.0 * (low <= top) * (high >= top)
     covered = xp.minimum(high, top) - xp.maximum(low, bottom)
     return xp.maximum(covered, 0.0) / width

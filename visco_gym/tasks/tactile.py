@@ -169,7 +169,7 @@ class Sensor:
         """
         count = self.deviates_per_reading
         if xp is SCALAR:
-            z = normals_scalar(int(params["noise_key"]), int(tick * count), count)
+            z = deviates(params, tick, xp, count)
             if self._noisy_all and self._quantized_all:  # the default sensor: one comprehension
                 # (z may hold one spare deviate of a Box-Muller pair: zip stops at the fields)
                 return [

@@ -500,11 +500,8 @@ class TactilePreloadTask(Task):
             load = p["load_fraction"] * peak
             low, high = test["placement_low"], test["placement_high"]
             inside = 1.0 * (load >= low) * (load <= high)
-            if spread > 0:  # the share of the realized loads inside [low, high]
-                covered = xp.minimum(high, peak) - xp.maximum(low, (1.0 - spread) * peak)
-                chance = xp.maximum(covered, 0.0) / (spread * peak)
-            else:
-                chance = inside
+            # the share of the realized loads, uniform on [(1 - spread) P, P], inside [low, high]
+            chance = common.survival_probability(low, high, peak, spread, xp)
             return {
                 "placed": test["holds"] * inside,
                 # the expectation over the realized load for the true material (a training

@@ -28,9 +28,13 @@ TASKS = 200
 FIRM_SEEDS = range(10)
 # Fast-forwarded physics steps / fully stepped, median: Preload jumps over the whole preload and
 # hold (measured 0.11); Regrasp steps every move and lift transient (measured 0.43).
-STEP_RATIO = {"Preload-v0": 0.25, "Regrasp-v0": 0.6}
-# Share of random-action episodes that reach the test in both (measured 0.885 and 0.875)
-MIN_TESTED = {"Preload-v0": 0.8, "Regrasp-v0": 0.8}
+# Tactile Preload steps its close, lift transient and placement, and jumps the waits (0.245).
+STEP_RATIO = {"Preload-v0": 0.25, "Regrasp-v0": 0.6, "TactilePreload-v0": 0.35}
+# Share of random-action episodes that reach the test in both (measured 0.885, 0.875, 0.92)
+MIN_TESTED = {"Preload-v0": 0.8, "Regrasp-v0": 0.8, "TactilePreload-v0": 0.8}
+# A placement whose realized load lies this close (a share of the window) to an edge of the
+# loads the twin admits may go either way in the simulation; elsewhere survival must agree.
+EDGE = 0.1
 # Drop rates, simulation against twin, may differ by this much: measured 11.5 / 8.5 % (Preload),
 # 6.5 / 12.5 % (Regrasp: the simulated eased grasp holds through some moves that the
 # quasi-static twin drops); survival rates must agree within 5 % (46 / 49.5 %, 5 / 5 %).
@@ -72,16 +76,24 @@ def test_agrees_with_its_analytic_twin(outcomes, mode):
 def test_firm_grasps_agree_on_every_seed(family):
     """The optimum's actions hold the object firmly: on every seed the simulation and the twin
     reach the test with G1-G3 within 10 % and the same survival (the check before commit
-    5316fa4 weakened it; measured: G within 6.0 % (Preload) and 3.8 % (Regrasp), 10 of 10)."""
+    5316fa4 weakened it; measured: G within 6.0 % (Preload), 3.8 % (Regrasp) and 0.2 %
+    (Tactile Preload), 10 of 10). A placement test (Tactile Preload) is a window of admitted
+    loads: where the twin's realized load lies within ``EDGE`` of its edges (seed 0: 1.3 %) the
+    survival is not compared, and at least 8 of the 10 seeds lie inside."""
     sim, twin = gym.make(f"visco_gym/{family}"), gym.make(f"visco_gym/{TWINS[family]}")
-    same_survival = 0
+    same_survival = compared = 0
     for seed in FIRM_SEEDS:
         a, b = play_policy(sim, OptimalPolicy(), seed), play_policy(twin, OptimalPolicy(), seed)
         assert reached_test(a) and reached_test(b), f"{family} seed {seed}"
         for key in ("G1", "G2", "G3"):
             assert a[key] == pytest.approx(b[key], rel=0.10), f"{family} seed {seed} {key}"
+        if "placement_low" in b:
+            low, high = b["placement_low"], b["placement_high"]
+            if min(b["load"] - low, high - b["load"]) < EDGE * (high - low):
+                continue
+        compared += 1
         same_survival += bool(a["survived"]) == bool(b["survived"])
-    assert same_survival == len(FIRM_SEEDS), f"{family}: {same_survival}"
+    assert compared >= 8 and same_survival == compared, f"{family}: {same_survival}/{compared}"
     sim.close()
 
 

@@ -173,11 +173,12 @@ def _rss_mb() -> float:
         return int(f.read().split()[1]) * resource.getpagesize() / 2**20
 
 
-def test_300_make_reset_step_close_cycles_leak_no_client_and_little_memory():
+@pytest.mark.parametrize("env_id", SIMULATED_IDS)
+def test_300_make_reset_step_close_cycles_leak_no_client_and_little_memory(env_id):
     clients = []
 
     def cycle(seed):
-        env = gym.make("visco_gym/Preload-v0")
+        env = gym.make(env_id)
         env.reset(seed=seed)
         env.step(env.action_space.sample())
         clients.append(_client(env))

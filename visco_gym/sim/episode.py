@@ -94,6 +94,7 @@ class GraspEpisode:
         self.hold_targets: np.ndarray | None = None  # where each finger pressed with F at t_0
         self.reference_k_n: np.ndarray | None = None  # K_n of each pad at t_0
         self.held = True
+        self.frozen_at: float | None = None  # the contacts' clocks stand still since then
         self.steps = 0
         self.taken = self.in_hand()
         self._times: list[float] = []
@@ -103,6 +104,8 @@ class GraspEpisode:
     def ages(self, t: float | None = None) -> tuple[float, float]:
         """``(t_n, t_t)`` of the contacts at time ``t`` (now by default), s."""
         t = self.sim.time if t is None else t
+        if self.frozen_at is not None:
+            t = min(t, self.frozen_at)
         t_t = 0.0 if self.lifted_at is None else max(t - self.lifted_at, 0.0)
         return max(t - self.closed_at, 0.0), t_t
 
@@ -138,6 +141,8 @@ class GraspEpisode:
 
     def _stiffness(self, forces: np.ndarray, times: np.ndarray):
         """``(K_n, K_t, K_m)``, each (steps, pads), at the forces (steps, pads) and times."""
+        if self.frozen_at is not None:
+            times = np.minimum(times, self.frozen_at)
         t_n = np.maximum(times - self.closed_at, 0.0)
         if self.lifted_at is None:
             t_t = np.zeros_like(times)
@@ -146,6 +151,26 @@ class GraspEpisode:
         shape = forces.shape
         k = self.stiffness(np.maximum(forces, 1e-9), t_n[:, None], t_t[:, None])
         return tuple(np.broadcast_to(x, shape) for x in k)
+
+    def freeze(self) -> None:
+        """Stop the contacts' clocks: the phases that follow take no time in the task's model.
+
+        A task whose timeline treats a phase as instantaneous (Tactile Preload's close, lift and
+        placement) plays it out with the ages, and so the pads' stiffness, standing still;
+        :meth:`thaw` starts the clocks again where they stopped.
+        """
+        if self.frozen_at is None:
+            self.frozen_at = self.sim.time
+
+    def thaw(self) -> None:
+        """Start the clocks :meth:`freeze` stopped; the ages go on from where they stood."""
+        if self.frozen_at is None:
+            return
+        stood = self.sim.time - self.frozen_at
+        self.closed_at += stood
+        if self.lifted_at is not None:
+            self.lifted_at += stood
+        self.frozen_at = None
 
     # --- stepping -------------------------------------------------------------------------------
     def advance(
@@ -314,12 +339,31 @@ class GraspEpisode:
         self.jump(skip)
         self.advance(JUMP_SETTLE_TIME)
 
-    def lift(self, height: float, speed: float) -> None:
-        """Start the contacts' tangential clock and raise the palm by ``height`` m at ``speed``."""
-        start = self.lifted_at = self.sim.time
+    def lift(self, height: float, speed: float, smooth: bool = False) -> None:
+        """Start the contacts' tangential clock and raise the palm by ``height`` m at ``speed``.
+
+        ``smooth``: a minimum-jerk rise over ``height / speed`` s instead of a constant speed,
+        whose start and stop jerk the object (a step in the palm's speed is an acceleration
+        spike that the pads' friction may not carry); its peak acceleration is
+        ``5.77 speed**2 / height``.
+        """
+        start = self.sim.time
+        # the tangential clock starts now, or where the clocks stand when they are frozen
+        self.lifted_at = start if self.frozen_at is None else self.frozen_at
         self.lift_position = self.in_hand()
         rise = height / speed
-        self.lift_target = lambda t: height * min(1.0, max(0.0, (t - start) / rise))
+        if smooth:
+
+            def fraction(t: float) -> float:
+                s = min(1.0, max(0.0, (t - start) / rise))
+                return s * s * s * (10.0 + s * (6.0 * s - 15.0))
+
+        else:
+
+            def fraction(t: float) -> float:
+                return min(1.0, max(0.0, (t - start) / rise))
+
+        self.lift_target = lambda t: height * fraction(t)
         self.advance(rise)
 
     def perturb(self, push, duration: float, tolerance: dict) -> dict:

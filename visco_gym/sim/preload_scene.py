@@ -77,12 +77,16 @@ class PreloadScene(Scene):
         # A sphere pad touches at one point, which transmits no torque about the normal by
         # itself; a soft contact does, up to (3 pi / 16) mu a N (Hertz pressure). Bullet takes
         # the product of the two bodies' spinning frictions: 1 on the pads, the length here.
-        *_, a = self.task.pad_stiffness(params, force, 0.0, 0.0, SCALAR)
+        a = self.contact_radius(params, force)
         spinning = TORSION_FRICTION_FACTOR * params["friction"] * a
         sim.set_spinning_friction(obj, -1, spinning)
         for link in gripper.pad_links:
             sim.set_spinning_friction(gripper.body, link, 1.0)
         return obj, gripper
+
+    def contact_radius(self, params: dict, force: float) -> float:
+        """Return the pads' contact radius (m) at ``force`` (N) as the grasp closes."""
+        return self.task.pad_stiffness(params, force, 0.0, 0.0, SCALAR)[3]
 
     def episode(self, params: dict, offset: float, force: float, record: bool = False):
         """Build a fresh world and a :class:`GraspEpisode` in it for one grasp of ``force`` N."""

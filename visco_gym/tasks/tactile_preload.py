@@ -125,6 +125,7 @@ SCHEMA = {
         "max_hold": Param(
             "float", 2.0, "the carry is forced after this hold in the air", "s", 0.0, 1e4
         ),
+        **common.simulation_timing_schema(),
     },
     "reward": {
         "success": Param("float", 1.0, "w_s, reward of a successful placement", "", 0.0, 1e3),
@@ -635,6 +636,7 @@ SPEC = TaskSpec(
     title="TactilePreload",
     task=TactilePreloadTask,
     module="visco_gym",
+    scene="visco_gym.sim.tactile_preload_scene:TactilePreloadScene",
     frame="visco_gym.envs.schematic:tactile_preload_schematic",
     reference="visco_gym.policies.tactile_preload:clairvoyant",
     baselines="visco_gym.policies.tactile_preload:baselines",

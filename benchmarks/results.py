@@ -15,6 +15,7 @@ as reference lines the optimum (the clairvoyant for a tactile task), the blind o
 best heuristic on the same evaluation tasks (cached in ``docs/results/reference_lines.json``).
 
 Run:  python benchmarks/results.py [--out runs/results] [--configs ...] [--workers N]
+      [--pybullet CONFIG ...] [--only-pybullet]
 """
 
 from __future__ import annotations
@@ -171,6 +172,12 @@ def main(argv=None) -> list[dict]:
         default=["ppo_preload"],
         help="configs also evaluated in the PyBullet environment",
     )
+    parser.add_argument(
+        "--only-pybullet",
+        action="store_true",
+        help="evaluate the --pybullet configs in their PyBullet environment only (the rows of "
+        "their own environment kept from results.json)",
+    )
     parser.add_argument("--configs", nargs="+", default=CONFIGS)
     parser.add_argument(
         "--workers", type=int, default=1, help="processes sharing the baselines' tasks"
@@ -204,7 +211,7 @@ def main(argv=None) -> list[dict]:
             spec = spec_of(cfg["env"])
             envs = [cfg["env"]]
             if name in args.pybullet and spec.simulated_id is not None:
-                envs.append(spec.simulated_id)
+                envs = [spec.simulated_id] if args.only_pybullet else [*envs, spec.simulated_id]
             for env_id in envs:
                 start = time.perf_counter()
                 episodes = args.episodes or spec.evaluation_episodes

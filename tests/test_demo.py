@@ -34,6 +34,27 @@ def test_demo_writes_an_animation_of_the_episode(tmp_path, capsys, env_id, actio
     assert first.shape == (240, 320, 3) and not np.array_equal(first, last)  # something moved
 
 
+def test_a_tactile_demo_draws_the_readings_beside_the_gripper(tmp_path, capsys):
+    """A policy that waits for the creep to settle: the readings' plots grow frame by frame
+    beside the gripper, and the last frame shows every reading of the episode."""
+    out = tmp_path / "tactile.gif"
+    argv = ["demo", "--env", "visco_gym/TactilePreload-v0", "--out", str(out), "--seed", "3"]
+    assert cli.main([*argv, "--policy", "creep-settled", "--interval", "0.05"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["policy"] == "creep-settled" and summary["steps"] >= 5
+    gif = Image.open(out)
+    assert gif.n_frames == summary["frames"] >= summary["steps"]  # a frame per decision at least
+    panels = []
+    for i in (0, gif.n_frames - 1):
+        gif.seek(i)
+        frame = np.asarray(gif.convert("RGB"))
+        assert frame.shape == (240, 320 + 200, 3)
+        panels.append(frame[:, 320:].astype(int))
+    # the plots' ink (not white) grows as the readings come
+    ink = [int((panel.sum(axis=2) < 600).sum()) for panel in panels]
+    assert ink[1] > ink[0] + 500
+
+
 @pytest.mark.parametrize(
     "argv, message",
     [
@@ -41,6 +62,11 @@ def test_demo_writes_an_animation_of_the_episode(tmp_path, capsys, env_id, actio
         (["demo", "--out", "x.png"], "--out must name a .gif file, got 'x.png'"),
         (["demo", "--out", "x.gif", "--action", "0.1"], "--action needs 3 numbers, got 1"),
         (["demo", "--out", "x.gif", "--interval", "0"], "interval must be a time > 0 s"),
+        (["demo", "--out", "x.gif", "--policy", "psychic"], "--policy must be one of random"),
+        (
+            ["demo", "--out", "x.gif", "--policy", "greedy", "--action", "0", "0", "0"],
+            "give --action or --policy, not both",
+        ),
     ],
 )
 def test_demo_bad_input_exits_2_with_message(argv, message, capsys, tmp_path, monkeypatch):

@@ -132,6 +132,7 @@ def _demo(args) -> int:
         interval=args.interval,
         fps=args.fps,
         progress=progress,
+        policy=args.policy,
     )
     print(file=sys.stderr)
     print(json.dumps(summary))
@@ -240,7 +241,8 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser(
         "demo",
         help="run one episode and save it as an animated GIF",
-        description="Run one episode (random actions unless --action) and save a GIF.",
+        description="Run one episode (random actions unless --action or --policy) and save a "
+        "GIF; a tactile task's readings are drawn beside the gripper.",
     )
     demo.add_argument("--env", default="visco_gym/Preload-v0", help="environment id")
     demo.add_argument("--out", required=True, type=Path, help="GIF file to write")
@@ -250,6 +252,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument(
         "--interval", type=_floats, default=0.02, help="simulated s between frames (PyBullet)"
+    )
+    demo.add_argument(
+        "--policy",
+        help="play a named policy of the task: a heuristic, optimum, or for a tactile task "
+        "blind or estimate-then-act",
     )
     demo.add_argument("--fps", type=int, default=25, help="frames per second of the GIF")
     demo.set_defaults(run=_demo)

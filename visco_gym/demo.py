@@ -2,7 +2,14 @@
 
 PyBullet ids are filmed headless (TinyRenderer) every ``interval`` s of simulated time while
 they step; analytic ids give one schematic frame per decision. Each frame is captioned with the
-simulated time, and the last one with the episode's outcome.
+simulated time, and the last one with the episode's outcome. For a tactile task the readings
+are drawn beside the gripper: fingertip 1's indentation, contact radius, shear and grasp force
+against the time since the close, as the sensor gave them up to that frame (so the creep
+shows as the indentation and the radius growing while the grasp waits).
+
+The actions are random (seeded), one fixed ``action`` at every step, or a named ``policy``
+of the task: a heuristic, ``optimum``, or for a tactile task ``blind`` and
+``estimate-then-act``.
 """
 
 from __future__ import annotations
@@ -25,6 +32,66 @@ def _caption(frame: np.ndarray, lines: list[str]) -> np.ndarray:
     return np.asarray(image)
 
 
+def _policies(env, seed: int) -> dict:
+    """Return the named policies a demo can play: the task's baselines and references."""
+    from .policies import baselines
+
+    named = {p.name: p for p in baselines(env, seed)}
+    spec = env.unwrapped.task_spec
+    if spec.references is not None:
+        named.update({p.name: p for p in spec.part("references")(env.unwrapped.task).values()})
+    return named
+
+
+READING_ROWS = (  # quantity, label, unit scale, unit
+    ("indentation", "indentation", 1e3, "mm"),
+    ("radius", "contact radius", 1e3, "mm"),
+    ("shear", "shear in the hand", 1e3, "mm"),
+    ("force", "grasp force", 1.0, "N"),
+)
+PANEL_WIDTH = 200
+
+
+def readings_panel(readings: list, shown: int, height: int, fields: dict) -> np.ndarray:
+    """Draw the first ``shown`` readings of an episode as four small plots (an RGB array).
+
+    ``readings``: ``(time s, {field: value})`` of every reading of the episode (its axes'
+    ranges, the same in every frame); ``fields``: the field drawn per quantity.
+    """
+    from PIL import Image, ImageDraw
+
+    image = Image.new("RGB", (PANEL_WIDTH, height), (255, 255, 255))
+    draw = ImageDraw.Draw(image)
+    times = [t for t, _ in readings]
+    t_high = max(max(times, default=1.0), 1e-9)
+    row_height = height // len(READING_ROWS)
+    left, right = 8, PANEL_WIDTH - 8
+    for i, (quantity, label, scale, unit) in enumerate(READING_ROWS):
+        top = i * row_height
+        values = [r[fields[quantity]] * scale for _, r in readings]
+        low, high = min(values, default=0.0), max(values, default=1.0)
+        if high - low < 1e-12:
+            low, high = low - 0.5, high + 0.5
+        plot_top, plot_bottom = top + 26, top + row_height - 6
+        current = f"{values[shown - 1]:.3f} {unit}" if shown else "-"
+        draw.text((left, top + 2), label, fill=(20, 20, 20))
+        draw.text((left, top + 13), current, fill=(180, 40, 40))
+        draw.rectangle((left, plot_top, right, plot_bottom), outline=(190, 190, 190))
+
+        def point(t, v, low=low, high=high, top=plot_top, bottom=plot_bottom):
+            x = left + (right - left) * t / t_high
+            return x, bottom - (bottom - top) * (v - low) / (high - low)
+
+        points = [point(t, v) for t, v in zip(times[:shown], values[:shown], strict=True)]
+        if len(points) > 1:
+            draw.line(points, fill=(40, 90, 180), width=2)
+        for x, y in points:
+            draw.ellipse((x - 2, y - 2, x + 2, y + 2), fill=(40, 90, 180))
+    # the time axis, shared by the four plots: since the close
+    draw.text((right - 60, 2), f"0 - {t_high:.2f} s", fill=(120, 120, 120))
+    return np.asarray(image)
+
+
 def run_demo(
     env_id: str,
     out: str | Path,
@@ -34,12 +101,15 @@ def run_demo(
     fps: int = 25,
     max_steps: int = 200,
     progress=None,
+    policy: str | None = None,
 ) -> dict:
     """Play one episode of ``env_id`` and save it as a GIF at ``out``.
 
-    ``action``: the action taken at every step (a sequence of floats in [-1, 1]); random
-    actions seeded by ``seed`` when None. Returns a summary: steps, frames, return, the last
-    step's survival and G1-G3, and the path written.
+    ``action``: the action taken at every step (a sequence of floats in [-1, 1]); ``policy``:
+    the name of one of the task's heuristics or references (``optimum``, for a tactile task
+    ``blind`` and ``estimate-then-act``); random actions seeded by ``seed`` when neither.
+    Returns a summary: steps, frames, return, the last step's survival and G1-G3, and the
+    path written.
     """
     out = Path(out)
     if out.suffix.lower() != ".gif":
@@ -48,41 +118,72 @@ def run_demo(
         raise ValueError(f"fps must be an integer in [1, 100], got {fps!r}")
     if not (isinstance(max_steps, int) and max_steps >= 1):
         raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
+    if action is not None and policy is not None:
+        raise ValueError("give --action or --policy, not both")
     known = sorted(visco_gym.env_ids())
     if env_id not in known:
         raise ValueError(f"--env must be one of {', '.join(known)}; got {env_id!r}")
     env = gym.make(env_id, render_mode="rgb_array")
+    sensor = getattr(env.unwrapped.task, "sensor", None)  # a tactile task's
+    readings: list = []  # (time, info) of every reading
     try:
         shape = env.action_space.shape
         if action is not None:
             action = np.asarray(action, dtype=np.float32)
             if action.shape != shape:
                 raise ValueError(f"--action needs {shape[0]} numbers, got {action.size}")
+        player = None
+        if policy is not None:
+            named = _policies(env, seed)
+            if policy not in named:
+                raise ValueError(f"--policy must be one of {', '.join(named)}; got {policy!r}")
+            player = named[policy]
         rng = np.random.default_rng(seed)
         simulated = env.unwrapped.simulated
         recorded = env.unwrapped.record(interval) if simulated else None
-        env.reset(seed=seed)
-        frames = [] if simulated else [(0.0, env.render())]  # the recorder films t = 0
+        obs, info = env.reset(seed=seed)
+        if player is not None:
+            player.reset(env.unwrapped, obs, info)
+        # (time, frame, readings known when it was taken); the recorder films t = 0
+        frames = [] if simulated else [(0.0, env.render(), 0)]
         total, steps, info = 0.0, 0, {}
         for steps in range(1, max_steps + 1):
-            a = action if action is not None else rng.uniform(-1, 1, shape).astype(np.float32)
-            _, reward, terminated, truncated, info = env.step(a)
+            if player is not None:
+                a = player.act(obs)
+            elif action is not None:
+                a = action
+            else:
+                a = rng.uniform(-1, 1, shape).astype(np.float32)
+            known_readings = len(readings)
+            obs, reward, terminated, truncated, info = env.step(a)
             total += reward
+            if sensor is not None:
+                readings.append((float(info["time"]), info))
             if simulated:
-                frames += recorded
+                frames += [(t, f, known_readings) for t, f in recorded]
+                if not recorded:  # a fast-forwarded decision: one frame at its end
+                    frames.append((env.unwrapped.scene.sim.time, env.render(), len(readings)))
                 recorded.clear()
             else:
-                frames.append((float(info.get("time_used", steps)), env.render()))
+                step_time = float(info.get("time_used", steps))
+                frames.append((step_time, env.render(), len(readings)))
             if progress is not None:
                 progress(steps, len(frames))
             if terminated or truncated:
                 break
-        frames.append((frames[-1][0], env.render()))
+        frames.append((frames[-1][0], env.render(), len(readings)))
     finally:
         env.close()
     outcome = "survived" if info.get("survived") else "dropped" if info.get("dropped") else "failed"
-    images = [_caption(f, [env_id, f"t = {t:6.2f} s"]) for t, f in frames[:-1]]
-    images.append(_caption(frames[-1][1], [env_id, f"{outcome}, return {total:.3f}"]))
+    captions = [[env_id, f"t = {t:6.2f} s"] for t, _, _ in frames[:-1]]
+    captions.append([env_id, f"{outcome}, return {total:.3f}"])
+    images = [_caption(f, lines) for (_, f, _), lines in zip(frames, captions, strict=True)]
+    if sensor is not None:  # the readings beside the gripper
+        fields = {q: next(f for f in sensor.fields if f.startswith(q)) for q, *_ in READING_ROWS}
+        images = [
+            np.concatenate([image, readings_panel(readings, shown, image.shape[0], fields)], 1)
+            for image, (_, _, shown) in zip(images, frames, strict=True)
+        ]
     out.parent.mkdir(parents=True, exist_ok=True)
     from PIL import Image
 
@@ -99,5 +200,6 @@ def run_demo(
         "survived": bool(info.get("survived", False)),
         "dropped": bool(info.get("dropped", False)),
         **{k: float(info[k]) for k in ("G1", "G2", "G3") if k in info},
+        "policy": policy or ("fixed" if action is not None else "random"),
         "path": str(out),
     }

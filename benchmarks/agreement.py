@@ -10,7 +10,13 @@ carry to the test, the survival and drop rates; and for 10 seeds played with the
 actions (firm grasps) the largest relative G1-G3 difference from the twin and the number with
 the same survival. ``tests/envs/test_pybullet_agreement.py`` asserts the thresholds.
 
-Run:  python benchmarks/agreement.py [--tasks 200] [--json out.json]
+For a tactile id also, at zero sensor noise over the same number of tasks with random
+actions, the largest relative difference of a reading from the twin's among the episodes in
+which both hold the object (and how many do), and for the optimum's placements on as many
+tasks the share with the same survival and how far inside the admitted loads the disagreeing
+ones lie (``tests/envs/test_tactile_pybullet.py`` asserts those).
+
+Run:  python benchmarks/agreement.py [--tasks 200] [--env Preload-v0 ...] [--json out.json]
 """
 
 from __future__ import annotations
@@ -26,10 +32,15 @@ import numpy as np
 import visco_gym  # noqa: F401
 from visco_gym.envs.agreement import (
     TWINS,
+    held_to_the_end,
+    paired_steps,
+    placement_edge,
     play_episode,
     play_policy,
     reached_test,
+    reading_errors,
     same_outcome,
+    zero_noise,
 )
 from visco_gym.policies import OptimalPolicy
 
@@ -38,9 +49,12 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--tasks", type=int, default=200)
     parser.add_argument("--json", help="also write the results to this file")
+    parser.add_argument("--env", nargs="+", help="only these PyBullet ids (default: every one)")
     args = parser.parse_args(argv)
     results = {}
     for family, twin_name in TWINS.items():
+        if args.env and family not in args.env:
+            continue
         start = time.perf_counter()
         envs = {
             "stepped": gym.make(f"visco_gym/{family}", timing={"fast_forward": False}),
@@ -87,13 +101,43 @@ def main(argv=None) -> dict:
             "firm_same_survival": int(
                 sum(bool(a["survived"]) == bool(b["survived"]) for a, b in firm)
             ),
-            "seconds": time.perf_counter() - start,
         }
+        task = envs["twin"].unwrapped.task
+        if hasattr(task, "sensor"):
+            out.update(tactile_agreement(family, twin_name, task, args.tasks))
+        out["seconds"] = time.perf_counter() - start
         results[family] = out
         print(family, json.dumps({k: round(v, 4) for k, v in out.items()}))
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=2))
     return results
+
+
+def tactile_agreement(family: str, twin_name: str, task, tasks: int) -> dict:
+    """The readings at zero noise and the optimum's placements against the twin."""
+    exact = zero_noise(task)
+    sim = gym.make(f"visco_gym/{family}", **exact)
+    twin = gym.make(f"visco_gym/{twin_name}", **exact)
+    fields = task.sensor.fields[:-1]
+    held = [
+        s for s in (paired_steps(sim, twin, seed) for seed in range(tasks)) if held_to_the_end(s)
+    ]
+    errors = [e for steps in held for _, e, _, t in reading_errors(steps, fields) if t != 0.0]
+    sim, twin = gym.make(f"visco_gym/{family}"), gym.make(f"visco_gym/{twin_name}")
+    placements = [
+        (play_policy(sim, OptimalPolicy(), s), play_policy(twin, OptimalPolicy(), s))
+        for s in range(tasks)
+    ]
+    apart = [placement_edge(b) for a, b in placements if a["survived"] != b["survived"]]
+    return {
+        "readings_held_episodes": len(held),
+        "readings_largest_difference": float(max(errors)),
+        "readings_median_difference": float(np.median(errors)),
+        "optimum_same_survival": float(1.0 - len(apart) / tasks),
+        "optimum_survival_sim": float(np.mean([a["survived"] for a, _ in placements])),
+        "optimum_survival_twin": float(np.mean([b["survived"] for _, b in placements])),
+        "disagreeing_largest_edge": float(max(apart, default=0.0)),
+    }
 
 
 if __name__ == "__main__":

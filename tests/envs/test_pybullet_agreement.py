@@ -17,6 +17,7 @@ import pytest
 import visco_gym  # noqa: F401  (registers the ids)
 from visco_gym.envs.agreement import (
     TWINS,
+    placement_edge,
     play_episode,
     play_policy,
     reached_test,
@@ -87,10 +88,8 @@ def test_firm_grasps_agree_on_every_seed(family):
         assert reached_test(a) and reached_test(b), f"{family} seed {seed}"
         for key in ("G1", "G2", "G3"):
             assert a[key] == pytest.approx(b[key], rel=0.10), f"{family} seed {seed} {key}"
-        if "placement_low" in b:
-            low, high = b["placement_low"], b["placement_high"]
-            if min(b["load"] - low, high - b["load"]) < EDGE * (high - low):
-                continue
+        if "placement_low" in b and placement_edge(b) < EDGE:
+            continue
         compared += 1
         same_survival += bool(a["survived"]) == bool(b["survived"])
     assert compared >= 8 and same_survival == compared, f"{family}: {same_survival}/{compared}"

@@ -14,39 +14,28 @@ import numpy as np
 import pytest
 
 import visco_gym  # noqa: F401  (registers the ids)
-from visco_gym.envs.agreement import play_policy
+from visco_gym.envs.agreement import (
+    held_to_the_end,
+    paired_steps,
+    placement_edge,
+    play_policy,
+    reading_errors,
+    zero_noise,
+)
 from visco_gym.policies import OptimalPolicy
 
 TASKS = 200
-QUANTITIES = ("indentation", "radius", "shear", "force")
-ZERO_NOISE = {f"sensor.{q}.{k}": 0.0 for q in QUANTITIES for k in ("noise", "resolution")}
-
-
-def _pair(**overrides):
-    sim = gym.make("visco_gym/TactilePreload-v0", **ZERO_NOISE, **overrides)
-    twin = gym.make("visco_gym/TactilePreloadAnalytic-v0", **ZERO_NOISE, **overrides)
-    return sim, twin
+TWIN = gym.make("visco_gym/TactilePreloadAnalytic-v0").unwrapped.task
+FIELDS = TWIN.sensor.fields[:-1]
+ZERO_NOISE = zero_noise(TWIN)
 
 
 @pytest.fixture(scope="module")
 def random_episodes():
     """Every step's ``info`` of 200 seeded tasks with random actions, in both environments."""
-    sim, twin = _pair()
-    episodes = []
-    for seed in range(TASKS):
-        rng = np.random.default_rng(seed)
-        sim.reset(seed=seed)
-        twin.reset(seed=seed)
-        steps = []
-        while True:
-            action = rng.uniform(-1, 1, sim.action_space.shape).astype(np.float32)
-            *_, terminated, _, twin_info = twin.step(action)
-            *_, sim_terminated, _, sim_info = sim.step(action)
-            assert sim_terminated == terminated  # the same timeline: the task decides it
-            steps.append((sim_info, twin_info))
-            if terminated:
-                break
-        episodes.append(steps)
+    sim = gym.make("visco_gym/TactilePreload-v0", **ZERO_NOISE)
+    twin = gym.make("visco_gym/TactilePreloadAnalytic-v0", **ZERO_NOISE)
+    episodes = [paired_steps(sim, twin, seed) for seed in range(TASKS)]
     sim.close()
     return episodes
 
@@ -54,21 +43,17 @@ def random_episodes():
 def test_readings_match_the_twin_at_zero_noise(random_episodes):
     """Every reading within 5 % of the twin's (measured: 2.8 % at worst) wherever both hold the
     object to the placement (187 of 200 tasks; a grasp that slips in the simulation reads what
-    the twin's quasi-static model cannot), zero shear before the lift in both."""
-    fields = gym.make("visco_gym/TactilePreloadAnalytic-v0").unwrapped.task.sensor.fields[:-1]
-    held = [e for e in random_episodes if not (e[-1][0]["dropped"] or e[-1][1]["dropped"])]
+    the twin's quasi-static model cannot), zero shear before the lift in both, at the same
+    times."""
+    held = [steps for steps in random_episodes if held_to_the_end(steps)]
     assert len(held) >= 0.85 * TASKS
     worst = 0.0
     for steps in held:
         for sim_info, twin_info in steps:
             assert sim_info["time"] == pytest.approx(twin_info["time"], abs=1e-9)
-            for field in fields:
-                if twin_info[field] == 0.0:  # the shear before the lift
-                    assert sim_info[field] == 0.0, field
-                    continue
-                error = abs(sim_info[field] / twin_info[field] - 1.0)
-                worst = max(worst, error)
-                assert error <= 0.05, (field, sim_info[field], twin_info[field])
+        for field, error, s, t in reading_errors(steps, FIELDS):
+            assert error <= (0.05 if t != 0.0 else 0.0), (field, s, t)
+            worst = max(worst, error)
     assert worst > 0.0  # the simulation is not the twin's arithmetic
 
 
@@ -91,6 +76,8 @@ def test_survival_agrees_with_the_twin_on_the_optimal_placements():
         a, b = play_policy(sim, OptimalPolicy(), seed), play_policy(twin, OptimalPolicy(), seed)
         same += bool(a["survived"]) == bool(b["survived"])
         twin_survived += bool(b["survived"])
+        if a["survived"] != b["survived"]:  # a verdict on the edge of the admitted loads
+            assert placement_edge(b) < 0.1, f"task {seed}"
     sim.close()
     assert twin_survived >= 0.9 * TASKS  # the comparison is of placements that can succeed
     assert same >= 0.9 * TASKS, f"{same} of {TASKS}"
@@ -99,7 +86,6 @@ def test_survival_agrees_with_the_twin_on_the_optimal_placements():
 def test_a_longer_preload_reads_a_deeper_softer_contact_in_the_simulation():
     """The creep is the simulation's own: waiting deepens the indentation and widens the
     contact, and a pad with a shorter creep time scale creeps faster (closed forms aside)."""
-    sim, _ = _pair()
     fast, slow = {"hidden.time_scale": 0.25}, {"hidden.time_scale": 4.0}
     growth = {}
     for name, override in (("fast", fast), ("slow", slow)):
@@ -113,5 +99,4 @@ def test_a_longer_preload_reads_a_deeper_softer_contact_in_the_simulation():
         assert np.all(np.diff(depths) > 0) and np.all(np.diff(radii) > 0), name
         growth[name] = depths[-1] / depths[0]
         env.close()
-    sim.close()
     assert growth["fast"] > growth["slow"] > 1.0

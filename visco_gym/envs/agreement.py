@@ -67,3 +67,60 @@ def same_outcome(a: dict, b: dict, rtol: float = 0.10) -> bool:
         return False
     close = all(abs(a[k] - b[k]) <= rtol * abs(b[k]) for k in ("G1", "G2", "G3"))
     return close and bool(a["survived"]) == bool(b["survived"])
+
+
+# --- tactile tasks: the readings and the placements -----------------------------------------------
+def zero_noise(task) -> dict:
+    """Return the overrides that make a tactile task's sensor exact (no noise, no quantum)."""
+    return {
+        f"sensor.{q}.{k}": 0.0
+        for q in task.config["sensor"]
+        if q != "history"
+        for k in ("noise", "resolution")
+    }
+
+
+def paired_steps(sim, twin, seed: int) -> list:
+    """Return ``(sim info, twin info)`` of every step of task ``seed`` (random actions by it)."""
+    rng = np.random.default_rng(seed)
+    sim.reset(seed=seed)
+    twin.reset(seed=seed)
+    steps = []
+    while True:
+        action = rng.uniform(-1, 1, sim.action_space.shape).astype(np.float32)
+        *_, terminated, _, twin_info = twin.step(action)
+        *_, sim_terminated, _, sim_info = sim.step(action)
+        if sim_terminated != terminated:  # the task decides the timeline for both
+            raise AssertionError(f"task {seed}: the simulation and the twin end apart")
+        steps.append((sim_info, twin_info))
+        if terminated:
+            return steps
+
+
+def held_to_the_end(steps: list) -> bool:
+    """Return whether both environments held the object up to the episode's last step."""
+    return not (steps[-1][0]["dropped"] or steps[-1][1]["dropped"])
+
+
+def reading_errors(steps: list, fields) -> list:
+    """Return ``(field, relative error, sim value, twin value)`` of every reading of an episode.
+
+    A twin's reading of exactly zero (the shear before the lift) is compared absolutely: its
+    error is the simulation's value itself.
+    """
+    out = []
+    for sim_info, twin_info in steps:
+        for field in fields:
+            s, t = sim_info[field], twin_info[field]
+            error = abs(s) if t == 0.0 else abs(s / t - 1.0)
+            out.append((field, error, s, t))
+    return out
+
+
+def placement_edge(info: dict) -> float:
+    """Return how far the realized load lies inside the loads the twin admits (a share of them).
+
+    Negative outside; a Tactile Preload placement's ``info`` at the carry.
+    """
+    low, high = info["placement_low"], info["placement_high"]
+    return min(info["load"] - low, high - info["load"]) / max(high - low, 1e-300)

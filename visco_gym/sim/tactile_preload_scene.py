@@ -45,7 +45,7 @@ from .preload_scene import CLOSING_TIME, SETTLE_TIME, PreloadScene
 
 LIFT_HEIGHT = 0.005  # m: clears the fixture's support
 LIFT_SPEED = 0.025  # m/s: a minimum-jerk rise in 0.2 s, peaking at 0.72 m/s^2 (7 % of g)
-TRANSIENT_TIME = 0.2  # s stepped after the rise, before the reading at the lift
+TRANSIENT_TIME = 0.1  # s stepped after the rise before its reading (readings within 3 % from 0.1 s)
 LOAD_RAMP = 0.05  # s the placement load rises over (slower than the grasp's ~10-100 ms period)
 LOAD_HOLD = 0.05  # s it is held before the displacement is compared with the clearance
 

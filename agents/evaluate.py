@@ -21,7 +21,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from visco_gym.evaluation import mean_ci, paired_margin, play
+from visco_gym.evaluation import mean_ci, paired_margin, play, play_in_chunks
 from visco_gym.policies import baselines
 
 from .policies import LearnedPolicy
@@ -97,13 +97,9 @@ def baseline_policies(env, seed: int = 0) -> list:
 
 def _play_chunk(job) -> dict:
     """Play the named baselines of a task on a chunk of seeds (one worker's share)."""
-    env_id, config, seeds, seed, names, sequential = job
+    env_id, config, seeds, seed, names = job
     env = gym.make(env_id, **config)
-    out = {
-        p.name: play(env, p, seeds, sequential)
-        for p in baseline_policies(env, seed)
-        if p.name in names
-    }
+    out = {p.name: play(env, p, seeds) for p in baseline_policies(env, seed) if p.name in names}
     env.close()
     return out
 
@@ -148,19 +144,13 @@ def play_baselines(
     env.close()
     names = [p.name for p in policies if p.name not in results]
     if names:
-        from concurrent.futures import ProcessPoolExecutor
-
         if progress is not None:
             progress(f"{', '.join(names)} ({workers} workers)")
-        size = max(1, math.ceil(len(seeds) / (4 * workers)))
-        jobs = [
-            (env_id, config, seeds[i : i + size], seed, names, False)
-            for i in range(0, len(seeds), size)
-        ]
-        with ProcessPoolExecutor(workers) as pool:
-            parts = list(pool.map(_play_chunk, jobs))
-        for name in names:
-            results[name] = [e for part in parts for e in part[name]]
+        results.update(
+            play_in_chunks(
+                _play_chunk, lambda chunk: (env_id, config, chunk, seed, names), seeds, workers
+            )
+        )
     return {p.name: results[p.name] for p in policies}
 
 

@@ -132,9 +132,23 @@ def play_references(
     unknown = [name for name in (names or ()) if name not in known]
     if unknown:
         raise ValueError(f"unknown policies {unknown}; {env_id} has {known}")
+    return play_in_chunks(
+        _play_chunk, lambda chunk: (env_id, config, chunk, names), seeds, workers, progress
+    )
+
+
+def play_in_chunks(play_chunk, job, seeds, workers: int = 1, progress=None) -> dict:
+    """Play seeded tasks in chunks, in this process or shared by ``workers`` processes.
+
+    ``play_chunk(job(chunk))`` plays the tasks of one chunk of seeds and returns ``{name:
+    episodes}``; ``play_chunk`` is a module-level function and ``job(chunk)`` a tuple, so that
+    both pickle to a worker. Chunks of at most 25 tasks, four or more per worker, keep the
+    workers busy to the end. The episodes of every name are joined in the seeds' order: the
+    result does not depend on ``workers``. ``progress(done, total)`` after each chunk.
+    """
     seeds = [int(s) for s in seeds]
     size = max(1, min(25, math.ceil(len(seeds) / (4 * workers))))
-    chunks = [(env_id, config, seeds[i : i + size], names) for i in range(0, len(seeds), size)]
+    jobs = [job(seeds[i : i + size]) for i in range(0, len(seeds), size)]
     parts = []
 
     def collect(part):
@@ -143,11 +157,11 @@ def play_references(
             progress(sum(len(next(iter(p.values()))) for p in parts), len(seeds))
 
     if workers == 1:
-        for chunk in chunks:
-            collect(_play_chunk(chunk))
+        for one in jobs:
+            collect(play_chunk(one))
     else:
         with ProcessPoolExecutor(workers) as pool:
-            for part in pool.map(_play_chunk, chunks):
+            for part in pool.map(play_chunk, jobs):
                 collect(part)
     return {name: [e for part in parts for e in part[name]] for name in parts[0]}
 

@@ -677,5 +677,5 @@ realized load for the episode's material (training reward ``"expected"``).
 Terminates at the carry (the transport and placement are resolved then). Never truncated: the
 lift and the carry are forced after ``timing.max_preload`` and ``timing.max_hold``.
 """,
-    version_history="v0: initial version (visco-gym 0.3).",
+    version_history="v0: initial version (visco-gym 0.3); the PyBullet id since visco-gym 0.6.",
 )

@@ -124,10 +124,7 @@ def tactile_agreement(family: str, twin_name: str, task, tasks: int) -> dict:
     ]
     errors = [e for steps in held for _, e, _, t in reading_errors(steps, fields) if t != 0.0]
     sim, twin = gym.make(f"visco_gym/{family}"), gym.make(f"visco_gym/{twin_name}")
-    placements = [
-        (play_policy(sim, OptimalPolicy(), s), play_policy(twin, OptimalPolicy(), s))
-        for s in range(tasks)
-    ]
+    placements = [paired_steps(sim, twin, s, OptimalPolicy())[-1] for s in range(tasks)]
     apart = [placement_edge(b) for a, b in placements if a["survived"] != b["survived"]]
     return {
         "readings_held_episodes": len(held),

@@ -18,7 +18,6 @@ from visco_gym.envs.agreement import (
     held_to_the_end,
     paired_steps,
     placement_edge,
-    play_policy,
     reading_errors,
     zero_noise,
 )
@@ -73,7 +72,7 @@ def test_survival_agrees_with_the_twin_on_the_optimal_placements():
     twin = gym.make("visco_gym/TactilePreloadAnalytic-v0")
     same = twin_survived = 0
     for seed in range(TASKS):
-        a, b = play_policy(sim, OptimalPolicy(), seed), play_policy(twin, OptimalPolicy(), seed)
+        a, b = paired_steps(sim, twin, seed, OptimalPolicy())[-1]  # one plan, both played
         same += bool(a["survived"]) == bool(b["survived"])
         twin_survived += bool(b["survived"])
         if a["survived"] != b["survived"]:  # a verdict on the edge of the admitted loads

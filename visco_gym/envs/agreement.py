@@ -80,15 +80,24 @@ def zero_noise(task) -> dict:
     }
 
 
-def paired_steps(sim, twin, seed: int) -> list:
-    """Return ``(sim info, twin info)`` of every step of task ``seed`` (random actions by it)."""
+def paired_steps(sim, twin, seed: int, policy=None) -> list:
+    """Return ``(sim info, twin info)`` of every step of task ``seed``, the same actions in both.
+
+    Random actions seeded by ``seed``, or ``policy``'s (:mod:`visco_gym.policies`) from the
+    twin's observations: one plan serves both environments.
+    """
     rng = np.random.default_rng(seed)
     sim.reset(seed=seed)
-    twin.reset(seed=seed)
+    obs, info = twin.reset(seed=seed)
+    if policy is not None:
+        policy.reset(twin.unwrapped, obs, info)
     steps = []
     while True:
-        action = rng.uniform(-1, 1, sim.action_space.shape).astype(np.float32)
-        *_, terminated, _, twin_info = twin.step(action)
+        if policy is None:
+            action = rng.uniform(-1, 1, sim.action_space.shape).astype(np.float32)
+        else:
+            action = policy.act(obs)
+        obs, _, terminated, _, twin_info = twin.step(action)
         *_, sim_terminated, _, sim_info = sim.step(action)
         if sim_terminated != terminated:  # the task decides the timeline for both
             raise AssertionError(f"task {seed}: the simulation and the twin end apart")

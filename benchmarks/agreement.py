@@ -123,8 +123,10 @@ def tactile_agreement(family: str, twin_name: str, task, tasks: int) -> dict:
         s for s in (paired_steps(sim, twin, seed) for seed in range(tasks)) if held_to_the_end(s)
     ]
     errors = [e for steps in held for _, e, _, t in reading_errors(steps, fields) if t != 0.0]
+    sim.close()
     sim, twin = gym.make(f"visco_gym/{family}"), gym.make(f"visco_gym/{twin_name}")
     placements = [paired_steps(sim, twin, s, OptimalPolicy())[-1] for s in range(tasks)]
+    sim.close()
     apart = [placement_edge(b) for a, b in placements if a["survived"] != b["survived"]]
     return {
         "readings_held_episodes": len(held),

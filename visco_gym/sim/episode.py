@@ -352,16 +352,10 @@ class GraspEpisode:
         self.lifted_at = start if self.frozen_at is None else self.frozen_at
         self.lift_position = self.in_hand()
         rise = height / speed
-        if smooth:
 
-            def fraction(t: float) -> float:
-                s = min(1.0, max(0.0, (t - start) / rise))
-                return s * s * s * (10.0 + s * (6.0 * s - 15.0))
-
-        else:
-
-            def fraction(t: float) -> float:
-                return min(1.0, max(0.0, (t - start) / rise))
+        def fraction(t: float) -> float:
+            s = min(1.0, max(0.0, (t - start) / rise))  # the share of the rise's time
+            return s * s * s * (10.0 + s * (6.0 * s - 15.0)) if smooth else s
 
         self.lift_target = lambda t: height * fraction(t)
         self.advance(rise)

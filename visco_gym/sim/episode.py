@@ -368,11 +368,7 @@ class GraspEpisode:
         """
         held_position, held_orientation = self.in_hand(), self.orientation()
         lifted = self.kept(held_position)
-        force = [float(x) for x in push]
-        self.advance(duration, push=lambda t: force)
-        now = self.in_hand()
-        moved = now - held_position
-        rotation = _angle_between(held_orientation, self.orientation())
+        moved, rotation, now = self.push_test(push, duration, (held_position, held_orientation))
         displacement = float(np.hypot(moved[0], moved[2]))
         dropped = not (lifted and self.kept(now) and self.held)
         return {
@@ -387,6 +383,23 @@ class GraspEpisode:
             ),
             **({"G1": 0.0, "G2": 0.0, "G3": 0.0} if dropped else {}),
         }
+
+    def push_test(self, push, duration: float, reference: tuple, ramp: float = 0.0) -> tuple:
+        """Push the object (``push``, N, world): ramped over ``ramp`` s, held ``duration`` s.
+
+        Returns how it moved in the hand, ``(moved, rotation, now)``: its displacement from
+        ``reference`` (the ``(in_hand(), orientation())`` to measure from; m, a 3-vector), its
+        turn (rad) and its position in the hand at the end. The perturbation test (a constant
+        push from where the object is) and a placement's load (ramped, from the pose at the
+        lift) both.
+        """
+        force = [float(x) for x in push]
+        if ramp > 0:
+            start = self.sim.time
+            self.advance(ramp, push=lambda t: [min(1.0, (t - start) / ramp) * f for f in force])
+        self.advance(duration, push=lambda t: force)
+        now = self.in_hand()
+        return now - reference[0], _angle_between(reference[1], self.orientation()), now
 
     def pull(self, rate: float, limit: float) -> float:
         """Ramp a downward force on the object until it slips; the force then (N).

@@ -40,7 +40,7 @@ import numpy as np
 
 from ..model.backend import SCALAR
 from ..tasks.tactile_preload import TactilePreloadTask
-from .episode import GraspEpisode, _angle_between
+from .episode import GraspEpisode
 from .preload_scene import CLOSING_TIME, SETTLE_TIME, PreloadScene
 
 LIFT_HEIGHT = 0.005  # m: clears the fixture's support
@@ -127,17 +127,14 @@ class TactilePreloadScene(PreloadScene):
     def _place(self, params: dict, transport_time: float, correction: float) -> dict:
         """Push the placement's load on the object: the fixture's test (clocks frozen)."""
         grasp, task = self.grasp, self.task
-        reference = grasp.lift_position
         sag = grasp.sag(since_lift=True)
         held = grasp.kept() and grasp.held
         load = float(params["load_fraction"] * task.peak_load(params, transport_time))
         psi = params["direction"]
         push = load * np.array([math.cos(psi), 0.0, math.sin(psi)])
-        start = grasp.sim.time
-        grasp.advance(LOAD_RAMP, push=lambda t: (min(1.0, (t - start) / LOAD_RAMP) * push).tolist())
-        grasp.advance(LOAD_HOLD, push=lambda t: push.tolist())
-        moved = grasp.in_hand() - reference
-        rotation = _angle_between(self.lift_orientation, grasp.orientation())
+        moved, rotation, _ = grasp.push_test(
+            push, LOAD_HOLD, (grasp.lift_position, self.lift_orientation), ramp=LOAD_RAMP
+        )
         still_held = grasp.kept() and len(grasp.contacts()) >= 2
         tol = task.config["placement"]
         inside = (

@@ -55,6 +55,28 @@ def test_a_tactile_demo_draws_the_readings_beside_the_gripper(tmp_path, capsys):
     assert ink[1] > ink[0] + 500
 
 
+def _first_panel_ink(tmp_path, capsys, env_id: str) -> tuple[int, dict]:
+    out = tmp_path / f"{env_id.split('/')[1]}.gif"
+    argv = ["demo", "--env", env_id, "--out", str(out), "--seed", "2", "--policy", "blind"]
+    assert cli.main(argv) == 0
+    summary = json.loads(capsys.readouterr().out)
+    gif = Image.open(out)
+    gif.seek(0)
+    panel = np.asarray(gif.convert("RGB"))[:, -200:].astype(int)
+    return int((panel.sum(axis=2) < 600).sum()), summary
+
+
+def test_the_tactile_regrasp_demo_plots_the_reading_taken_at_the_start(tmp_path, capsys):
+    """Tactile Regrasp reads fingertip 1 when the hand has closed (t = 0, before any step):
+    its demo's first frame already shows that reading, and every step adds one; Tactile
+    Preload's first reading comes with its first step, so its first frame's plots are empty."""
+    regrasp_ink, regrasp = _first_panel_ink(tmp_path, capsys, "visco_gym/TactileRegraspAnalytic-v0")
+    preload_ink, preload = _first_panel_ink(tmp_path, capsys, "visco_gym/TactilePreloadAnalytic-v0")
+    assert regrasp["readings"] == regrasp["steps"] + 1
+    assert preload["readings"] == preload["steps"]
+    assert regrasp_ink > preload_ink + 20  # the four points (and their labels) drawn at t = 0
+
+
 @pytest.mark.parametrize(
     "argv, message",
     [

@@ -144,8 +144,11 @@ def run_demo(
         obs, info = env.reset(seed=seed)
         if player is not None:
             player.reset(env.unwrapped, obs, info)
+        if sensor is not None:  # a reading the task takes at the start (Tactile Regrasp's)
+            opening = env.unwrapped.task.decode_readings(obs)  # from the observation (float32)
+            readings += [(float(r["time"]), r) for r in reversed(opening)]
         # (time, frame, readings known when it was taken); the recorder films t = 0
-        frames = [] if simulated else [(0.0, env.render(), 0)]
+        frames = [] if simulated else [(0.0, env.render(), len(readings))]
         total, steps, info = 0.0, 0, {}
         for steps in range(1, max_steps + 1):
             if player is not None:
@@ -200,6 +203,7 @@ def run_demo(
         "survived": bool(info.get("survived", False)),
         "dropped": bool(info.get("dropped", False)),
         **{k: float(info[k]) for k in ("G1", "G2", "G3") if k in info},
+        "readings": len(readings),
         "policy": policy or ("fixed" if action is not None else "random"),
         "path": str(out),
     }

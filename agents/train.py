@@ -118,6 +118,11 @@ def check(cfg: dict, seed: int | None = None) -> None:
 
 def _model(cfg: dict, venv, seed: int, tensorboard_log):
     cls = agent_config.algorithm_class(cfg["algorithm"])
+    hyperparameters = dict(cfg["hyperparameters"])
+    if "action_noise" in hyperparameters:
+        hyperparameters["action_noise"] = action_noise(
+            hyperparameters["action_noise"], venv.action_space
+        )
     return cls(
         agent_config.policy_class(cfg),
         venv,
@@ -125,8 +130,37 @@ def _model(cfg: dict, venv, seed: int, tensorboard_log):
         tensorboard_log=tensorboard_log,
         verbose=0,
         device="cpu",
-        **cfg["hyperparameters"],
+        **hyperparameters,
     )
+
+
+def action_noise(spec, action_space):
+    """Return SB3's Gaussian exploration noise of a config's ``action_noise: {sigma: ...}``.
+
+    ``sigma``: the standard deviation in the action's units, one number or one per action
+    entry (an off-policy algorithm's exploration: TD3 explores with nothing else).
+    """
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    if not isinstance(spec, dict) or set(spec) != {"sigma"}:
+        raise ValueError(
+            f"config key 'hyperparameters.action_noise': expected {{sigma: number or list}}, "
+            f"got {spec!r}"
+        )
+    shape = action_space.shape
+    try:
+        sigma = np.broadcast_to(np.asarray(spec["sigma"], dtype=np.float64), shape).copy()
+    except (TypeError, ValueError):
+        raise ValueError(
+            "config key 'hyperparameters.action_noise.sigma': expected a number or "
+            f"{shape[0]} numbers, got {spec['sigma']!r}"
+        ) from None
+    if not np.all(np.isfinite(sigma) & (sigma >= 0)):
+        raise ValueError(
+            "config key 'hyperparameters.action_noise.sigma': must be finite and >= 0, "
+            f"got {spec['sigma']!r}"
+        )
+    return NormalActionNoise(mean=np.zeros(shape), sigma=sigma)
 
 
 def run_folder(out: str | Path, seed: int) -> Path:

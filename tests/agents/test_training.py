@@ -84,6 +84,35 @@ def test_bad_env_config_and_missing_file_stop_before_training(tmp_path, capsys):
     assert not (tmp_path / "runs").exists()  # nothing was trained
 
 
+@pytest.mark.parametrize(
+    "noise, message",
+    [
+        ({"sigma": -0.1}, "'hyperparameters.action_noise.sigma': must be finite and >= 0"),
+        ({"sigma": [0.1, 0.2]}, "'hyperparameters.action_noise.sigma': expected a number"),
+        ({"sigma": "big"}, "'hyperparameters.action_noise.sigma': expected a number"),
+        ({"scale": 0.1}, "'hyperparameters.action_noise': expected {sigma"),
+    ],
+)
+def test_bad_action_noise_is_one_clear_message(noise, message):
+    with pytest.raises(ValueError, match=message.replace("(", r"\(")):
+        check(_config("td3", hyperparameters={**SMOKE["td3"], "action_noise": noise}))
+
+
+def test_action_noise_is_gaussian_with_the_configured_sigma_per_entry():
+    """``action_noise: {sigma: [...]}`` becomes SB3's NormalActionNoise, one sigma per action
+    entry (Preload's three), and a number is broadcast; the sample spread shows it."""
+    from agents.train import action_noise
+
+    space = gym.make("visco_gym/PreloadAnalytic-v0").action_space
+    noise = action_noise({"sigma": [0.3, 0.02, 0.0]}, space)
+    draws = np.array([noise() for _ in range(4000)])
+    assert draws.shape == (4000, 3)
+    np.testing.assert_allclose(draws.std(axis=0)[:2], [0.3, 0.02], rtol=0.05)
+    assert np.all(draws[:, 2] == 0.0)
+    np.testing.assert_allclose(draws.mean(axis=0), 0.0, atol=0.02)
+    np.testing.assert_array_equal(action_noise({"sigma": 0.1}, space)._sigma, [0.1] * 3)
+
+
 class _Interrupt(BaseCallback):
     def __init__(self, at: int):
         super().__init__()

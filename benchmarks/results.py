@@ -43,6 +43,7 @@ CONFIGS = [
     "recurrent_ppo_tactile_preload",
     "ppo_tactile_regrasp",
     "recurrent_ppo_tactile_regrasp",
+    "td3_tactile_regrasp",
 ]
 LINES = ROOT / "docs" / "results" / "reference_lines.json"
 

@@ -72,3 +72,47 @@ class ExpectedSuccess(gym.Wrapper):
         if "expected_success" in info:
             reward = reward - float(info["success"]) + float(info["expected_success"])
         return obs, reward, terminated, truncated, info
+
+
+class ShapedInsertion(ExpectedSuccess):
+    """Tactile Regrasp: the expected success plus a dense pull toward the right correction.
+
+    The insertion succeeds only when the correction lands within the fixture's clearance
+    (0.15 mm per axis by default) of the object's displacement in the hand, out of a range of
+    +-3 mm: the expected success is flat (zero) almost everywhere in the correction, so a policy
+    that explores its corrections at random finds no gradient toward the right one. This
+    training reward adds ``-weight * (|c_x - c_x*| + |c_z - c_z*|) / scale`` at the insertion,
+    where ``c*`` is the best correction for the episode's true material at the decided angle
+    and ages (:meth:`~visco_gym.tasks.tactile_regrasp.TactileRegraspTask.best_correction`), so
+    the error of the predicted drift is penalized everywhere. A training signal only, like the
+    expectation: the policy sees only its observations; evaluations use the environment's reward.
+    """
+
+    weight = 1.0  # the reward lost per ``scale`` of correction error (a success is 1)
+    scale = 1e-3  # m
+
+    def __init__(self, env):
+        super().__init__(env)
+        if not hasattr(env.unwrapped.task, "insertion_terms"):
+            raise ValueError(
+                "training_reward 'shaped' needs visco_gym/TactileRegraspAnalytic-v0, got "
+                f"{type(env.unwrapped).__name__}"
+            )
+
+    def step(self, action):
+        """Step; at the insertion, add the correction's distance from the best one."""
+        base = self.env.unwrapped
+        params = base.params
+        obs, reward, terminated, truncated, info = super().step(action)
+        if terminated and info["lifted"]:
+            task = base.task
+            state = base.state
+            terms = task.insertion_terms(params, state["theta_index"], info["t_n"], info["t_t"])
+            best_x, best_z = task.best_correction(terms)
+            error = abs(info["correction_x"] - float(best_x)) + abs(
+                info["correction_z"] - float(best_z)
+            )
+            info["correction_error"] = error
+            reward = reward - self.weight * error / self.scale
+        return obs, reward, terminated, truncated, info
+

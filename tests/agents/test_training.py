@@ -307,11 +307,21 @@ TACTILE_CONFIGS = sorted(
 @pytest.mark.parametrize("path", TACTILE_CONFIGS, ids=lambda p: p.stem)
 def test_the_tactile_agent_configs_train_one_rollout_and_evaluate(tmp_path, path):
     """Each shipped tactile config as written (its algorithm, policy, hyperparameters and
-    training reward), for one rollout: it trains, saves, and its policy plays the task."""
+    training reward), for one rollout (an off-policy config: a few updates after a short
+    warm-up): it trains, saves, and its policy plays the task."""
     cfg = agent_config.load(path)
-    steps = cfg["hyperparameters"]["n_steps"] * cfg["n_envs"]
+    hyperparameters = cfg["hyperparameters"]
+    if "n_steps" in hyperparameters:  # on-policy: one rollout
+        steps = hyperparameters["n_steps"] * cfg["n_envs"]
+    else:  # off-policy: a few updates after a short warm-up (the config's own is long)
+        steps = 40 * cfg["n_envs"]
+        hyperparameters = {**hyperparameters, "learning_starts": 20 * cfg["n_envs"]}
     cfg = agent_config.load(
-        path, timesteps=steps, seeds=[0], evaluation={"every": steps, "episodes": 2}
+        path,
+        timesteps=steps,
+        seeds=[0],
+        evaluation={"every": steps, "episodes": 2},
+        hyperparameters=hyperparameters,
     )
     metrics = train(cfg, tmp_path, 0, progress_bar=False)
     assert metrics["timesteps"] >= steps and metrics["evaluations"]

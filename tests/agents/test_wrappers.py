@@ -117,3 +117,53 @@ def test_expected_success_needs_an_analytic_task_environment():
 
     with pytest.raises(ValueError, match="training_reward 'expected' needs"):
         ExpectedSuccess(gym.make("CartPole-v1"))
+
+
+def test_shaped_insertion_pulls_toward_the_clairvoyant_correction():
+    """Tactile Regrasp's shaped training reward: the expected success, less 1 per mm of
+    correction error. The clairvoyant plan (the best correction for the true material) pays no
+    penalty; the same plan with its correction moved by a known offset pays exactly that offset's
+    price, on either axis and in either direction (12 tasks)."""
+    from visco_gym.wrappers import ExpectedSuccess, ShapedInsertion
+
+    env_id = "visco_gym/TactileRegraspAnalytic-v0"
+    spec = visco_gym.registration.spec_of(env_id)
+    expected, shaped = ExpectedSuccess(gym.make(env_id)), ShapedInsertion(gym.make(env_id))
+    low, high = expected.unwrapped.task.correction_bounds
+    offsets = [(0.0, 0.0), (0.1, 0.0), (0.0, -0.05), (-0.2, 0.15)]  # in the action's unit
+    checked = 0
+    for seed in range(12):
+        unit_offset = offsets[seed % len(offsets)]
+        rewards = []
+        for env in (expected, shaped):
+            obs, start = env.reset(seed=seed)
+            policy = spec.part("reference")(env.unwrapped.task, start["task"])
+            done = False
+            while not done:
+                action = np.asarray(policy(obs), dtype=np.float32)
+                last = action.copy()
+                last[2:] = np.clip(last[2:] + np.asarray(unit_offset, dtype=np.float32), -1, 1)
+                obs, reward, terminated, truncated, info = env.step(last)
+                done = terminated or truncated
+            rewards.append(reward)
+        assert info["lifted"]  # the plan inserts, so the penalty applies
+        # the offset in metres, as the action's clipped unit maps onto the correction range
+        moved = [
+            (float(np.float32(a + o)) - a) * (high - low) / 2 if abs(a + o) <= 1 else None
+            for a, o in zip(action[2:].tolist(), unit_offset, strict=True)
+        ]
+        if None in moved:  # an offset past the action's bound: not this test's case
+            continue
+        penalty = ShapedInsertion.weight * sum(abs(m) for m in moved) / ShapedInsertion.scale
+        assert rewards[1] == pytest.approx(rewards[0] - penalty, abs=1e-5), (seed, rewards)
+        checked += 1
+        if unit_offset == (0.0, 0.0):
+            assert info["correction_error"] < 1e-8  # float32 actions: within 1e-8 m
+    assert checked >= 10
+
+
+def test_shaped_insertion_needs_the_tactile_regrasp_task():
+    from visco_gym.wrappers import ShapedInsertion
+
+    with pytest.raises(ValueError, match="training_reward 'shaped' needs"):
+        ShapedInsertion(gym.make("visco_gym/TactilePreloadAnalytic-v0"))

@@ -808,7 +808,10 @@ SPEC = TaskSpec(
     references="visco_gym.policies.tactile_regrasp:references",
     best_heuristic="never-regrasp",
     episode_keys=("theta", "preload", "correction_x", "correction_z", "survived"),
-    training_rewards={"expected": "visco_gym.wrappers:ExpectedSuccess"},
+    training_rewards={
+        "expected": "visco_gym.wrappers:ExpectedSuccess",
+        "shaped": "visco_gym.wrappers:ShapedInsertion",
+    },
     evaluation_episodes=500,
     description="""
 Three fingertips hold a sphere (paper §III-C); fingertip 1's pad material is hidden (stiffness

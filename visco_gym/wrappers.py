@@ -115,4 +115,3 @@ class ShapedInsertion(ExpectedSuccess):
             info["correction_error"] = error
             reward = reward - self.weight * error / self.scale
         return obs, reward, terminated, truncated, info
-

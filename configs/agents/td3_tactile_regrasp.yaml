@@ -10,7 +10,7 @@
 # corrections.
 algorithm: td3
 env: visco_gym/TactileRegraspAnalytic-v0
-timesteps: 400000
+timesteps: 350000
 seeds: [0, 1, 2]
 n_envs: 8
 training_reward: shaped
@@ -19,7 +19,7 @@ hyperparameters:
   learning_rate: 0.0003
   batch_size: 256
   gamma: 0.99
-  buffer_size: 400000
+  buffer_size: 350000
   learning_starts: 10000
   train_freq: 1
   gradient_steps: 2

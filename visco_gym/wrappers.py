@@ -21,17 +21,22 @@ from .optimum.regrasp import expected_test_reward
 from .tasks.regrasp import RegraspTask
 
 
+def _require(env, admitted: bool, reward: str, needs: str) -> None:
+    """Raise the error of a training reward given an environment it does not apply to."""
+    if not admitted:
+        raise ValueError(
+            f"training_reward {reward!r} needs {needs}, got {type(env.unwrapped).__name__}"
+        )
+
+
 class ExpectedSurvival(gym.Wrapper):
     """Analytic Regrasp only: survival reward at the test replaced by its expectation."""
 
     def __init__(self, env):
         super().__init__(env)
         base = env.unwrapped
-        if not isinstance(getattr(base, "task", None), RegraspTask) or base.simulated:
-            raise ValueError(
-                "training_reward 'expected' needs visco_gym/RegraspAnalytic-v0, got "
-                f"{type(base).__name__}"
-            )
+        regrasp = isinstance(getattr(base, "task", None), RegraspTask) and not base.simulated
+        _require(env, regrasp, "expected", "visco_gym/RegraspAnalytic-v0")
 
     def step(self, action):
         """Step, then replace a test's drawn survival reward by its expectation."""
@@ -60,11 +65,8 @@ class ExpectedSuccess(gym.Wrapper):
     def __init__(self, env):
         super().__init__(env)
         base = env.unwrapped
-        if getattr(base, "task_spec", None) is None or base.simulated:
-            raise ValueError(
-                "training_reward 'expected' needs an analytic task environment, got "
-                f"{type(base).__name__}"
-            )
+        analytic = getattr(base, "task_spec", None) is not None and not base.simulated
+        _require(env, analytic, "expected", "an analytic task environment")
 
     def step(self, action):
         """Step, then replace the realized success by its expectation where it is reported."""
@@ -93,11 +95,8 @@ class ShapedInsertion(ExpectedSuccess):
 
     def __init__(self, env):
         super().__init__(env)
-        if not hasattr(env.unwrapped.task, "insertion_terms"):
-            raise ValueError(
-                "training_reward 'shaped' needs visco_gym/TactileRegraspAnalytic-v0, got "
-                f"{type(env.unwrapped).__name__}"
-            )
+        tactile_regrasp = hasattr(env.unwrapped.task, "insertion_terms")
+        _require(env, tactile_regrasp, "shaped", "visco_gym/TactileRegraspAnalytic-v0")
 
     def step(self, action):
         """Step; at the insertion, add the correction's distance from the best one."""

@@ -7,7 +7,8 @@
 # median error after 1.5-2M steps, and it never waits to read the creep); TD3 follows its
 # critic's gradient in the action. The exploration noise is wide on the command and the angle
 # (so that keeping, regrasping and holding are tried from every state) and fine on the
-# corrections.
+# corrections. Not yet the recipe that learns the task: it waits one interval and reaches 0.54
+# on its evaluation tasks at 200-250k steps (clairvoyant 0.686, blind 0.513), then drifts.
 algorithm: td3
 env: visco_gym/TactileRegraspAnalytic-v0
 timesteps: 350000

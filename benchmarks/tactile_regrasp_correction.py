@@ -7,10 +7,11 @@ of 256) is fitted by least squares to the best correction for the episode's true
 has when it inserts. The held-out median error says what a policy could reach from its
 observations by regression alone; the fixture's clearance is 0.15 mm per axis.
 
-Measured 2026-12-18 (25,000 training tasks, 5,000 held out, 60 epochs): after one interval
-0.020 mm in x and 0.012 mm in z (both within 0.05 mm on 82 % of tasks); lifting at once
-0.098 mm in x, 0.021 mm in z (22 %): the reading after the first interval is what fixes the
-time scale of the creep and with it the drift to come.
+Measured 2026-12-18 (the defaults: 25,000 training tasks, 5,000 held out, 60 epochs; the best
+correction's spread over tasks 0.50 mm per axis): after one interval 0.020 mm in x and
+0.014 mm in z (both within 0.05 mm on 82 % of tasks, within 0.1 mm on 96 %); lifting at once
+0.100 mm in x, 0.017 mm in z (22 %, 48 %): the reading after the first interval is what fixes
+the time scale of the creep and with it the drift to come.
 
 Run:  python benchmarks/tactile_regrasp_correction.py [--wait 0 1] [--tasks 30000]
 """

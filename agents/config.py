@@ -51,7 +51,8 @@ SCHEMA = {
         "str",
         "realized",
         "reward trained on: the environment's ('realized'), or one its task's record offers "
-        "(Regrasp: 'expected', the test's survival replaced by its expectation)",
+        "(Regrasp and the tactile tasks: 'expected', the outcome's draw replaced by its "
+        "expectation; Tactile Regrasp also 'shaped', that less 1 per mm of correction error)",
     ),
     "hyperparameters": Param("mapping", {}, "keyword arguments of the SB3 algorithm"),
     "evaluation": {

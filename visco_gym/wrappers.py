@@ -4,6 +4,8 @@
 realized success (0 or ``w_s``, drawn by the realized load or press) is replaced by
 ``info["expected_success"]``, its expectation for the episode's (hidden) material. The policy
 still sees only its observations; the expectation is a training signal, never an input.
+:class:`ShapedInsertion` (Tactile Regrasp's ``"shaped"``) also takes off the correction's
+distance from the best correction for the true material, a gradient toward it everywhere.
 
 :class:`ExpectedSurvival` replaces, at the perturbation test of an analytic Regrasp episode,
 the drawn survival outcome (0 or ``w_s``) by its expectation over the perturbation's

@@ -42,8 +42,7 @@ def dataset(wait: int, tasks: int) -> tuple[np.ndarray, np.ndarray]:
             obs, *_ = env.step(KEEP)
         obs, *_ = env.step(LIFT)
         state = base.state
-        t_t = state["held"] + params["transport"]
-        terms = task.insertion_terms(params, state["theta_index"], state["preload"] + t_t, t_t)
+        terms = task.plan_terms(params, state["theta_index"], state["preload"], state["held"])
         observations.append(obs)
         corrections.append([1e3 * float(c) for c in task.best_correction(terms)])
     env.close()

@@ -21,6 +21,7 @@ import gymnasium as gym
 
 from .optimum.regrasp import expected_test_reward
 from .tasks.regrasp import RegraspTask
+from .tasks.tactile_regrasp import TactileRegraspTask
 
 
 def _require(env, admitted: bool, reward: str, needs: str) -> None:
@@ -97,7 +98,7 @@ class ShapedInsertion(ExpectedSuccess):
 
     def __init__(self, env):
         super().__init__(env)
-        tactile_regrasp = hasattr(env.unwrapped.task, "insertion_terms")
+        tactile_regrasp = isinstance(env.unwrapped.task, TactileRegraspTask)
         _require(env, tactile_regrasp, "shaped", "visco_gym/TactileRegraspAnalytic-v0")
 
     def step(self, action):
@@ -106,9 +107,8 @@ class ShapedInsertion(ExpectedSuccess):
         params = base.params
         obs, reward, terminated, truncated, info = super().step(action)
         if terminated and info["lifted"]:
-            task = base.task
-            state = base.state
-            terms = task.insertion_terms(params, state["theta_index"], info["t_n"], info["t_t"])
+            task, state = base.task, base.state
+            terms = task.plan_terms(params, state["theta_index"], state["preload"], state["held"])
             best_x, best_z = task.best_correction(terms)
             error = abs(info["correction_x"] - float(best_x)) + abs(
                 info["correction_z"] - float(best_z)

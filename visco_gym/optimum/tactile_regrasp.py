@@ -113,9 +113,7 @@ def clairvoyant_plan(task: TactileRegraspTask, params: dict, regrasp: bool = Tru
     values = np.where(feasible, _values(task, params, j, k, h), -np.inf)
     a, b, c = np.unravel_index(int(np.argmax(values)), values.shape)
     jj, kk, hh = int(j[a, 0, 0]), int(k[0, b, 0]), int(h[0, 0, c])
-    t_t = hh * task.dt + params["transport"]
-    terms = task.insertion_terms(params, jj, kk * task.dt + t_t, t_t)
-    c_x, c_z = task.best_correction(terms)
+    c_x, c_z = task.best_correction(task.plan_terms(params, jj, kk * task.dt, hh * task.dt))
     return TactileRegraspPlan(jj, kk, hh, (float(c_x), float(c_z)), float(values[a, b, c]))
 
 
@@ -213,8 +211,7 @@ def best_continuation(task: TactileRegraspTask, params: dict, progress: dict, li
     if progress["lifted"]:
         if hh > held:
             return KEEP, None, (0.0, 0.0)
-        t_t = hh * task.dt + params["transport"]
-        terms = task.insertion_terms(params, jj, kk * task.dt + t_t, t_t)
+        terms = task.plan_terms(params, jj, kk * task.dt, hh * task.dt)
         c_x, c_z = task.best_correction(terms)
         return LIFT, None, (float(c_x), float(c_z))
     if jj != now:

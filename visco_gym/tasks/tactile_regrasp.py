@@ -612,6 +612,16 @@ class TactileRegraspTask(Task):
             np.clip(terms["z_0"] + f * terms["b_z"], low, high),
         )
 
+    def plan_terms(self, params: dict, index, preload, held=0.0) -> TactileInsertion:
+        """Return the insertion terms of a plan (:meth:`insertion_terms` at its ages).
+
+        The plan: at grid angle ``index``, lifted after ``preload`` (s), held ``held`` (s),
+        inserted after the transport; the ages at the insertion ``t_t = held + T``,
+        ``t_n = preload + t_t``. Broadcasts like :meth:`insertion_terms`.
+        """
+        t_t = held + params["transport"]
+        return self.insertion_terms(params, index, preload + t_t, t_t)
+
     def plan_value(self, params: dict, index, preload, held=0.0, correction=None) -> np.ndarray:
         """Return the expected return of a plan over the realized press.
 
@@ -620,13 +630,12 @@ class TactileRegraspTask(Task):
         (None: the best). Broadcasts like :meth:`insertion_terms`.
         """
         cfg_r = self.config["reward"]
-        t_t = held + params["transport"]
-        terms = self.insertion_terms(params, index, preload + t_t, t_t)
+        terms = self.plan_terms(params, index, preload, held)
         c_x, c_z = self.best_correction(terms) if correction is None else correction
         moved = 1.0 * (np.asarray(index) != params["initial_index"])
         return (
             cfg_r["success"] * self.success_probability(terms, c_x, c_z)
-            - cfg_r["time_cost"] * (preload + t_t)
+            - cfg_r["time_cost"] * (preload + (held + params["transport"]))
             - cfg_r["regrasp_cost"] * moved
         )
 

@@ -16,7 +16,7 @@ import visco_gym
 from visco_gym.registration import TASKS, spec_of
 from visco_gym.tasks.config import Param, load_mapping, resolve, to_yaml
 
-ALGORITHMS = ("ppo", "sac", "td3", "recurrent_ppo")
+ALGORITHMS = ("ppo", "sac", "td3", "recurrent_ppo", "dagger")
 # The policy class each algorithm takes: RecurrentPPO (sb3-contrib) an LSTM over the
 # observations, which remembers readings older than a task's reading history.
 POLICIES = {
@@ -24,11 +24,18 @@ POLICIES = {
     "sac": "MlpPolicy",
     "td3": "MlpPolicy",
     "recurrent_ppo": "MlpLstmPolicy",
+    "dagger": "MlpPolicy",  # SB3's actor-critic policy, its actor fitted (agents/imitation.py)
 }
 ENV_IDS = tuple(sorted(visco_gym.env_ids()))  # the built-in tasks' ids (any registered id works)
 
 SCHEMA = {
-    "algorithm": Param("str", "ppo", "Stable-Baselines3 algorithm", choices=ALGORITHMS),
+    "algorithm": Param(
+        "str",
+        "ppo",
+        "Stable-Baselines3 algorithm, or 'dagger': imitation of the task's privileged teacher "
+        "(agents/imitation.py)",
+        choices=ALGORITHMS,
+    ),
     "env": Param("str", "visco_gym/PreloadAnalytic-v0", "environment id (a registered task's)"),
     "env_config": Param(
         "mapping", {}, "overrides of the task config (keys of configs/envs/<task>.yaml)"
@@ -71,7 +78,11 @@ RESERVED = {"policy", "env", "seed", "tensorboard_log", "verbose", "device", "_i
 
 
 def algorithm_class(name: str):
-    """Return the SB3 (or sb3-contrib) class of an algorithm name."""
+    """Return the SB3 (or sb3-contrib, or :mod:`agents.imitation`) class of an algorithm name."""
+    if name == "dagger":
+        from .imitation import DAgger
+
+        return DAgger
     if name == "recurrent_ppo":
         from sb3_contrib import RecurrentPPO
 
@@ -101,6 +112,18 @@ def load(config=None, **overrides) -> dict:
     if cfg["env"] not in ids:
         raise ValueError(f"config key 'env': must be one of {ids!r}, got {cfg['env']!r}")
     spec = spec_of(cfg["env"])
+    if cfg["algorithm"] == "dagger":
+        if spec.teacher is None or cfg["env"] != spec.analytic_id:
+            teaching = [s.analytic_id for s in TASKS.values() if s.teacher is not None]
+            raise ValueError(
+                f"config key 'env': algorithm 'dagger' imitates a task's teacher, offered by "
+                f"{' and '.join(teaching) or 'no registered task'}; got {cfg['env']!r}"
+            )
+        if cfg["training_reward"] != "realized":
+            raise ValueError(
+                "config key 'training_reward': algorithm 'dagger' learns from its teacher's "
+                f"labels, not from a reward; must be 'realized', got {cfg['training_reward']!r}"
+            )
     reward = cfg["training_reward"]
     if reward != "realized" and (
         reward not in spec.training_rewards or cfg["env"] != spec.analytic_id

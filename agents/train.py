@@ -31,6 +31,7 @@ from stable_baselines3.common.callbacks import EvalCallback
 
 from visco_gym.registration import spec_of
 from visco_gym.tasks.base import resolve_reference
+from visco_gym.wrappers import TeacherLabels
 
 from . import config as agent_config
 
@@ -75,6 +76,8 @@ def make_vec_env(cfg: dict, seed: int, n_envs: int | None = None, training: bool
     wrapper = None
     if training and cfg["training_reward"] != "realized":
         wrapper = resolve_reference(spec.training_rewards[cfg["training_reward"]])
+    if training and cfg["algorithm"] == "dagger":  # the teacher's labels in the infos
+        wrapper = TeacherLabels
     return sb3_make_vec_env(
         env_id,
         n_envs=n,

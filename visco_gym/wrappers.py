@@ -7,6 +7,10 @@ still sees only its observations; the expectation is a training signal, never an
 :class:`ShapedInsertion` (Tactile Regrasp's ``"shaped"``) also takes off the correction's
 distance from the best correction for the true material, a gradient toward it everywhere.
 
+:class:`TeacherLabels` adds to every observation's ``info`` the action of the task's privileged
+teacher (it knows the hidden quantities) and the weight of imitating each entry: the labels of
+imitation training (``algorithm: dagger``); it changes neither the reward nor the observation.
+
 :class:`ExpectedSurvival` replaces, at the perturbation test of an analytic Regrasp episode,
 the drawn survival outcome (0 or ``w_s``) by its expectation over the perturbation's
 directions and magnitudes, which the model gives exactly. The expected return of every policy
@@ -20,6 +24,7 @@ from __future__ import annotations
 import gymnasium as gym
 
 from .optimum.regrasp import expected_test_reward
+from .tasks.base import resolve_reference
 from .tasks.regrasp import RegraspTask
 from .tasks.tactile_regrasp import TactileRegraspTask
 
@@ -115,4 +120,46 @@ class ShapedInsertion(ExpectedSuccess):
             )
             info["correction_error"] = error
             reward = reward - self.weight * error / self.scale
+        return obs, reward, terminated, truncated, info
+
+
+class TeacherLabels(gym.Wrapper):
+    """Labels of the task's privileged teacher in ``info`` at the reset and after every step.
+
+    ``info["teacher_action"]`` is the action the teacher (the task record's ``teacher``, for
+    example :func:`visco_gym.policies.tactile_regrasp.teacher`) takes in the state the returned
+    observation shows, ``info["teacher_weight"]`` the weight of imitating each of its entries
+    (0 where the entry does nothing there). After the episode's last step there is no decision
+    left: no labels. The teacher reads the true hidden quantities: labels are a training signal
+    only, never an input of the policy.
+    """
+
+    def __init__(self, env):
+        super().__init__(env)
+        base = env.unwrapped
+        spec = getattr(base, "task_spec", None)
+        analytic = spec is not None and spec.teacher is not None and not base.simulated
+        if not analytic:
+            raise ValueError(
+                "algorithm 'dagger' needs an analytic task environment whose record has a "
+                f"teacher, got {type(base).__name__}"
+            )
+        self._teacher = resolve_reference(spec.teacher)
+
+    def _label(self, info: dict) -> dict:
+        base = self.env.unwrapped
+        action, weight = self._teacher(base.task, base.params, base.state)
+        info["teacher_action"], info["teacher_weight"] = action, weight
+        return info
+
+    def reset(self, **kwargs):
+        """Reset; label the first decision."""
+        obs, info = self.env.reset(**kwargs)
+        return obs, self._label(info)
+
+    def step(self, action):
+        """Step; label the next decision (none after the last step)."""
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if not (terminated or truncated):
+            info = self._label(info)
         return obs, reward, terminated, truncated, info

@@ -233,3 +233,36 @@ def test_touch_is_worthless_when_the_material_is_known():
         blind = optimum.blind_plan(task, optimum.observed_part(params))
         clair = optimum.clairvoyant_plan(task, params)
         assert blind.value == pytest.approx(clair.value, abs=2e-3)
+
+
+@pytest.mark.parametrize("seed", [0, 4, 9])
+def test_the_teacher_waits_once_then_earns_the_best_of_every_action_sequence(seed):
+    """The privileged teacher of imitation (estimate-then-act told the material) keeps at the
+    first decision, then earns in the environment exactly the best of every discrete action
+    sequence from there; its weights count the entries each state makes matter."""
+    env = gym.make(ENV_ID, **SMALL).unwrapped
+    task = env.task
+    env.reset(seed=seed)
+    params = env.params
+    action, weight = policies.teacher(task, params, env.state)
+    assert task.command_of(float(action[0])) == KEEP and weight.tolist() == [1, 1, 0, 0]
+    first = task.decide(params, dict(env.state), action, SCALAR)
+    brute = _best_sequence_value(
+        task, params, dict(first["state"]), -(first["time_cost"] + first["regrasp_cost"])
+    )
+    total = 0.0
+    while True:
+        state = dict(env.state)
+        action, weight = policies.teacher(task, params, state)
+        if state["move_left"] > 0:
+            expected_weight = [0, 0, 0, 0]
+        elif state["lifted"]:
+            expected_weight = [1, 0, 1, 1]
+        else:
+            expected_weight = [1, 1, 0, 0]
+        assert weight.tolist() == expected_weight
+        _, _, terminated, _, step = env.step(action)
+        total -= step["time_cost"] + step["regrasp_cost"]
+        if terminated:
+            break
+    assert total + step["expected_success"] == pytest.approx(brute, abs=1e-9)

@@ -162,6 +162,52 @@ class EstimateThenAct(Policy):
         return task.unit_action(command, index, correction)
 
 
+def teacher(task: TactileRegraspTask, params: dict, state: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Return the privileged teacher's action in a state, and the weight of imitating each entry.
+
+    The teacher of imitation training (``algorithm: dagger``, agents/imitation.py): estimate-
+    then-act told the true material. It waits at the first decision, as estimate-then-act does
+    (a policy cannot know the creep's time scale before a reading has shown it, so a teacher
+    that lifts at once would teach what no observation supports), then plays the clairvoyant's
+    continuation from the state (:func:`~visco_gym.optimum.tactile_regrasp.best_continuation`).
+
+    Weights per entry of ``(command, angle, correction_x, correction_z)``: none during a move
+    (the task ignores actions then); the command at every free decision; the angle before the
+    lift (its label the teacher's target, the current angle when it does not regrasp); the
+    correction once lifted, labelled in every lifted state with the best correction for
+    inserting now (:meth:`~visco_gym.tasks.tactile_regrasp.TactileRegraspTask.best_correction`),
+    whether the teacher inserts or holds, so a student that inserts earlier than its teacher
+    still learns where to aim.
+    """
+    step = round(float(state["step"]))
+    lifted = float(state["lifted"]) > 0
+    progress = {
+        "step": step,
+        "lifted": lifted,
+        "theta_index": round(float(state["theta_index"])),
+        "move_left": round(float(state["move_left"])),
+        "target_index": round(float(state["target_index"])),
+    }
+    weight = np.zeros(4, dtype=np.float32)
+    if progress["move_left"] > 0:
+        return task.unit_action(KEEP), weight
+    weight[0] = 1.0
+    if step == 0:
+        command, index, correction = KEEP, None, (0.0, 0.0)
+    else:
+        held_steps = round(float(state["held"]) / task.dt)
+        lift_step = step - 1 - held_steps if lifted else None
+        command, index, correction = optimum.best_continuation(task, params, progress, lift_step)
+    if lifted:
+        weight[2:] = 1.0
+        terms = task.plan_terms(params, progress["theta_index"], state["preload"], state["held"])
+        correction = tuple(float(c) for c in task.best_correction(terms))
+    else:
+        weight[1] = 1.0
+    index = progress["theta_index"] if index is None else index
+    return task.unit_action(command, index, correction), weight
+
+
 def baselines(task: TactileRegraspTask, seed: int = 0) -> list[Policy]:
     """Return the Tactile Regrasp heuristics."""
     return [Clairvoyant("never-regrasp", regrasp=False), NominalModel(), DriftAsRead()]

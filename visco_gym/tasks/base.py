@@ -216,6 +216,10 @@ class TaskSpec:
     training_rewards : mapping
         Named training-time reward wrappers (``training_reward`` of an agent config), each a
         ``gymnasium.Wrapper`` class or reference; they apply to the analytic environment.
+    teacher : callable, str or None
+        For a task with hidden quantities: ``teacher(task, params, state)`` returning the action
+        a policy told them takes and the weight of imitating each action entry: the labels of
+        imitation training (``algorithm: dagger``; None: no teacher).
     evaluation_episodes : int
         Held-out tasks of a results evaluation.
     description, observation, action, rewards, episode_end, version_history : str
@@ -240,6 +244,7 @@ class TaskSpec:
     episode_keys: tuple = ()
     trace_keys: Mapping[str, str] = field(default_factory=dict)
     training_rewards: Mapping[str, Any] = field(default_factory=dict)
+    teacher: Any = None
     evaluation_episodes: int = 200
     description: str = ""
     observation: str = ""

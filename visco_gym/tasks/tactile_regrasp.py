@@ -821,6 +821,7 @@ SPEC = TaskSpec(
         "expected": "visco_gym.wrappers:ExpectedSuccess",
         "shaped": "visco_gym.wrappers:ShapedInsertion",
     },
+    teacher="visco_gym.policies.tactile_regrasp:teacher",
     evaluation_episodes=500,
     description="""
 Three fingertips hold a sphere (paper §III-C); fingertip 1's pad material is hidden (stiffness

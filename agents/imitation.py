@@ -211,6 +211,13 @@ class DAgger(PPO):
             "_next_labels",
         ]
 
+    def _setup_learn(self, total_timesteps, callback=None, reset_num_timesteps=True, *args, **kw):
+        resets = reset_num_timesteps or self._last_obs is None  # SB3 resets the env then
+        out = super()._setup_learn(total_timesteps, callback, reset_num_timesteps, *args, **kw)
+        if resets:  # the labels held were of the observations before the reset
+            self._next_labels = None
+        return out
+
     def _base_vec_env(self):
         env = self.env
         return env.unwrapped if isinstance(env, VecEnvWrapper) else env

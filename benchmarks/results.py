@@ -44,6 +44,7 @@ CONFIGS = [
     "ppo_tactile_regrasp",
     "recurrent_ppo_tactile_regrasp",
     "td3_tactile_regrasp",
+    "dagger_tactile_regrasp",
 ]
 LINES = ROOT / "docs" / "results" / "reference_lines.json"
 

@@ -7,8 +7,8 @@
 # insertion's correction must land within 0.15 mm out of +-3 mm, a regression the reward
 # teaches too coarsely (docs/envs.md, agents/imitation.py). The command and angle have one
 # actor network, the correction another (action_groups): the command's label depends on the
-# hidden material, and its irreducible error, shared, drowns the correction's. 40 iterations of
-# 8 x 512 steps, 5,000 gradient steps after each, the step size falling from 1e-3 to 1e-4.
+# hidden material, and its irreducible error, shared, drowns the correction's. 20 iterations of
+# 8 x 1024 steps, 5,000 gradient steps after each, the step size falling from 1e-3 to 1e-4.
 algorithm: dagger
 env: visco_gym/TactileRegraspAnalytic-v0
 timesteps: 163840
@@ -18,7 +18,7 @@ normalize: {observation: true, reward: false}
 hyperparameters:
   learning_rate: 0.001
   final_learning_rate: 0.0001
-  n_steps: 512
+  n_steps: 1024
   batch_size: 256
   gradient_steps: 5000
   beta: 0.7

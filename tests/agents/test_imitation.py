@@ -120,6 +120,10 @@ def test_a_saved_model_holds_the_policy_not_the_dataset(tmp_path):
     )
     assert loaded.iteration == model.iteration and loaded.beta == model.beta
     assert loaded.policy.action_groups == [[0, 1], [2, 3]]
+    # resumed on a fresh environment (as --resume does): it collects afresh and goes on
+    resumed = DAgger.load(tmp_path / "model.zip", env=make_vec_env(cfg, seed=0), device="cpu")
+    resumed.learn(total_timesteps=128, reset_num_timesteps=False)
+    assert resumed.iteration == model.iteration + 1 and len(resumed._observations) == 64
 
 
 @pytest.mark.parametrize(

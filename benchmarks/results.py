@@ -285,8 +285,9 @@ def _write(rows: list[dict], args) -> None:
         "learned policy, the heuristics and the analytic optimum executed in that environment. "
         "Gap = (R_opt - R) / |R_opt|. Margin: the learned return minus the best heuristic's "
         "(greedy for Preload, the best never-regrasp policy for Regrasp), paired over the tasks, "
-        "with its 95 % confidence interval. Training time: wall clock on one core of the 2-core "
-        "machine. Produced by `python benchmarks/results.py`.",
+        "with its 95 % confidence interval. Training time: the run's wall clock on the 2-core "
+        "machine, one run per core (the three dagger_tactile_regrasp seeds shared the two "
+        "cores, about 2/3 of one each). Produced by `python benchmarks/results.py`.",
         "",
         "| config | environment | seed | tasks | return (95 % CI) | optimum | gap | margin over | "
         "margin (95 % CI) | timesteps | training time |",

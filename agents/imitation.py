@@ -171,7 +171,8 @@ class DAgger(PPO):
                 f"DAgger gradient_steps: must be a positive integer, got {gradient_steps!r}"
             )
         if final_learning_rate is not None:
-            if isinstance(final_learning_rate, bool) or not final_learning_rate > 0:
+            number = isinstance(final_learning_rate, int | float)
+            if isinstance(final_learning_rate, bool) or not (number and final_learning_rate > 0):
                 raise ValueError(
                     f"DAgger final_learning_rate: must be a positive number, "
                     f"got {final_learning_rate!r}"

@@ -153,6 +153,8 @@ def test_bad_dagger_config_is_one_clear_message(config, message):
     [
         ({"beta": 1.0}, "DAgger beta: must be in \\[0, 1\\), got 1.0"),
         ({"gradient_steps": 0}, "DAgger gradient_steps: must be a positive integer, got 0"),
+        ({"final_learning_rate": "low"}, "DAgger final_learning_rate: must be a positive"),
+        ({"final_learning_rate": 0.0}, "DAgger final_learning_rate: must be a positive"),
     ],
 )
 def test_bad_dagger_hyperparameters_stop_before_training(hyperparameters, message):

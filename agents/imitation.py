@@ -73,8 +73,8 @@ class GroupedActorPolicy(ActorCriticPolicy):
     Regrasp's teacher, the correction is a regression to ~0.02 mm out of +-3 mm, while the
     command's label is a decision the observations cannot always predict (it depends on the
     hidden material); sharing hidden units, the command's irreducible error drowns the
-    correction's (measured on 150k labelled states, 60 epochs: 78 % of corrections within
-    0.05 mm shared, 91 % with a network of their own; docs/results.md).
+    correction's (measured on 150k labelled states, 200 epochs: 81 % of held-out corrections
+    within 0.05 mm of the label shared, 91 % with a network of their own; docs/envs.md).
     """
 
     def __init__(self, *args, action_groups=None, **kwargs):

@@ -204,3 +204,18 @@ def test_bad_action_groups_name_the_key(groups):
         GroupedActorPolicy(
             env.observation_space, env.action_space, lambda _: 1e-3, action_groups=groups
         )
+
+
+def test_a_seed_reproduces_the_run_and_another_seed_does_not():
+    """Same seed, same policy bit for bit (the teacher draws, the minibatches, the init are all
+    seeded); another seed, another policy."""
+
+    def trained(seed: int) -> list[np.ndarray]:
+        cfg = _config(beta=0.5)
+        model = _model(cfg, make_vec_env(cfg, seed=seed), seed, None)
+        model.learn(total_timesteps=256)
+        return [p.detach().numpy().copy() for p in model.policy.parameters()]
+
+    first, again, other = trained(3), trained(3), trained(4)
+    assert all(np.array_equal(a, b) for a, b in zip(first, again, strict=True))
+    assert not all(np.array_equal(a, b) for a, b in zip(first, other, strict=True))

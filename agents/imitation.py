@@ -35,6 +35,7 @@ import numpy as np
 import torch as th
 from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.common.utils import LinearSchedule
 from stable_baselines3.common.vec_env import VecEnvWrapper
 from torch import nn
@@ -43,16 +44,11 @@ from torch import nn
 class _GroupedHeads(nn.Module):
     """One MLP per group of action entries, from the same features; outputs in entry order."""
 
-    def __init__(self, features: int, widths, activation, groups, action_dim: int, ortho: bool):
+    def __init__(self, features: int, widths, activation, groups, ortho: bool):
         super().__init__()
         self.nets = nn.ModuleList()
         for group in groups:
-            layers, width = [], features
-            for hidden in widths:
-                layers += [nn.Linear(width, hidden), activation()]
-                width = hidden
-            layers.append(nn.Linear(width, len(group)))
-            net = nn.Sequential(*layers)
+            net = nn.Sequential(*create_mlp(features, len(group), list(widths), activation))
             if ortho:  # SB3's initialization: sqrt(2) for hidden layers, 0.01 for the output
                 net.apply(partial(ActorCriticPolicy.init_weights, gain=np.sqrt(2)))
                 ActorCriticPolicy.init_weights(net[-1], gain=0.01)
@@ -105,7 +101,6 @@ class GroupedActorPolicy(ActorCriticPolicy):
             widths,
             self.activation_fn,
             self.action_groups,
-            action_dim,
             self.ortho_init,
         )
         self.optimizer = self.optimizer_class(

@@ -29,6 +29,11 @@ from .tasks.regrasp import RegraspTask
 from .tasks.tactile_regrasp import TactileRegraspTask
 
 
+def _analytic(base) -> bool:
+    """Whether an unwrapped environment is an analytic task environment (not simulated)."""
+    return getattr(base, "task_spec", None) is not None and not base.simulated
+
+
 def _require(env, admitted: bool, reward: str, needs: str) -> None:
     """Raise the error of a training reward given an environment it does not apply to."""
     if not admitted:
@@ -72,9 +77,7 @@ class ExpectedSuccess(gym.Wrapper):
 
     def __init__(self, env):
         super().__init__(env)
-        base = env.unwrapped
-        analytic = getattr(base, "task_spec", None) is not None and not base.simulated
-        _require(env, analytic, "expected", "an analytic task environment")
+        _require(env, _analytic(env.unwrapped), "expected", "an analytic task environment")
 
     def step(self, action):
         """Step, then replace the realized success by its expectation where it is reported."""
@@ -137,14 +140,12 @@ class TeacherLabels(gym.Wrapper):
     def __init__(self, env):
         super().__init__(env)
         base = env.unwrapped
-        spec = getattr(base, "task_spec", None)
-        analytic = spec is not None and spec.teacher is not None and not base.simulated
-        if not analytic:
+        if not (_analytic(base) and base.task_spec.teacher is not None):
             raise ValueError(
                 "algorithm 'dagger' needs an analytic task environment whose record has a "
                 f"teacher, got {type(base).__name__}"
             )
-        self._teacher = resolve_reference(spec.teacher)
+        self._teacher = resolve_reference(base.task_spec.teacher)
 
     def _label(self, info: dict) -> dict:
         base = self.env.unwrapped

@@ -200,8 +200,11 @@ def teacher(task: TactileRegraspTask, params: dict, state: dict) -> tuple[np.nda
         command, index, correction = optimum.best_continuation(task, params, progress, lift_step)
     if lifted:
         weight[2:] = 1.0
-        terms = task.plan_terms(params, progress["theta_index"], state["preload"], state["held"])
-        correction = tuple(float(c) for c in task.best_correction(terms))
+        if command != LIFT:  # holding: label the correction for inserting now all the same
+            terms = task.plan_terms(
+                params, progress["theta_index"], state["preload"], state["held"]
+            )
+            correction = tuple(float(c) for c in task.best_correction(terms))
     else:
         weight[1] = 1.0
     index = progress["theta_index"] if index is None else index

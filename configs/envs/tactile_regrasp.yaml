@@ -82,6 +82,10 @@ timing:
   max_preload: 5.0
   # the insertion is forced after this hold in the air [s]; admissible 0 .. 10000
   max_hold: 2.0
+  # physics time step (simulated environments) [s]; admissible 1e-05 .. 0.1
+  physics_dt: 0.001
+  # advance holds analytically (simulated environments)
+  fast_forward: true
 reward:
   # w_s, reward of a successful insertion; admissible 0 .. 1000
   success: 1.0

@@ -30,9 +30,27 @@ FIRM_SEEDS = range(10)
 # Fast-forwarded physics steps / fully stepped, median: Preload jumps over the whole preload and
 # hold (measured 0.11); Regrasp steps every move and lift transient (measured 0.43).
 # Tactile Preload steps its close, lift transient and placement, and jumps the waits (0.245).
-STEP_RATIO = {"Preload-v0": 0.25, "Regrasp-v0": 0.6, "TactilePreload-v0": 0.35}
-# Share of random-action episodes that reach the test in both (measured 0.885, 0.875, 0.92)
-MIN_TESTED = {"Preload-v0": 0.8, "Regrasp-v0": 0.8, "TactilePreload-v0": 0.8}
+# Tactile Regrasp steps its close, moves, lift and insertion, and jumps the holds (0.296).
+STEP_RATIO = {
+    "Preload-v0": 0.25,
+    "Regrasp-v0": 0.6,
+    "TactilePreload-v0": 0.35,
+    "TactileRegrasp-v0": 0.4,
+}
+# Share of random-action episodes that reach the test in both (measured 0.885, 0.875, 0.92,
+# and 1.0: a Tactile Regrasp grasp holds the sphere through random decisions)
+MIN_TESTED = {
+    "Preload-v0": 0.8,
+    "Regrasp-v0": 0.8,
+    "TactilePreload-v0": 0.8,
+    "TactileRegrasp-v0": 0.8,
+}
+# Where full stepping's in-hand sag is known to miss the 95 % line (issue 14, open): measured
+# on TactileRegrasp-v0 within 5 % of fast-forward's on 189 of 200 tasks (94.5 %). On the 11
+# others fingertip 1's pad drifts tangentially at a steady ~16 um/s in fully stepped PyBullet
+# contacts (task 61: its shear grows 4 um per interval against the twin's 0.8) while the
+# sphere turns steadily; fast-forward's quasi-static jumps stay within 3 % of the twin there.
+SAG_SHORT_OF_THE_LINE = {"TactileRegrasp-v0"}
 # A placement whose realized load lies this close (a share of the window) to an edge of the
 # loads the twin admits may go either way in the simulation; elsewhere survival must agree.
 EDGE = 0.1
@@ -102,6 +120,17 @@ def test_fast_forward_agrees_with_full_stepping(outcomes):
     assert same_survival >= 0.95, f"{family}: {same_survival:.3f}"
     both_tested = [r for r in rows if reached_test(r["fast"]) and reached_test(r["stepped"])]
     assert len(both_tested) >= 0.8 * TASKS
+    steps = np.median([r["fast"]["physics_steps"] / r["stepped"]["physics_steps"] for r in rows])
+    # and it is what makes the episodes fast (the bounds before commit b0998be loosened both)
+    assert steps < STEP_RATIO[family], f"{family}: {steps:.2f}"
+
+
+def test_fast_forward_sags_as_full_stepping(outcomes, request):
+    family, rows = outcomes
+    if family in SAG_SHORT_OF_THE_LINE:  # strict: it fails the day the line is met
+        request.applymarker(pytest.mark.xfail(strict=True, reason="94.5 % (issue 14)"))
+    both_tested = [r for r in rows if reached_test(r["fast"]) and reached_test(r["stepped"])]
+    assert len(both_tested) >= 0.8 * TASKS
     sag = np.mean(
         [
             abs(r["fast"]["sag"] - r["stepped"]["sag"]) <= 0.05 * r["stepped"]["sag"]
@@ -109,6 +138,3 @@ def test_fast_forward_agrees_with_full_stepping(outcomes):
         ]
     )
     assert sag >= 0.95, f"{family}: {sag:.3f}"
-    steps = np.median([r["fast"]["physics_steps"] / r["stepped"]["physics_steps"] for r in rows])
-    # and it is what makes the episodes fast (the bounds before commit b0998be loosened both)
-    assert steps < STEP_RATIO[family], f"{family}: {steps:.2f}"

@@ -129,7 +129,11 @@ def reading_errors(steps: list, fields) -> list:
 def placement_edge(info: dict) -> float:
     """Return how far the realized load lies inside the loads the twin admits (a share of them).
 
-    Negative outside; a Tactile Preload placement's ``info`` at the carry.
+    Negative outside; a Tactile Preload placement's ``info`` at the carry (the load, N), or a
+    Tactile Regrasp insertion's (the press fraction).
     """
-    low, high = info["placement_low"], info["placement_high"]
-    return min(info["load"] - low, high - info["load"]) / max(high - low, 1e-300)
+    if "placement_low" in info:
+        low, high, load = info["placement_low"], info["placement_high"], info["load"]
+    else:
+        low, high, load = info["insertion_low"], info["insertion_high"], info["press_fraction"]
+    return min(load - low, high - load) / max(high - low, 1e-300)

@@ -10,6 +10,7 @@ whatever ran before.
 
 from __future__ import annotations
 
+from ..model.backend import SCALAR
 from .analytic import TaskEnv
 
 
@@ -61,6 +62,9 @@ class SimulatedEnv(TaskEnv):
         """Start the episode in the scene (a fresh world)."""
         self._decisions: list[dict] = []  # what the scene has played, to replay after pickling
         self.scene.reset(params)
+        reading = self.scene.initial_reading()
+        if reading is not None:  # the first observation reads the simulated grasp
+            self._state = self.task.initial_state(params, SCALAR, reading=reading)
 
     def measure(self, decision: dict) -> dict:
         """Play the decision in the scene: what the simulated grasp did."""

@@ -126,6 +126,12 @@ class Backend(Protocol):
     def push(self, name: str, force) -> None:
         """Apply a world force (N) at a named body's centre of mass for the next step."""
 
+    def twist(self, name: str, torque) -> None:
+        """Apply a world torque (N m) to a named body for the next step."""
+
+    def spin(self, name: str) -> np.ndarray:
+        """Angular velocity (rad/s, world) of a named body."""
+
     def step_function(self) -> Callable[[], object]:
         """Return one physics step as a no-argument call."""
 

@@ -95,6 +95,7 @@ class GraspEpisode:
         self.reference_k_n: np.ndarray | None = None  # K_n of each pad at t_0
         self.held = True
         self.frozen_at: float | None = None  # the contacts' clocks stand still since then
+        self.turn_spring: dict | None = None  # the in-plane rolling stiffness (resist_turns)
         self.steps = 0
         self.taken = self.in_hand()
         self._times: list[float] = []
@@ -152,6 +153,28 @@ class GraspEpisode:
         k = self.stiffness(np.maximum(forces, 1e-9), t_n[:, None], t_t[:, None])
         return tuple(np.broadcast_to(x, shape) for x in k)
 
+    def resist_turns(self, inertia: float) -> None:
+        """Resist the object's turn in the grasp plane with the pads' ``K_m`` (planar model).
+
+        The planar grasp model (MODEL.md section 4, Eq. 21) gives each contact the stiffness
+        ``K_m`` against the object's rotation about the plane's normal ``y``; the simulated
+        pads' joints do not resist it (their torsion is about their normal, in the plane).
+        With this on, every step puts the torque ``-(sum K_m) angle - c omega`` about ``y`` on
+        the object, ``angle`` its turn since the contacts formed (this call, or
+        :meth:`reseat`), ``c`` critical damping for its moment of inertia ``inertia``
+        (kg m^2) about ``y``. The reaction on the pads, a couple that their stiff joint chains
+        carry, is left out.
+        """
+        self.turn_spring = {"inertia": float(inertia), "reference": self.orientation()}
+
+    def _resist_turn(self, k_m: float) -> None:
+        """Put the turn spring's torque on the object for the next step."""
+        spring = self.turn_spring
+        angle = turn_about_y(spring["reference"], self.orientation())
+        omega = float(self.sim.spin(self.object_name)[1])
+        damping = 2.0 * math.sqrt(k_m * spring["inertia"])
+        self.sim.twist(self.object_name, [0.0, -k_m * angle - damping * omega, 0.0])
+
     def freeze(self) -> None:
         """Stop the contacts' clocks: the phases that follow take no time in the task's model.
 
@@ -208,6 +231,7 @@ class GraspEpisode:
         # the torqued fingers' forces at every step
         finger_forces = forces[:, torqued].tolist() if ramp else [target[torqued].tolist()] * n
         step = self.sim.step_function()
+        turning = self.turn_spring is not None and self.held
         every, on_frame = self.sim.frame_hook or (0, None)
         first = self.steps
         for i, t in enumerate(times.tolist()):
@@ -222,6 +246,8 @@ class GraspEpisode:
                     self.arm_angles = np.asarray(arm_path(t), dtype=float)
                     control.hold_arms(self.arm_angles)
             apply(gains[i], finger_forces[i])
+            if turning:
+                self._resist_turn(sum(pad[3] for pad in gains[i]))
             if push is not None:
                 self.sim.push(self.object_name, push(t))
             step()
@@ -307,6 +333,8 @@ class GraspEpisode:
         for p in pads:
             for joint in g.pad_joints[4 * p + 1 : 4 * p + 4]:
                 self.sim.set_joint(g.body, joint, 0.0)
+        if self.turn_spring is not None:  # the turn counts from the fresh contacts
+            self.turn_spring["reference"] = self.orientation()
 
     def correct_forces(self) -> None:
         """Move every finger at once to where its pad's spring gives its grasp force, and hold.
@@ -399,7 +427,7 @@ class GraspEpisode:
             self.advance(ramp, push=lambda t: [min(1.0, (t - start) / ramp) * f for f in force])
         self.advance(duration, push=lambda t: force)
         now = self.in_hand()
-        return now - reference[0], _angle_between(reference[1], self.orientation()), now
+        return now - reference[0], angle_between(reference[1], self.orientation()), now
 
     def pull(self, rate: float, limit: float) -> float:
         """Ramp a downward force on the object until it slips; the force then (N).
@@ -452,6 +480,21 @@ class GraspEpisode:
         return {**state, "G1": g1, "G2": g2, "G3": g3, "held": True}
 
 
-def _angle_between(q1: np.ndarray, q2: np.ndarray) -> float:
+def turn_about_y(reference, now) -> float:
+    """Return the rotation (rad) about the world's ``+y`` from ``reference`` to ``now``.
+
+    Quaternions ``(x, y, z, w)``; the ``y`` part of ``now * conj(reference)`` as an angle:
+    the turn in the x-z plane.
+    """
+    qx, qy, qz, qw = (float(v) for v in now)
+    rx, ry, rz, rw = (float(v) for v in reference)
+    w = qw * rw + qx * rx + qy * ry + qz * rz
+    y = -qw * ry + qy * rw - qz * rx + qx * rz
+    if w < 0.0:  # the same rotation, the short way round
+        w, y = -w, -y
+    return 2.0 * math.atan2(y, w)
+
+
+def angle_between(q1: np.ndarray, q2: np.ndarray) -> float:
     """Rotation angle (rad) between two unit quaternions."""
     return float(2.0 * math.acos(min(1.0, abs(float(np.dot(q1, q2))))))

@@ -46,6 +46,10 @@ PLACE_SETTLE_TIME = 0.01  # s after placing them, before their forces are set
 class RegraspScene(Scene):
     """Runs Regrasp episodes in its own world, one decision at a time (:class:`Scene`)."""
 
+    # Force corrections after a regrip, PLACE_SETTLE_TIME apart (at most four before the
+    # move ends): each moves the fingers to where their pads' springs give their forces.
+    regrip_corrections = 1
+
     def __init__(self, task: RegraspTask, gui: bool = False, preview: bool = False, **world):
         super().__init__(task, gui, preview, **world)
         self.episode: GraspEpisode | None = None
@@ -98,13 +102,7 @@ class RegraspScene(Scene):
         # Torsional friction of a soft contact, (3 pi / 16) mu a N (see the Preload scene).
         # Bullet multiplies the bodies' spinning frictions: the sphere carries the mean contact
         # radius and each pad its own as a multiple of it.
-        radius = task.elastic_contacts(params, NUMPY)[0]
-        a = [
-            float(contact_radius_from_g(material, task.creep, f, radius, 1.0, NUMPY))
-            for material, f in zip(
-                (task.material, task.others, task.others), forces.tolist(), strict=True
-            )
-        ]
+        a = self.contact_radii(params, forces)
         a_mean = float(np.mean(a))
         sim.set_spinning_friction(obj, -1, TORSION_FRICTION_FACTOR * params["friction"] * a_mean)
         for link, a_i in zip(gripper.pad_links, a, strict=True):
@@ -113,12 +111,28 @@ class RegraspScene(Scene):
         episode = GraspEpisode(
             sim, gripper, obj, task.contact_law(params), forces, params["mass"], self.fast_forward
         )
-        episode.close(CLOSING_TIME, SETTLE_TIME)
-        self.episode, self.theta, self.theta0 = episode, theta, theta
+        self.episode = episode
+        self.close_grasp(episode)
+        self.theta, self.theta0 = theta, theta
         self.radius, self.reach = r, r + APPROACH_GAP
         self.move, self.settled = None, True
         self.slipped = False  # a fingertip slipped during a move after the lift
         return episode
+
+    def contact_radii(self, params: dict, forces: np.ndarray) -> list[float]:
+        """Return each fingertip's contact radius (m) at its grasp force as the grasp closes."""
+        task = self.task
+        radius = task.elastic_contacts(params, NUMPY)[0]
+        return [
+            float(contact_radius_from_g(material, task.creep, f, radius, 1.0, NUMPY))
+            for material, f in zip(
+                (task.material, task.others, task.others), forces.tolist(), strict=True
+            )
+        ]
+
+    def close_grasp(self, episode: GraspEpisode) -> None:
+        """Close the fingertips on the sphere (forces ramped, settled, then held)."""
+        episode.close(CLOSING_TIME, SETTLE_TIME)
 
     def decide(self, params: dict, after: dict, regrasped: bool, lifting: bool, test: bool):
         """Play one decision interval, which leaves the task in state ``after``.
@@ -185,8 +199,9 @@ class RegraspScene(Scene):
         self._place(move["to"])
         self.theta, self.move, self.settled = move["to"], None, False
         ep.forces = self.forces(params, self.theta)
-        ep.advance(PLACE_SETTLE_TIME)  # the pads take up the new contacts' loads
-        ep.correct_forces()
+        for _ in range(self.regrip_corrections):
+            ep.advance(PLACE_SETTLE_TIME)  # the pads take up the new contacts' loads
+            ep.correct_forces()
         ep.advance(end - ep.sim.time)
 
     def _place(self, theta: float) -> None:

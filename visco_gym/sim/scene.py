@@ -60,6 +60,15 @@ class Scene(abc.ABC):
     def play(self, decision: dict) -> dict:
         """Play one decision of the task; return what the simulated grasp did."""
 
+    def initial_reading(self) -> list | None:
+        """Return the sensor's reading of the world :meth:`reset` built, before any decision.
+
+        A tactile task whose episode starts with the grasp closed reads it at once; the
+        environment puts this reading, taken from the simulation, in the first observation
+        (None: the scene reads nothing before the first decision).
+        """
+        return None
+
     def render(self) -> np.ndarray:
         """Return an RGB frame of the world, looking at the gripper."""
         return self.sim.render_object("gripper")

@@ -154,6 +154,7 @@ SCHEMA = {
         "max_hold": Param(
             "float", 2.0, "the insertion is forced after this hold in the air", "s", 0.0, 1e4
         ),
+        **common.simulation_timing_schema(),
     },
     "reward": {
         "success": Param("float", 1.0, "w_s, reward of a successful insertion", "", 0.0, 1e3),
@@ -350,8 +351,12 @@ class TactileRegraspTask(Task):
         params["initial_radius"] = a_0
         return params
 
-    def initial_state(self, params: dict, xp=NUMPY) -> dict:
-        """Return the start: closed at the first grasp, not lifted, the reading at t = 0."""
+    def initial_state(self, params: dict, xp=NUMPY, reading=None) -> dict:
+        """Return the start: closed at the first grasp, not lifted, the reading at t = 0.
+
+        ``reading``: the sensor's first reading (``READING_FIELDS`` but the time) where a
+        simulation took it; by default the closed form's.
+        """
         zero = 0.0 * params["mass"]
         index = params["initial_index"]
         state = {
@@ -365,8 +370,9 @@ class TactileRegraspTask(Task):
             **self.sensor.empty(zero),
         }
         force_1 = 2.0 * params["force"] * self._trig(index, xp)[0]
-        true = [params["initial_indentation"], params["initial_radius"], zero, force_1]
-        reading = self.sensor.read(true, params, zero, xp)
+        if reading is None:
+            true = [params["initial_indentation"], params["initial_radius"], zero, force_1]
+            reading = self.sensor.read(true, params, zero, xp)
         self.sensor.push(state, self.sensor.normalized(reading, zero, xp), xp)
         return state
 
@@ -729,6 +735,10 @@ class TactileRegraspTask(Task):
                 "inserted": terms["holds"] * (f >= low) * (f <= high),
                 "dropped": 1.0 - terms["holds"],
                 "sag": -terms["z_0"],
+                # the realized press fraction and those the insertion admits
+                "press_fraction": f,
+                "insertion_low": low,
+                "insertion_high": high,
                 # the expectation over the realized press for the true material (a training
                 # signal and a low-variance score; the reward uses the realized press)
                 "expected_success": self.config["reward"]["success"]
@@ -737,7 +747,15 @@ class TactileRegraspTask(Task):
                 / spread,
             }
 
-        fill = {"inserted": 0.0, "dropped": 0.0, "sag": 0.0, "expected_success": 0.0}
+        fill = {
+            "inserted": 0.0,
+            "dropped": 0.0,
+            "sag": 0.0,
+            "press_fraction": 0.0,
+            "insertion_low": 0.0,
+            "insertion_high": 0.0,
+            "expected_success": 0.0,
+        }
         outcome = common.where_needed(insert, play, fill, xp)
         return {
             "G1": g1,
@@ -811,6 +829,7 @@ SPEC = TaskSpec(
     title="TactileRegrasp",
     task=TactileRegraspTask,
     module="visco_gym",
+    scene="visco_gym.sim.tactile_regrasp_scene:TactileRegraspScene",
     frame="visco_gym.envs.schematic:tactile_regrasp_schematic",
     reference="visco_gym.policies.tactile_regrasp:clairvoyant",
     baselines="visco_gym.policies.tactile_regrasp:baselines",
@@ -854,5 +873,5 @@ episode's material (training reward ``"expected"``).
 Terminates at the insertion. Never truncated: the lift and the insertion are forced after
 ``timing.max_preload`` (once a move has ended) and ``timing.max_hold``.
 """,
-    version_history="v0: initial version (visco-gym 0.4).",
+    version_history="v0: initial version (visco-gym 0.4); the PyBullet id since visco-gym 0.9.",
 )

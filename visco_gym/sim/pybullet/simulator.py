@@ -192,6 +192,20 @@ class Simulator:
         position, _ = c.getBasePositionAndOrientation(body)
         c.applyExternalForce(body, -1, list(force), position, pybullet.WORLD_FRAME)
 
+    def twist(self, name: str, torque) -> None:
+        """Apply a world torque (N m) to a body's base for the next step.
+
+        ``WORLD_FRAME`` is the world's for a base in this PyBullet (bullet3 #1949, fixed by
+        #3950; ``tests/sim/test_simulator.py`` checks the axis on a turned body).
+        """
+        self._require().applyExternalTorque(
+            self.bodies[name], -1, list(torque), pybullet.WORLD_FRAME
+        )
+
+    def spin(self, name: str) -> np.ndarray:
+        """Angular velocity (rad/s, world) of a body's base."""
+        return np.array(self._require().getBaseVelocity(self.bodies[name])[1])
+
     def joint_position(self, body: int, joint: int) -> float:
         """Return a joint's position (m or rad)."""
         return self._require().getJointState(body, joint)[0]

@@ -84,3 +84,22 @@ def test_rgb_frames_headless():
         frame = sim.render(160, 120)
     assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8
     assert frame.std() > 5  # not a blank image
+
+
+def test_a_world_torque_spins_a_turned_body_about_the_world_axis():
+    """``twist`` is a world-frame torque even on a body turned away from the world's axes
+    (PyBullet swapped the base's frames before bullet3 #3950): a torque about ``y`` on a
+    sphere turned 0.5 rad about ``x`` gives ``I dw/dt = tau`` about the world's ``y``, which
+    ``spin`` reads."""
+    with Simulator() as sim:
+        mass, radius, torque, steps = 0.1, 0.03, 1e-3, 10
+        sim.add_sphere("ball", radius, mass, (0.0, 0.0, 1.0), 0.5)
+        sim.client.resetBasePositionAndOrientation(
+            sim.bodies["ball"], [0.0, 0.0, 1.0], pybullet.getQuaternionFromEuler([0.5, 0.0, 0.0])
+        )
+        for _ in range(steps):
+            sim.twist("ball", [0.0, torque, 0.0])
+            sim.step()
+        expected = torque * steps * sim.dt / (0.4 * mass * radius**2)
+        # within PyBullet's default angular damping (0.04 per s: 2e-4 here)
+        assert sim.spin("ball") == pytest.approx([0.0, expected, 0.0], abs=1e-3 * expected)

@@ -33,14 +33,14 @@ import visco_gym  # noqa: F401
 from visco_gym.envs.agreement import (
     TWINS,
     held_to_the_end,
-    paired_steps,
+    optimum_outcomes,
     placement_edge,
     play_episode,
     play_policy,
     reached_test,
     reading_errors,
     same_outcome,
-    zero_noise,
+    zero_noise_episodes,
 )
 from visco_gym.policies import OptimalPolicy
 
@@ -115,18 +115,11 @@ def main(argv=None) -> dict:
 
 def tactile_agreement(family: str, twin_name: str, task, tasks: int) -> dict:
     """The readings at zero noise and the optimum's placements against the twin."""
-    exact = zero_noise(task)
-    sim = gym.make(f"visco_gym/{family}", **exact)
-    twin = gym.make(f"visco_gym/{twin_name}", **exact)
     fields = task.sensor.fields[:-1]
-    held = [
-        s for s in (paired_steps(sim, twin, seed) for seed in range(tasks)) if held_to_the_end(s)
-    ]
+    episodes = zero_noise_episodes(family, twin_name, tasks)
+    held = [steps for steps in episodes if held_to_the_end(steps)]
     errors = [e for steps in held for _, e, _, t in reading_errors(steps, fields) if t != 0.0]
-    sim.close()
-    sim, twin = gym.make(f"visco_gym/{family}"), gym.make(f"visco_gym/{twin_name}")
-    placements = [paired_steps(sim, twin, s, OptimalPolicy())[-1] for s in range(tasks)]
-    sim.close()
+    placements = optimum_outcomes(family, twin_name, tasks)
     apart = [placement_edge(b) for a, b in placements if a["survived"] != b["survived"]]
     return {
         "readings_held_episodes": len(held),

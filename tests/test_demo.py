@@ -66,11 +66,15 @@ def _first_panel_ink(tmp_path, capsys, env_id: str) -> tuple[int, dict]:
     return int((panel.sum(axis=2) < 600).sum()), summary
 
 
-def test_the_tactile_regrasp_demo_plots_the_reading_taken_at_the_start(tmp_path, capsys):
-    """Tactile Regrasp reads fingertip 1 when the hand has closed (t = 0, before any step):
-    its demo's first frame already shows that reading, and every step adds one; Tactile
-    Preload's first reading comes with its first step, so its first frame's plots are empty."""
-    regrasp_ink, regrasp = _first_panel_ink(tmp_path, capsys, "visco_gym/TactileRegraspAnalytic-v0")
+@pytest.mark.parametrize("regrasp_id", ["TactileRegraspAnalytic-v0", "TactileRegrasp-v0"])
+def test_the_tactile_regrasp_demo_plots_the_reading_taken_at_the_start(
+    tmp_path, capsys, regrasp_id
+):
+    """Tactile Regrasp reads fingertip 1 when the hand has closed (t = 0, before any step; in
+    PyBullet the simulation's reading of the closed grasp): its demo's first frame already
+    shows that reading, and every step adds one; Tactile Preload's first reading comes with its
+    first step, so its first frame's plots are empty."""
+    regrasp_ink, regrasp = _first_panel_ink(tmp_path, capsys, f"visco_gym/{regrasp_id}")
     preload_ink, preload = _first_panel_ink(tmp_path, capsys, "visco_gym/TactilePreloadAnalytic-v0")
     assert regrasp["readings"] == regrasp["steps"] + 1
     assert preload["readings"] == preload["steps"]

@@ -16,12 +16,12 @@ import pytest
 import visco_gym  # noqa: F401  (registers the ids)
 from visco_gym.envs.agreement import (
     held_to_the_end,
-    paired_steps,
+    optimum_outcomes,
     placement_edge,
     reading_errors,
     zero_noise,
+    zero_noise_episodes,
 )
-from visco_gym.policies import OptimalPolicy
 
 TASKS = 200
 TWIN = gym.make("visco_gym/TactilePreloadAnalytic-v0").unwrapped.task
@@ -32,11 +32,7 @@ ZERO_NOISE = zero_noise(TWIN)
 @pytest.fixture(scope="module")
 def random_episodes():
     """Every step's ``info`` of 200 seeded tasks with random actions, in both environments."""
-    sim = gym.make("visco_gym/TactilePreload-v0", **ZERO_NOISE)
-    twin = gym.make("visco_gym/TactilePreloadAnalytic-v0", **ZERO_NOISE)
-    episodes = [paired_steps(sim, twin, seed) for seed in range(TASKS)]
-    sim.close()
-    return episodes
+    return zero_noise_episodes("TactilePreload-v0", "TactilePreloadAnalytic-v0", TASKS)
 
 
 def test_readings_match_the_twin_at_zero_noise(random_episodes):
@@ -68,16 +64,13 @@ def test_survival_agrees_with_the_twin_on_the_optimal_placements():
     """The optimum's placements (the twin places every one) survive in the simulation on >= 90 %
     of 200 tasks (measured 97.5 %: the five that fail lie within 10 % of an edge of the loads
     the twin admits), with the default sensor."""
-    sim = gym.make("visco_gym/TactilePreload-v0")
-    twin = gym.make("visco_gym/TactilePreloadAnalytic-v0")
     same = twin_survived = 0
-    for seed in range(TASKS):
-        a, b = paired_steps(sim, twin, seed, OptimalPolicy())[-1]  # one plan, both played
+    outcomes = optimum_outcomes("TactilePreload-v0", "TactilePreloadAnalytic-v0", TASKS)
+    for seed, (a, b) in enumerate(outcomes):  # one plan, both played
         same += bool(a["survived"]) == bool(b["survived"])
         twin_survived += bool(b["survived"])
         if a["survived"] != b["survived"]:  # a verdict on the edge of the admitted loads
             assert placement_edge(b) < 0.1, f"task {seed}"
-    sim.close()
     assert twin_survived >= 0.9 * TASKS  # the comparison is of placements that can succeed
     assert same >= 0.9 * TASKS, f"{same} of {TASKS}"
 

@@ -17,10 +17,12 @@ import pytest
 import visco_gym  # noqa: F401  (registers the ids)
 from visco_gym.envs.agreement import (
     held_to_the_end,
+    optimum_outcomes,
     paired_steps,
     placement_edge,
     reading_errors,
     zero_noise,
+    zero_noise_episodes,
 )
 from visco_gym.policies import OptimalPolicy
 
@@ -34,11 +36,7 @@ KEEP, LIFT = -1.0, 1.0
 @pytest.fixture(scope="module")
 def random_episodes():
     """Every step's ``info`` of 200 seeded tasks with random actions, in both environments."""
-    sim = gym.make("visco_gym/TactileRegrasp-v0", **ZERO_NOISE)
-    twin = gym.make("visco_gym/TactileRegraspAnalytic-v0", **ZERO_NOISE)
-    episodes = [paired_steps(sim, twin, seed) for seed in range(TASKS)]
-    sim.close()
-    return episodes
+    return zero_noise_episodes("TactileRegrasp-v0", "TactileRegraspAnalytic-v0", TASKS)
 
 
 def test_readings_match_the_twin_at_zero_noise(random_episodes):
@@ -86,16 +84,13 @@ def test_insertions_agree_with_the_twin_on_the_clairvoyant_plans():
     the twin's verdict in the simulation on >= 90 % of 200 tasks (measured 197), with the
     default sensor; where they differ the realized press lies within 10 % of an edge of the
     press fractions the twin admits (measured: outside it by at most 1.1 % of its width)."""
-    sim = gym.make("visco_gym/TactileRegrasp-v0")
-    twin = gym.make("visco_gym/TactileRegraspAnalytic-v0")
     same = twin_inserted = 0
-    for seed in range(TASKS):
-        a, b = paired_steps(sim, twin, seed, OptimalPolicy())[-1]  # one plan, both played
+    outcomes = optimum_outcomes("TactileRegrasp-v0", "TactileRegraspAnalytic-v0", TASKS)
+    for seed, (a, b) in enumerate(outcomes):  # one plan, both played
         same += bool(a["survived"]) == bool(b["survived"])
         twin_inserted += bool(b["survived"])
         if a["survived"] != b["survived"]:
             assert placement_edge(b) < 0.1, f"task {seed}"
-    sim.close()
     assert twin_inserted >= 0.7 * TASKS  # the comparison is of insertions that can succeed
     assert same >= 0.9 * TASKS, f"{same} of {TASKS}"
 

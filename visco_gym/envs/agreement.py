@@ -106,6 +106,41 @@ def paired_steps(sim, twin, seed: int, policy=None) -> list:
             return steps
 
 
+def zero_noise_episodes(family: str, twin_name: str, tasks: int) -> list:
+    """Return :func:`paired_steps` of the seeded tasks ``0 .. tasks - 1``, random actions.
+
+    In the PyBullet id ``family`` and its twin ``twin_name`` (without namespace), the sensor
+    exact (:func:`zero_noise`).
+    """
+    import gymnasium as gym
+
+    twin = gym.make(f"visco_gym/{twin_name}")
+    exact = zero_noise(twin.unwrapped.task)
+    sim, twin = (
+        gym.make(f"visco_gym/{family}", **exact),
+        gym.make(f"visco_gym/{twin_name}", **exact),
+    )
+    episodes = [paired_steps(sim, twin, seed) for seed in range(tasks)]
+    sim.close()
+    return episodes
+
+
+def optimum_outcomes(family: str, twin_name: str, tasks: int) -> list:
+    """Return the last ``(sim info, twin info)`` of the optimum's plans on tasks ``0 .. tasks - 1``.
+
+    The optimum is the clairvoyant for a tactile task; its actions from the twin's
+    observations are played in both, with the default sensor.
+    """
+    import gymnasium as gym
+
+    from ..policies import OptimalPolicy
+
+    sim, twin = gym.make(f"visco_gym/{family}"), gym.make(f"visco_gym/{twin_name}")
+    outcomes = [paired_steps(sim, twin, seed, OptimalPolicy())[-1] for seed in range(tasks)]
+    sim.close()
+    return outcomes
+
+
 def held_to_the_end(steps: list) -> bool:
     """Return whether both environments held the object up to the episode's last step."""
     return not (steps[-1][0]["dropped"] or steps[-1][1]["dropped"])

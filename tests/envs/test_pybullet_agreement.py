@@ -45,12 +45,6 @@ MIN_TESTED = {
     "TactilePreload-v0": 0.8,
     "TactileRegrasp-v0": 0.8,
 }
-# Where full stepping's in-hand sag is known to miss the 95 % line (issue 14, open): measured
-# on TactileRegrasp-v0 within 5 % of fast-forward's on 189 of 200 tasks (94.5 %). On the 11
-# others fingertip 1's pad drifts tangentially at a steady ~16 um/s in fully stepped PyBullet
-# contacts (task 61: its shear grows 4 um per interval against the twin's 0.8) while the
-# sphere turns steadily; fast-forward's quasi-static jumps stay within 3 % of the twin there.
-SAG_SHORT_OF_THE_LINE = {"TactileRegrasp-v0"}
 # A placement whose realized load lies this close (a share of the window) to an edge of the
 # loads the twin admits may go either way in the simulation; elsewhere survival must agree.
 EDGE = 0.1
@@ -120,17 +114,6 @@ def test_fast_forward_agrees_with_full_stepping(outcomes):
     assert same_survival >= 0.95, f"{family}: {same_survival:.3f}"
     both_tested = [r for r in rows if reached_test(r["fast"]) and reached_test(r["stepped"])]
     assert len(both_tested) >= 0.8 * TASKS
-    steps = np.median([r["fast"]["physics_steps"] / r["stepped"]["physics_steps"] for r in rows])
-    # and it is what makes the episodes fast (the bounds before commit b0998be loosened both)
-    assert steps < STEP_RATIO[family], f"{family}: {steps:.2f}"
-
-
-def test_fast_forward_sags_as_full_stepping(outcomes, request):
-    family, rows = outcomes
-    if family in SAG_SHORT_OF_THE_LINE:  # strict: it fails the day the line is met
-        request.applymarker(pytest.mark.xfail(strict=True, reason="94.5 % (issue 14)"))
-    both_tested = [r for r in rows if reached_test(r["fast"]) and reached_test(r["stepped"])]
-    assert len(both_tested) >= 0.8 * TASKS
     sag = np.mean(
         [
             abs(r["fast"]["sag"] - r["stepped"]["sag"]) <= 0.05 * r["stepped"]["sag"]
@@ -138,3 +121,6 @@ def test_fast_forward_sags_as_full_stepping(outcomes, request):
         ]
     )
     assert sag >= 0.95, f"{family}: {sag:.3f}"
+    steps = np.median([r["fast"]["physics_steps"] / r["stepped"]["physics_steps"] for r in rows])
+    # and it is what makes the episodes fast (the bounds before commit b0998be loosened both)
+    assert steps < STEP_RATIO[family], f"{family}: {steps:.2f}"

@@ -40,28 +40,19 @@ def random_episodes():
 
 
 def test_readings_match_the_twin_at_zero_noise(random_episodes):
-    """Readings at the twin's times, zero shear before the lift in both, and every reading of an
-    episode within 5 % of the twin's on >= 95 % of the tasks (measured 194 of 200, all held;
-    median difference 0.12 %). The rest (measured: six, at worst 19 %) are fingertip 1's shear
-    where that pad carries a small share of the weight (theta near its upper limit, 30-40 um
-    of shear): a few microns of PyBullet's contact compliance that the quasi-static model does
-    not have. Indentation, radius and force stay within 6 % everywhere."""
+    """Every reading within 5 % of the twin's (measured: 3.1 % at worst, median 0.09 %) on every
+    task (all 200 hold the sphere to the insertion), zero shear before the lift in both, at the
+    same times. Before the scene solved PyBullet's constraints to convergence, fingertip 1's
+    pad crept over the sphere and six tasks read a shear up to 19 % off."""
     held = [steps for steps in random_episodes if held_to_the_end(steps)]
     assert len(held) >= 0.95 * TASKS
-    within = 0
-    worst = {field: 0.0 for field in FIELDS}
+    worst = dict.fromkeys(FIELDS, 0.0)
     for steps in held:
         for sim_info, twin_info in steps:
             assert sim_info["time"] == pytest.approx(twin_info["time"], abs=1e-9)
-        errors = reading_errors(steps, FIELDS)
-        for field, error, s, t in errors:
-            if t == 0.0:
-                assert s == 0.0, (field, s)  # the shear before the lift
+        for field, error, s, t in reading_errors(steps, FIELDS):
+            assert error <= (0.05 if t != 0.0 else 0.0), (field, s, t)
             worst[field] = max(worst[field], error)
-        within += max(error for _, error, _, _ in errors) <= 0.05
-    assert within >= 0.95 * TASKS, f"{within} of {TASKS}"
-    assert max(worst["indentation_1"], worst["radius_1"], worst["force_1"]) <= 0.06, worst
-    assert worst["shear_1"] <= 0.25, worst
     assert min(worst.values()) > 0.0  # the simulation is not the twin's arithmetic
 
 

@@ -76,6 +76,9 @@ class Backend(Protocol):
     def close(self) -> None:
         """Release the physics server (idempotent)."""
 
+    def solve_exactly(self) -> None:
+        """Solve the constraints to convergence every step (no early exit on a residual)."""
+
     def add_ground(self, friction: float = 0.5) -> int:
         """Add the ground plane."""
 

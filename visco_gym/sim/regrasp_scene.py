@@ -46,9 +46,10 @@ PLACE_SETTLE_TIME = 0.01  # s after placing them, before their forces are set
 class RegraspScene(Scene):
     """Runs Regrasp episodes in its own world, one decision at a time (:class:`Scene`)."""
 
-    # Force corrections after a regrip, PLACE_SETTLE_TIME apart (at most four before the
-    # move ends): each moves the fingers to where their pads' springs give their forces.
+    # Force corrections after a regrip, regrip_settle s apart (all within REGRIP_TIME): each
+    # moves the fingers to where their pads' springs give their forces.
     regrip_corrections = 1
+    regrip_settle = PLACE_SETTLE_TIME
 
     def __init__(self, task: RegraspTask, gui: bool = False, preview: bool = False, **world):
         super().__init__(task, gui, preview, **world)
@@ -200,7 +201,7 @@ class RegraspScene(Scene):
         self.theta, self.move, self.settled = move["to"], None, False
         ep.forces = self.forces(params, self.theta)
         for _ in range(self.regrip_corrections):
-            ep.advance(PLACE_SETTLE_TIME)  # the pads take up the new contacts' loads
+            ep.advance(self.regrip_settle)  # the pads take up the new contacts' loads
             ep.correct_forces()
         ep.advance(end - ep.sim.time)
 

@@ -44,10 +44,16 @@ class Scene(abc.ABC):
         ``world(dt, gui) -> Backend``: the physics backend (PyBullet's by default).
     """
 
+    # Solve the constraints to convergence every step (Backend.solve_exactly): the scenes of
+    # tasks whose readings are microns of contact deflection (Tactile Regrasp).
+    exact_solver = False
+
     def __init__(self, task, gui: bool = False, preview: bool = False, world=pybullet_world):
         self.task = task
         timing = task.config["timing"]
         self.sim = world(timing["physics_dt"], gui)
+        if self.exact_solver:
+            self.sim.solve_exactly()
         self.fast_forward = bool(timing["fast_forward"])
         self.preview = bool(preview)
         self.params: dict | None = None

@@ -74,9 +74,14 @@ class TactileRegraspScene(RegraspScene):
     """Runs Tactile Regrasp episodes in its own world, one decision at a time (:class:`Scene`)."""
 
     # The object rests on the pedestal while the fingers regrip: one correction leaves the
-    # forces up to 10 % off (the fingers all move at once and the pedestal's friction takes
-    # the imbalance); the drift in the hand, F_1 / K_n1, must be the task's.
-    regrip_corrections = 4
+    # forces up to 10 % off, four 10 ms apart up to 4 % (the fingers all move at once and the
+    # pedestal's friction takes the imbalance); the drift in the hand, F_1 / K_n1, must be
+    # the task's. Eight 5 ms apart: within 2 %.
+    regrip_corrections = 8
+    regrip_settle = 0.005
+    # PyBullet's early exit on the solver's residual lets fingertip 1's pad creep over the
+    # sphere at ~16 um/s: microns of shear, the sensor's signal
+    exact_solver = True
 
     def __init__(self, task: TactileRegraspTask, gui: bool = False, preview: bool = False, **world):
         super().__init__(task, gui, preview, **world)

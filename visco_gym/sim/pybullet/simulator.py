@@ -47,6 +47,7 @@ class Simulator:
             )
         self.dt = float(dt)
         self.solver_iterations = solver_iterations
+        self.exact = False  # every solver iteration, whatever the residual (solve_exactly)
         if gui and not display_available():
             # PyBullet's GUI would abort the whole process without a display.
             raise ValueError(
@@ -83,8 +84,22 @@ class Simulator:
             numSubSteps=0,
             deterministicOverlappingPairs=1,
         )
+        if self.exact:
+            c.setPhysicsEngineParameter(solverResidualThreshold=0.0)
         self.bodies = {}
         self.time = 0.0
+
+    def solve_exactly(self) -> None:
+        """Run every solver iteration each step, now and after every :meth:`reset_world`.
+
+        PyBullet's solver stops once its residual falls below a threshold (1e-7 by default);
+        under a sustained tangential load a light pad's friction then keeps a small slip
+        velocity, and a held object creeps over its pads at a steady rate (measured on
+        Tactile Regrasp: 16 um/s at 3 % of the friction limit). A zero threshold removes it,
+        at the cost of all ``solver_iterations`` iterations every step.
+        """
+        self.exact = True
+        self._require().setPhysicsEngineParameter(solverResidualThreshold=0.0)
 
     def close(self) -> None:
         """Disconnect the client (idempotent)."""

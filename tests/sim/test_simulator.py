@@ -103,3 +103,35 @@ def test_a_world_torque_spins_a_turned_body_about_the_world_axis():
         expected = torque * steps * sim.dt / (0.4 * mass * radius**2)
         # within PyBullet's default angular damping (0.04 per s: 2e-4 here)
         assert sim.spin("ball") == pytest.approx([0.0, expected, 0.0], abs=1e-3 * expected)
+
+
+def _axis_angle(axis, angle):
+    """Quaternion (x, y, z, w) of a turn ``angle`` about the unit ``axis``."""
+    return [*(np.sin(angle / 2) * np.asarray(axis, dtype=float)), np.cos(angle / 2)]
+
+
+def _compose(a, b):
+    """Hamilton product ``a * b`` of quaternions (x, y, z, w): ``b`` first, then ``a``."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return [
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    ]
+
+
+def test_turn_about_y_reads_the_turn_in_the_grasp_plane():
+    """The y part of a relative rotation: a turn about y reads as itself (either sign, from a
+    reference turned about another axis too), a turn about x or z reads as none, and a
+    quaternion's sign does not matter."""
+    from visco_gym.sim.episode import turn_about_y
+
+    reference = _compose(_axis_angle([0, 1, 0], 0.3), _axis_angle([1, 0, 0], 0.2))
+    for angle in (-0.2, 1e-4, 0.5):
+        now = _compose(_axis_angle([0, 1, 0], angle), reference)
+        assert turn_about_y(reference, now) == pytest.approx(angle, abs=1e-12)
+        assert turn_about_y(reference, [-v for v in now]) == pytest.approx(angle, abs=1e-12)
+    for axis in ([1, 0, 0], [0, 0, 1]):
+        assert turn_about_y([0, 0, 0, 1], _axis_angle(axis, 0.4)) == pytest.approx(0.0, abs=1e-15)

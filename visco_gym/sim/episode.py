@@ -427,7 +427,7 @@ class GraspEpisode:
             self.advance(ramp, push=lambda t: [min(1.0, (t - start) / ramp) * f for f in force])
         self.advance(duration, push=lambda t: force)
         now = self.in_hand()
-        return now - reference[0], angle_between(reference[1], self.orientation()), now
+        return now - reference[0], _angle_between(reference[1], self.orientation()), now
 
     def pull(self, rate: float, limit: float) -> float:
         """Ramp a downward force on the object until it slips; the force then (N).
@@ -495,6 +495,6 @@ def turn_about_y(reference, now) -> float:
     return 2.0 * math.atan2(y, w)
 
 
-def angle_between(q1: np.ndarray, q2: np.ndarray) -> float:
+def _angle_between(q1: np.ndarray, q2: np.ndarray) -> float:
     """Rotation angle (rad) between two unit quaternions."""
     return float(2.0 * math.acos(min(1.0, abs(float(np.dot(q1, q2))))))

@@ -51,7 +51,7 @@ import numpy as np
 
 from ..model.backend import SCALAR
 from ..tasks.tactile_regrasp import TactileRegraspTask
-from .episode import GraspEpisode, angle_between
+from .episode import GraspEpisode
 from .regrasp_scene import CLOSING_TIME, SETTLE_TIME, TRANSIENT_TIME, RegraspScene
 from .tactile_preload_scene import LOAD_HOLD, LOAD_RAMP
 
@@ -172,12 +172,11 @@ class TactileRegraspScene(RegraspScene):
         press = float(params["press_fraction"] * params["press"])
         psi = float(params["axis"])
         push = [press * math.cos(psi), 0.0, press * math.sin(psi)]
-        force = [float(x) for x in push]
-        start = ep.sim.time
-        ep.advance(LOAD_RAMP, push=lambda t: [min(1.0, (t - start) / LOAD_RAMP) * f for f in force])
-        ep.advance(LOAD_HOLD, push=lambda t: force)
+        # the turn since the lift; the displacement relative to fingertip 1's mount, below
+        _, rotation, _ = ep.push_test(
+            push, LOAD_HOLD, (ep.in_hand(), self.lift_orientation), ramp=LOAD_RAMP
+        )
         moved = self.in_thumb_frame() - self.closed_at
-        rotation = angle_between(self.lift_orientation, ep.orientation())
         still_held = ep.kept() and len(ep.contacts()) == 3
         clearance = task.config["placement"]
         c_x, c_z = float(decision["correction_x"]), float(decision["correction_z"])

@@ -31,7 +31,8 @@ def test_demo_writes_an_animation_of_the_episode(tmp_path, capsys, env_id, actio
     first, last = np.asarray(gif.convert("RGB")), None
     gif.seek(gif.n_frames - 1)
     last = np.asarray(gif.convert("RGB"))
-    assert first.shape == (240, 320, 3) and not np.array_equal(first, last)  # something moved
+    size = (240, 320) if "Analytic" in env_id else (480, 640)  # the schematic's, the camera's
+    assert first.shape == (*size, 3) and not np.array_equal(first, last)  # something moved
 
 
 def test_a_tactile_demo_draws_the_readings_beside_the_gripper(tmp_path, capsys):
@@ -48,7 +49,7 @@ def test_a_tactile_demo_draws_the_readings_beside_the_gripper(tmp_path, capsys):
     for i in (0, gif.n_frames - 1):
         gif.seek(i)
         frame = np.asarray(gif.convert("RGB"))
-        assert frame.shape == (240, 320 + 200, 3)
+        assert frame.shape == (480, 640 + 200, 3)
         panels.append(frame[:, 320:].astype(int))
     # the plots' ink (not white) grows as the readings come
     ink = [int((panel.sum(axis=2) < 600).sum()) for panel in panels]

@@ -146,7 +146,7 @@ def test_bad_actions_render_modes_and_clipping(env_id):
     env = gym.make(env_id, render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
-    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8 and frame.std() > 5
+    assert frame.shape == (480, 640, 3) and frame.dtype == np.uint8 and frame.std() > 5
     shape = env.action_space.shape
     with pytest.raises(ValueError, match="action must be finite"):
         env.step(np.full(shape, np.nan))
@@ -194,3 +194,30 @@ def test_300_make_reset_step_close_cycles_leak_no_client_and_little_memory(env_i
     growth = _rss_mb() - before
     assert all(pybullet.getConnectionInfo(c)["isConnected"] == 0 for c in clients)
     assert growth < 50.0, f"{growth:.1f} MB"
+
+
+@pytest.mark.parametrize("env_id", SIMULATED_IDS)
+@pytest.mark.parametrize("seed", [0, 7])
+def test_the_default_camera_shows_every_pad_and_the_object_at_the_test(env_id, seed):
+    """PyBullet's segmentation mask of the default 640 x 480 frame at the test (the optimum's
+    plan played to the end): at least 200 pixels of every pad link and of the object (measured
+    at seed 2: Preload 858 and 858 of the pads, 30,326 of the box; Regrasp 1,281 to 1,432;
+    the former yaw of 15 degrees hid one Preload pad entirely)."""
+    from visco_gym.policies import OptimalPolicy
+
+    env = gym.make(env_id, render_mode="rgb_array")
+    obs, info = env.reset(seed=seed)
+    policy = OptimalPolicy()
+    policy.reset(env.unwrapped, obs, info)
+    while True:
+        obs, _, terminated, truncated, _ = env.step(policy.act(obs))
+        if terminated or truncated:
+            break
+    scene = env.unwrapped.scene
+    sim = scene.sim
+    frame, mask = sim.render(**scene.view(), segmentation=True)
+    assert frame.shape == (480, 640, 3)
+    assert sim.pixels_of(mask, sim.bodies["object"]) >= 200
+    for link in scene.gripper.pad_links:
+        assert sim.pixels_of(mask, scene.gripper.body, link) >= 200, (env_id, link)
+    env.close()

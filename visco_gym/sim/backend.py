@@ -138,5 +138,8 @@ class Backend(Protocol):
     def step_function(self) -> Callable[[], object]:
         """Return one physics step as a no-argument call."""
 
+    def render(self, width: int, height: int, target, distance: float, yaw: float, pitch: float):
+        """Return an RGB frame (height, width, 3) of a camera looking at ``target`` (m)."""
+
     def render_object(self, name: str = "gripper", **camera) -> np.ndarray:
         """Return an RGB frame looking at a named body."""

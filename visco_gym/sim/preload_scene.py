@@ -40,6 +40,12 @@ TRANSIENT_TIME = 0.15  # s of the lift's transient, stepped before a fast-forwar
 class PreloadScene(Scene):
     """Runs Preload episodes in its own world (see :class:`~visco_gym.sim.scene.Scene`)."""
 
+    # From the front, where the box hides neither pad nor finger (at 15 degrees of yaw it hid
+    # one pad), on the box's place before the lift, so that the lift shows; the close-up looks
+    # at the +x pad face on.
+    CAMERA = {**Scene.CAMERA, "target": "object", "distance": 0.22, "yaw": 0.0, "pitch": -20.0}
+    CLOSE_UP = {**CAMERA, "distance": 0.12, "yaw": 90.0, "pitch": -10.0}
+
     def __init__(self, task: PreloadTask, gui: bool = False, preview: bool = False, **world):
         super().__init__(task, gui, preview, **world)
         self.steps = 0  # physics steps taken in the last episode
@@ -82,6 +88,7 @@ class PreloadScene(Scene):
         sim.set_spinning_friction(obj, -1, spinning)
         for link in gripper.pad_links:
             sim.set_spinning_friction(gripper.body, link, 1.0)
+        self.gripper = gripper
         return obj, gripper
 
     def contact_radius(self, params: dict, force: float) -> float:

@@ -46,6 +46,11 @@ PLACE_SETTLE_TIME = 0.01  # s after placing them, before their forces are set
 class RegraspScene(Scene):
     """Runs Regrasp episodes in its own world, one decision at a time (:class:`Scene`)."""
 
+    # The grasp plane nearly face on: the sphere, the three pads, their fingers and arms; the
+    # close-up, the sphere and its contacts
+    CAMERA = {**Scene.CAMERA, "target": "object"}
+    CLOSE_UP = {**CAMERA, "distance": 0.14}
+
     # Force corrections after a regrip, regrip_settle s apart (all within REGRIP_TIME): each
     # moves the fingers to where their pads' springs give their forces.
     regrip_corrections = 1
@@ -99,6 +104,7 @@ class RegraspScene(Scene):
         centre = (0.0, 0.0, height + r)
         obj = sim.add_sphere("object", r, params["mass"], centre, params["friction"])
         gripper = three_finger_gripper(sim, centre, r, theta, task.config["fingertip_radius"])
+        self.gripper = gripper
         forces = self.forces(params, theta)
         # Torsional friction of a soft contact, (3 pi / 16) mu a N (see the Preload scene).
         # Bullet multiplies the bodies' spinning frictions: the sphere carries the mean contact

@@ -47,6 +47,18 @@ class Scene(abc.ABC):
     # Solve the constraints to convergence every step (Backend.solve_exactly): the scenes of
     # tasks whose readings are microns of contact deflection (Tactile Regrasp).
     exact_solver = False
+    # The frames' camera (TinyRenderer, headless): a body to look at, its distance (m), yaw
+    # and pitch (degrees) and the frame's size; an instance's ``camera`` is its own copy, to
+    # change (``env.unwrapped.scene.camera.update(yaw=30)``). ``CLOSE_UP``: one pad near.
+    CAMERA = {
+        "target": "gripper",
+        "distance": 0.25,
+        "yaw": 15.0,
+        "pitch": -12.0,
+        "width": 640,
+        "height": 480,
+    }
+    CLOSE_UP = {**CAMERA, "distance": 0.08}
 
     def __init__(self, task, gui: bool = False, preview: bool = False, world=pybullet_world):
         self.task = task
@@ -57,6 +69,9 @@ class Scene(abc.ABC):
         self.fast_forward = bool(timing["fast_forward"])
         self.preview = bool(preview)
         self.params: dict | None = None
+        self.camera, self.close_up = dict(self.CAMERA), dict(self.CLOSE_UP)
+        self.gripper = None  # the gripper record of the world built last (its pad links)
+        self._targets: dict = {}
 
     @abc.abstractmethod
     def reset(self, params: dict) -> None:
@@ -75,9 +90,23 @@ class Scene(abc.ABC):
         """
         return None
 
-    def render(self) -> np.ndarray:
-        """Return an RGB frame of the world, looking at the gripper."""
-        return self.sim.render_object("gripper")
+    def view(self, close_up: bool = False) -> dict:
+        """Return the camera of a frame: :attr:`camera` (or :attr:`close_up`), its target resolved.
+
+        ``target`` names a body: the camera looks at where it stood when its world was built
+        (a fixed frame in which the object's lift shows), offset by ``offset`` (m).
+        """
+        camera = dict(self.close_up if close_up else self.camera)
+        name, offset = camera.pop("target"), np.asarray(camera.pop("offset", (0.0, 0.0, 0.0)))
+        key = (getattr(self.sim, "generation", 0), name)
+        if self._targets.get("key") != key:
+            position = self.sim.pose(name)[0] if name in self.sim.bodies else np.zeros(3)
+            self._targets = {"key": key, "position": position}
+        return {**camera, "target": tuple(self._targets["position"] + offset)}
+
+    def render(self, close_up: bool = False) -> np.ndarray:
+        """Return an RGB frame of the world through :attr:`camera` (or :attr:`close_up`)."""
+        return self.sim.render(**self.view(close_up))
 
     def record(self, interval: float | None) -> list:
         """Collect RGB frames every ``interval`` s of simulated time (None: stop).
@@ -92,7 +121,7 @@ class Scene(abc.ABC):
         frames: list = []
         sim = self.sim
         every = max(1, round(interval / sim.dt))
-        sim.frame_hook = (every, lambda t: frames.append((t, sim.render_object("gripper"))))
+        sim.frame_hook = (every, lambda t: frames.append((t, self.render())))
         return frames
 
     def close(self) -> None:

@@ -48,6 +48,7 @@ class Simulator:
         self.dt = float(dt)
         self.solver_iterations = solver_iterations
         self.exact = False  # every solver iteration, whatever the residual (solve_exactly)
+        self.generation = 0  # worlds built so far
         if gui and not display_available():
             # PyBullet's GUI would abort the whole process without a display.
             raise ValueError(
@@ -88,6 +89,7 @@ class Simulator:
             c.setPhysicsEngineParameter(solverResidualThreshold=0.0)
         self.bodies = {}
         self.time = 0.0
+        self.generation += 1  # a new world (a camera fixed on a body's start looks again)
 
     def solve_exactly(self) -> None:
         """Run every solver iteration each step, now and after every :meth:`reset_world`.
@@ -288,12 +290,29 @@ class Simulator:
         distance: float = 0.25,
         yaw: float = 15.0,
         pitch: float = -12.0,
-    ) -> np.ndarray:
-        """Return an RGB frame (height, width, 3) from TinyRenderer: works without a display."""
+        segmentation: bool = False,
+    ):
+        """Return an RGB frame (height, width, 3) from TinyRenderer: works without a display.
+
+        ``segmentation``: return ``(frame, mask)`` as well, ``mask`` (height, width) PyBullet's
+        segmentation (:meth:`pixels_of` counts a body's or a link's pixels in it).
+        """
         c = self._require()
         view = c.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0.0, 2)
         projection = c.computeProjectionMatrixFOV(50.0, width / height, 0.01, 5.0)
-        _, _, rgba, _, _ = c.getCameraImage(
-            width, height, view, projection, renderer=pybullet.ER_TINY_RENDERER
+        flags = pybullet.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX if segmentation else 0
+        _, _, rgba, _, mask = c.getCameraImage(
+            width, height, view, projection, renderer=pybullet.ER_TINY_RENDERER, flags=flags
         )
-        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3].copy()
+        frame = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3].copy()
+        if segmentation:
+            return frame, np.asarray(mask, dtype=np.int64).reshape(height, width)
+        return frame
+
+    @staticmethod
+    def pixels_of(mask: np.ndarray, body: int, link: int = -1) -> int:
+        """Return how many pixels of a :meth:`render` segmentation show ``body``'s ``link``.
+
+        PyBullet's code of a pixel is ``body + ((link + 1) << 24)`` (-1: the background).
+        """
+        return int(np.count_nonzero(mask == body + ((link + 1) << 24)))

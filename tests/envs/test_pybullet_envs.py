@@ -218,6 +218,10 @@ def test_the_default_camera_shows_every_pad_and_the_object_at_the_test(env_id, s
     frame, mask = sim.render(**scene.view(), segmentation=True)
     assert frame.shape == (480, 640, 3)
     assert sim.pixels_of(mask, sim.bodies["object"]) >= 200
-    for link in scene.gripper.pad_links:
-        assert sim.pixels_of(mask, scene.gripper.body, link) >= 200, (env_id, link)
+    pads = [sim.pixels_of(mask, scene.gripper.body, link) for link in scene.gripper.pad_links]
+    assert min(pads) >= 200, (env_id, pads)
+    # the close-up: one pad nearer, larger than any in the default frame
+    _, near = sim.render(**scene.view(close_up=True), segmentation=True)
+    closer = [sim.pixels_of(near, scene.gripper.body, link) for link in scene.gripper.pad_links]
+    assert max(closer) > max(pads), (env_id, closer, pads)
     env.close()

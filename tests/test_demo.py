@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -86,7 +87,9 @@ def test_the_tactile_regrasp_demo_plots_the_reading_taken_at_the_start(
     "argv, message",
     [
         (["demo", "--env", "visco_gym/Nope-v0", "--out", "x.gif"], "--env must be one of"),
-        (["demo", "--out", "x.png"], "--out must name a .gif file, got 'x.png'"),
+        (["demo", "--out", "x.png"], "--out must name a .gif or .mp4 file, got 'x.png'"),
+        (["demo", "--out", "."], "--out must name a .gif or .mp4 file, got '.'"),
+        (["demo", "--out", "a.gif/b.gif"], None),  # a file where a folder should be
         (["demo", "--out", "x.gif", "--action", "0.1"], "--action needs 3 numbers, got 1"),
         (["demo", "--out", "x.gif", "--interval", "0"], "interval must be a time > 0 s"),
         (["demo", "--out", "x.gif", "--policy", "psychic"], "--policy must be one of random"),
@@ -98,7 +101,45 @@ def test_the_tactile_regrasp_demo_plots_the_reading_taken_at_the_start(
 )
 def test_demo_bad_input_exits_2_with_message(argv, message, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
+    (tmp_path / "a.gif").write_bytes(b"")  # a file, in the way of a folder "a.gif"
     with pytest.raises(SystemExit) as exit_info:
         cli.main(argv)
     assert exit_info.value.code == 2
+    message = message or f"cannot write in {str(tmp_path / 'a.gif')!r}"
     assert message in capsys.readouterr().err
+
+
+def test_a_bad_out_stops_the_demo_before_the_episode(tmp_path, monkeypatch):
+    """A folder that cannot be made (a file stands where it should be) or an MP4 without
+    imageio's ffmpeg plugin is one clear error before any environment is made (the episode
+    never runs)."""
+    from visco_gym import demo
+
+    made = []
+    monkeypatch.setattr(demo.gym, "make", lambda *a, **k: made.append(a) or None)
+    (tmp_path / "runs").write_bytes(b"")
+    with pytest.raises(ValueError, match="cannot write in"):
+        demo.run_demo("visco_gym/Preload-v0", tmp_path / "runs" / "demo" / "episode.gif")
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # the plugin absent
+    with pytest.raises(ValueError, match=r"an MP4 needs imageio's ffmpeg plugin"):
+        demo.run_demo("visco_gym/Preload-v0", tmp_path / "episode.mp4")
+    assert made == []
+
+
+def test_an_mp4_gets_the_frames_of_the_gif(tmp_path, monkeypatch, capsys):
+    """Where imageio's ffmpeg plugin is installed the same frames go to an MP4 (a stand-in
+    imageio here: the machine has none) at the demo's frame rate."""
+    import types
+
+    written = {}
+    fake = types.ModuleType("imageio")
+    fake.mimwrite = lambda path, images, fps, **_: written.update(
+        path=path, frames=len(images), shape=images[0].shape, fps=fps
+    )
+    monkeypatch.setitem(sys.modules, "imageio", fake)
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", types.ModuleType("imageio_ffmpeg"))
+    argv = ["demo", "--env", "visco_gym/Regrasp-v0", "--seed", "2", "--interval", "0.05"]
+    assert cli.main([*argv, "--out", str(tmp_path / "episode.mp4")]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert written["frames"] == summary["frames"] >= 3 and written["shape"] == (480, 640, 3)
+    assert written["fps"] == 25 and not (tmp_path / "episode.mp4").exists()  # the stand-in

@@ -245,7 +245,12 @@ def build_parser() -> argparse.ArgumentParser:
         "GIF; a tactile task's readings are drawn beside the gripper.",
     )
     demo.add_argument("--env", default="visco_gym/Preload-v0", help="environment id")
-    demo.add_argument("--out", required=True, type=Path, help="GIF file to write")
+    demo.add_argument(
+        "--out",
+        required=True,
+        type=Path,
+        help="GIF file to write, or MP4 (needs imageio's ffmpeg plugin: pip install 'imageio[ffmpeg]')",
+    )
     demo.add_argument("--seed", type=int, default=0, help="task seed (and of random actions)")
     demo.add_argument(
         "--action", nargs="+", type=_floats, help="the action at every step, in [-1, 1]"

@@ -14,6 +14,7 @@ of the task: a heuristic, ``optimum``, or for a tactile task ``blind`` and
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import gymnasium as gym
@@ -92,6 +93,49 @@ def readings_panel(readings: list, shown: int, height: int, fields: dict) -> np.
     return np.asarray(image)
 
 
+def _write_gif(out: Path, images: list, fps: int) -> None:
+    from PIL import Image
+
+    pictures = [Image.fromarray(x) for x in images]
+    pictures[0].save(
+        out, save_all=True, append_images=pictures[1:], duration=int(1000 / fps), loop=0
+    )
+
+
+def _write_mp4(out: Path, images: list, fps: int) -> None:
+    import imageio
+
+    imageio.mimwrite(out, images, fps=fps, macro_block_size=8)
+
+
+def _writer(out: Path):
+    """Return the writer of ``out``'s format, or a ``ValueError`` naming what is wrong.
+
+    A GIF (Pillow), or an MP4 where the ``imageio`` ffmpeg plugin is installed (``pip install
+    imageio[ffmpeg]``); the folder must be writable (or creatable in a writable one).
+    """
+    suffix = out.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"--out must name a .gif or .mp4 file, got {str(out)!r}")
+    if suffix == ".mp4":
+        try:
+            import imageio  # noqa: F401
+            import imageio_ffmpeg  # noqa: F401
+        except ImportError:
+            raise ValueError(
+                f"--out {str(out)!r}: an MP4 needs imageio's ffmpeg plugin "
+                "(pip install 'imageio[ffmpeg]'); or write a .gif"
+            ) from None
+    if out.is_dir():
+        raise ValueError(f"--out must name a file, got the folder {str(out)!r}")
+    folder = out.parent.resolve()
+    while not folder.exists():  # the first folder that exists must let us create the rest
+        folder = folder.parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK):
+        raise ValueError(f"--out {str(out)!r}: cannot write in {str(folder)!r}")
+    return _write_mp4 if suffix == ".mp4" else _write_gif
+
+
 def run_demo(
     env_id: str,
     out: str | Path,
@@ -103,7 +147,7 @@ def run_demo(
     progress=None,
     policy: str | None = None,
 ) -> dict:
-    """Play one episode of ``env_id`` and save it as a GIF at ``out``.
+    """Play one episode of ``env_id`` and save it at ``out`` (a GIF, or an MP4: see ``_writer``).
 
     ``action``: the action taken at every step (a sequence of floats in [-1, 1]); ``policy``:
     the name of one of the task's heuristics or references (``optimum``, for a tactile task
@@ -112,8 +156,7 @@ def run_demo(
     path written.
     """
     out = Path(out)
-    if out.suffix.lower() != ".gif":
-        raise ValueError(f"--out must name a .gif file, got {str(out)!r}")
+    writer = _writer(out)  # a bad --out stops here, before the episode runs
     if not (isinstance(fps, int) and 1 <= fps <= 100):
         raise ValueError(f"fps must be an integer in [1, 100], got {fps!r}")
     if not (isinstance(max_steps, int) and max_steps >= 1):
@@ -188,12 +231,7 @@ def run_demo(
             for image, (_, _, shown) in zip(images, frames, strict=True)
         ]
     out.parent.mkdir(parents=True, exist_ok=True)
-    from PIL import Image
-
-    pictures = [Image.fromarray(x) for x in images]
-    pictures[0].save(
-        out, save_all=True, append_images=pictures[1:], duration=int(1000 / fps), loop=0
-    )
+    writer(out, images, fps)
     return {
         "env": env_id,
         "seed": seed,

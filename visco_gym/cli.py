@@ -249,7 +249,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--out",
         required=True,
         type=Path,
-        help="GIF file to write, or MP4 (needs imageio's ffmpeg plugin: pip install 'imageio[ffmpeg]')",
+        help="GIF file to write, or MP4 (needs imageio's ffmpeg plugin: "
+        "pip install 'imageio[ffmpeg]')",
     )
     demo.add_argument("--seed", type=int, default=0, help="task seed (and of random actions)")
     demo.add_argument(

@@ -225,3 +225,29 @@ def test_the_default_camera_shows_every_pad_and_the_object_at_the_test(env_id, s
     closer = [sim.pixels_of(near, scene.gripper.body, link) for link in scene.gripper.pad_links]
     assert max(closer) > max(pads), (env_id, closer, pads)
     env.close()
+
+
+@pytest.mark.parametrize("env_id", ["visco_gym/Preload-v0", "visco_gym/Regrasp-v0"])
+def test_the_camera_stays_on_the_objects_start_so_that_the_lift_shows(env_id):
+    """The default camera looks where the object stood when the episode's world was built:
+    after the lift the object is higher than the camera's target by the lift (3 cm, 2 cm, less
+    the sag), and the next episode's world is looked at afresh."""
+    env = gym.make(env_id, render_mode="rgb_array")
+    held = 0
+    for seed in (0, 1):
+        env.reset(seed=seed)
+        scene = env.unwrapped.scene
+        before = np.array(scene.sim.pose("object")[0])  # the grasp closed or not yet
+        assert scene.view()["target"] == pytest.approx(tuple(before), abs=1e-4)
+        while True:
+            *_, terminated, truncated, info = env.step(np.zeros(env.action_space.shape))
+            if terminated or truncated:
+                break
+        target = np.array(scene.view()["target"])
+        assert target == pytest.approx(scene.sim.start_position("object"), abs=1e-12)
+        assert target == pytest.approx(before, abs=1e-4)  # the new world's box stood there too
+        if not info["dropped"]:
+            assert scene.sim.pose("object")[0][2] - target[2] > 0.015
+            held += 1
+    assert held >= 1
+    env.close()

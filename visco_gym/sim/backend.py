@@ -110,6 +110,9 @@ class Backend(Protocol):
     def body_position(self, body: int) -> np.ndarray:
         """World position (m) of a body's base."""
 
+    def start_position(self, name: str) -> np.ndarray:
+        """World position (m) of a named body's base when it was added to the world."""
+
     def joint_position(self, body: int, joint: int) -> float:
         """Return a joint's position."""
 

@@ -71,7 +71,6 @@ class Scene(abc.ABC):
         self.params: dict | None = None
         self.camera, self.close_up = dict(self.CAMERA), dict(self.CLOSE_UP)
         self.gripper = None  # the gripper record of the world built last (its pad links)
-        self._targets: dict = {}
 
     @abc.abstractmethod
     def reset(self, params: dict) -> None:
@@ -98,11 +97,9 @@ class Scene(abc.ABC):
         """
         camera = dict(self.close_up if close_up else self.camera)
         name, offset = camera.pop("target"), np.asarray(camera.pop("offset", (0.0, 0.0, 0.0)))
-        key = (getattr(self.sim, "generation", 0), name)
-        if self._targets.get("key") != key:
-            position = self.sim.pose(name)[0] if name in self.sim.bodies else np.zeros(3)
-            self._targets = {"key": key, "position": position}
-        return {**camera, "target": tuple(self._targets["position"] + offset)}
+        if name in self.sim.bodies:  # else not built yet: the world's origin
+            offset = offset + self.sim.start_position(name)
+        return {**camera, "target": tuple(float(x) for x in offset)}
 
     def render(self, close_up: bool = False) -> np.ndarray:
         """Return an RGB frame of the world through :attr:`camera` (or :attr:`close_up`)."""

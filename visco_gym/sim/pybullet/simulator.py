@@ -48,7 +48,6 @@ class Simulator:
         self.dt = float(dt)
         self.solver_iterations = solver_iterations
         self.exact = False  # every solver iteration, whatever the residual (solve_exactly)
-        self.generation = 0  # worlds built so far
         if gui and not display_available():
             # PyBullet's GUI would abort the whole process without a display.
             raise ValueError(
@@ -88,8 +87,8 @@ class Simulator:
         if self.exact:
             c.setPhysicsEngineParameter(solverResidualThreshold=0.0)
         self.bodies = {}
+        self.starts: dict[str, np.ndarray] = {}  # each body's position when it was added
         self.time = 0.0
-        self.generation += 1  # a new world (a camera fixed on a body's start looks again)
 
     def solve_exactly(self) -> None:
         """Run every solver iteration each step, now and after every :meth:`reset_world`.
@@ -131,10 +130,14 @@ class Simulator:
         if name in self.bodies:
             raise ValueError(f"a body named {name!r} already exists")
         self.bodies[name] = body_id
-        self._require().changeDynamics(
-            body_id, -1, activationState=pybullet.ACTIVATION_STATE_DISABLE_SLEEPING
-        )
+        c = self._require()
+        c.changeDynamics(body_id, -1, activationState=pybullet.ACTIVATION_STATE_DISABLE_SLEEPING)
+        self.starts[name] = np.array(c.getBasePositionAndOrientation(body_id)[0])
         return body_id
+
+    def start_position(self, name: str) -> np.ndarray:
+        """Return where a named body's base was when it was added to this world (m)."""
+        return self.starts[name].copy()
 
     def add_ground(self, friction: float = 0.5) -> int:
         """Add the ground plane (``"ground"``) with a friction coefficient."""

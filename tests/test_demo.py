@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import sys
 
+import gymnasium as gym
 import numpy as np
 import pytest
 from PIL import Image
@@ -32,7 +33,8 @@ def test_demo_writes_an_animation_of_the_episode(tmp_path, capsys, env_id, actio
     first, last = np.asarray(gif.convert("RGB")), None
     gif.seek(gif.n_frames - 1)
     last = np.asarray(gif.convert("RGB"))
-    size = (240, 320) if "Analytic" in env_id else (480, 640)  # the schematic's, the camera's
+    # the schematic's; the camera's and the contact panel beside it
+    size = (240, 320) if "Analytic" in env_id else (480, 640 + 200)
     assert first.shape == (*size, 3) and not np.array_equal(first, last)  # something moved
 
 
@@ -141,5 +143,45 @@ def test_an_mp4_gets_the_frames_of_the_gif(tmp_path, monkeypatch, capsys):
     argv = ["demo", "--env", "visco_gym/Regrasp-v0", "--seed", "2", "--interval", "0.05"]
     assert cli.main([*argv, "--out", str(tmp_path / "episode.mp4")]) == 0
     summary = json.loads(capsys.readouterr().out)
-    assert written["frames"] == summary["frames"] >= 3 and written["shape"] == (480, 640, 3)
+    assert written["frames"] == summary["frames"] >= 3 and written["shape"] == (480, 640 + 200, 3)
     assert written["fps"] == 25 and not (tmp_path / "episode.mp4").exists()  # the stand-in
+
+
+@pytest.mark.parametrize(
+    "env_id, action", [("visco_gym/Preload-v0", [0.5, 0.0, 0.2]), ("visco_gym/Regrasp-v0", None)]
+)
+def test_the_contact_panel_draws_the_recorded_trajectory(tmp_path, env_id, action):
+    """The panel beside a PyBullet episode plots every recorded sample of the in-hand sag and
+    pad 1's K_n, K_t: the same series as the episode played again without a camera (the world
+    is rebuilt at each reset, so the physics does not depend on the frames); the pad creeps
+    (K_n falls from its peak once the force is held) and the panel's ink grows frame by
+    frame."""
+    from visco_gym import demo
+
+    seed = 2
+    summary = demo.run_demo(env_id, tmp_path / "episode.gif", seed, action, interval=0.1)
+    env = gym.make(env_id)
+    env.unwrapped.scene.recording = True
+    env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    while True:
+        shape = env.action_space.shape
+        a = np.asarray(action, np.float32) if action else rng.uniform(-1, 1, shape)
+        a = a.astype(np.float32)
+        *_, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            break
+    trajectory = env.unwrapped.scene.trajectory()
+    env.close()
+    for key in ("time", "sag", "K_n", "K_t"):
+        assert np.array_equal(summary["panel"][key], trajectory[key]), key
+    # the close ramps the force up (K_n ~ F^(1/3) rises), then the held pad creeps: K_n falls
+    peak = int(np.argmax(trajectory["K_n"]))
+    assert len(trajectory["time"]) > 50 and trajectory["K_n"][-1] < 0.99 * trajectory["K_n"][peak]
+    gif = Image.open(tmp_path / "episode.gif")
+    ink = []
+    for i in (1, gif.n_frames - 1):
+        gif.seek(i)
+        panel = np.asarray(gif.convert("RGB"))[:, 640:].astype(int)
+        ink.append(int((panel.sum(axis=2) < 600).sum()))
+    assert gif.size == (640 + 200, 480) and ink[1] > ink[0] + 200

@@ -135,6 +135,7 @@ def _demo(args) -> int:
         policy=args.policy,
     )
     print(file=sys.stderr)
+    summary.pop("panel")  # every physics step's sag and stiffness: the GIF draws them
     print(json.dumps(summary))
     return 0
 

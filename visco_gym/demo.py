@@ -53,11 +53,35 @@ READING_ROWS = (  # quantity, label, unit scale, unit
 PANEL_WIDTH = 200
 
 
-def readings_panel(readings: list, shown: int, height: int, fields: dict) -> np.ndarray:
-    """Draw the first ``shown`` readings of an episode as four small plots (an RGB array).
+CONTACT_ROWS = (  # what the contact does, from the recorded trajectory
+    ("sag", "in-hand sag", 1e6, "um"),
+    ("K_n", "pad 1 normal stiffness K_n", 1.0, "N/m"),
+    ("K_t", "pad 1 tangential stiffness K_t", 1.0, "N/m"),
+)
+PANEL_POINTS = 400  # the most trajectory points a plot draws (the data keep every one)
+
+
+def contact_series(trajectory: dict) -> list:
+    """Return the panel's data of a recorded trajectory: ``(time, {sag, K_n, K_t})`` per sample.
+
+    ``trajectory`` is :meth:`~visco_gym.sim.scene.Scene.trajectory`'s (every physics step and
+    fast-forward jump).
+    """
+    keys = [row[0] for row in CONTACT_ROWS]
+    return [
+        (float(t), {k: float(trajectory[k][i]) for k in keys})
+        for i, t in enumerate(trajectory["time"])
+    ]
+
+
+def readings_panel(
+    readings: list, shown: int, height: int, fields: dict, rows=READING_ROWS, points=None
+) -> np.ndarray:
+    """Draw the first ``shown`` readings of an episode as small plots, a row each (RGB array).
 
     ``readings``: ``(time s, {field: value})`` of every reading of the episode (its axes'
-    ranges, the same in every frame); ``fields``: the field drawn per quantity.
+    ranges, the same in every frame); ``fields``: the field drawn per quantity of ``rows``
+    (quantity, label, unit scale, unit); ``points``: draw at most this many (evenly picked).
     """
     from PIL import Image, ImageDraw
 
@@ -65,9 +89,12 @@ def readings_panel(readings: list, shown: int, height: int, fields: dict) -> np.
     draw = ImageDraw.Draw(image)
     times = [t for t, _ in readings]
     t_high = max(max(times, default=1.0), 1e-9)
-    row_height = height // len(READING_ROWS)
+    row_height = height // len(rows)
     left, right = 8, PANEL_WIDTH - 8
-    for i, (quantity, label, scale, unit) in enumerate(READING_ROWS):
+    drawn = range(shown)
+    if points is not None and shown > points:
+        drawn = np.unique(np.linspace(0, shown - 1, points).round().astype(int)).tolist()
+    for i, (quantity, label, scale, unit) in enumerate(rows):
         top = i * row_height
         values = [r[fields[quantity]] * scale for _, r in readings]
         low, high = min(values, default=0.0), max(values, default=1.0)
@@ -83,11 +110,12 @@ def readings_panel(readings: list, shown: int, height: int, fields: dict) -> np.
             x = left + (right - left) * t / t_high
             return x, bottom - (bottom - top) * (v - low) / (high - low)
 
-        points = [point(t, v) for t, v in zip(times[:shown], values[:shown], strict=True)]
-        if len(points) > 1:
-            draw.line(points, fill=(40, 90, 180), width=2)
-        for x, y in points:
-            draw.ellipse((x - 2, y - 2, x + 2, y + 2), fill=(40, 90, 180))
+        line = [point(times[j], values[j]) for j in drawn]
+        if len(line) > 1:
+            draw.line(line, fill=(40, 90, 180), width=2)
+        if points is None:  # the readings as dots (a trajectory is a line)
+            for x, y in line:
+                draw.ellipse((x - 2, y - 2, x + 2, y + 2), fill=(40, 90, 180))
     # the time axis, shared by the four plots: since the close
     draw.text((right - 60, 2), f"0 - {t_high:.2f} s", fill=(120, 120, 120))
     return np.asarray(image)
@@ -184,6 +212,9 @@ def run_demo(
         rng = np.random.default_rng(seed)
         simulated = env.unwrapped.simulated
         recorded = env.unwrapped.record(interval) if simulated else None
+        contact = simulated and sensor is None  # a panel of what the contact does over time
+        if contact:
+            env.unwrapped.scene.recording = True
         obs, info = env.reset(seed=seed)
         if player is not None:
             player.reset(env.unwrapped, obs, info)
@@ -218,6 +249,7 @@ def run_demo(
             if terminated or truncated:
                 break
         frames.append((frames[-1][0], env.render(), len(readings)))
+        series = contact_series(env.unwrapped.scene.trajectory()) if contact else []
     finally:
         env.close()
     outcome = "survived" if info.get("survived") else "dropped" if info.get("dropped") else "failed"
@@ -229,6 +261,26 @@ def run_demo(
         images = [
             np.concatenate([image, readings_panel(readings, shown, image.shape[0], fields)], 1)
             for image, (_, _, shown) in zip(images, frames, strict=True)
+        ]
+    elif contact:  # the sag and the pad's stiffness up to each frame's time
+        times = np.array([t for t, _ in series])
+        fields = {q: q for q, *_ in CONTACT_ROWS}
+        images = [
+            np.concatenate(
+                [
+                    image,
+                    readings_panel(
+                        series,
+                        int(np.searchsorted(times, t + 1e-9)),
+                        image.shape[0],
+                        fields,
+                        CONTACT_ROWS,
+                        PANEL_POINTS,
+                    ),
+                ],
+                1,
+            )
+            for image, (t, _, _) in zip(images, frames, strict=True)
         ]
     out.parent.mkdir(parents=True, exist_ok=True)
     writer(out, images, fps)
@@ -244,4 +296,7 @@ def run_demo(
         "readings": len(readings),
         "policy": policy or ("fixed" if action is not None else "random"),
         "path": str(out),
+        # the contact panel's data: every sample of the recorded trajectory (not printed)
+        "panel": {k: [v[k] for _, v in series] for k in ("sag", "K_n", "K_t")}
+        | {"time": [t for t, _ in series]},
     }

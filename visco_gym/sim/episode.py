@@ -100,6 +100,8 @@ class GraspEpisode:
         self.taken = self.in_hand()
         self._times: list[float] = []
         self._sag: list[float] = []
+        self._k_n: list[float] = []  # pad 0's (the viscoelastic fingertip's) stiffness
+        self._k_t: list[float] = []
 
     # --- clocks and measurements ----------------------------------------------------------------
     def ages(self, t: float | None = None) -> tuple[float, float]:
@@ -138,7 +140,12 @@ class GraspEpisode:
 
     def trajectory(self) -> dict:
         """Return recorded ``time`` (s) and in-hand ``sag`` (m) of every physics step."""
-        return {"time": np.array(self._times), "sag": np.array(self._sag)}
+        return {
+            "time": np.array(self._times),
+            "sag": np.array(self._sag),
+            "K_n": np.array(self._k_n),
+            "K_t": np.array(self._k_t),
+        }
 
     def _stiffness(self, forces: np.ndarray, times: np.ndarray):
         """``(K_n, K_t, K_m)``, each (steps, pads), at the forces (steps, pads) and times."""
@@ -254,6 +261,8 @@ class GraspEpisode:
             if self.record:
                 self._times.append(t + self.dt)
                 self._sag.append(self.sag())
+                self._k_n.append(gains[i][0][0])
+                self._k_t.append(gains[i][0][1])
         self.sim.time = float(times[-1] + self.dt)
         self.steps += n
 
@@ -322,6 +331,11 @@ class GraspEpisode:
         sim.move_body(self.obj, (d[0], 0.0, d[1]), turn_y=float(d[2]))
         sim.set_joint(g.body, g.lift, sim.joint_position(g.body, g.lift))
         sim.time = now + duration
+        if self.record:  # the jump's end: one point of the trajectory
+            self._times.append(sim.time)
+            self._sag.append(self.sag())
+            self._k_n.append(float(new[0][0]))
+            self._k_t.append(float(new[1][0]))
 
     def reseat(self, pads) -> None:
         """Fresh contacts for ``pads`` (indices): their tangential and torsion springs unloaded.

@@ -98,7 +98,7 @@ class PreloadScene(Scene):
     def episode(self, params: dict, offset: float, force: float, record: bool = False):
         """Build a fresh world and a :class:`GraspEpisode` in it for one grasp of ``force`` N."""
         obj, gripper = self.build(params, offset, force)
-        return GraspEpisode(
+        self.last_episode = GraspEpisode(
             self.sim,
             gripper,
             obj,
@@ -106,8 +106,9 @@ class PreloadScene(Scene):
             [force, force],
             params["mass"],
             fast_forward=self.fast_forward,
-            record=record,
+            record=record or self.recording,
         )
+        return self.last_episode
 
     def _close_preload_lift_hold(self, episode: GraspEpisode, preload: float, hold: float):
         episode.close(CLOSING_TIME, SETTLE_TIME)

@@ -116,9 +116,16 @@ class RegraspScene(Scene):
             sim.set_spinning_friction(gripper.body, link, a_i / a_mean)
 
         episode = GraspEpisode(
-            sim, gripper, obj, task.contact_law(params), forces, params["mass"], self.fast_forward
+            sim,
+            gripper,
+            obj,
+            task.contact_law(params),
+            forces,
+            params["mass"],
+            self.fast_forward,
+            record=self.recording,
         )
-        self.episode = episode
+        self.episode = self.last_episode = episode
         self.close_grasp(episode)
         self.theta, self.theta0 = theta, theta
         self.radius, self.reach = r, r + APPROACH_GAP

@@ -71,6 +71,9 @@ class Scene(abc.ABC):
         self.params: dict | None = None
         self.camera, self.close_up = dict(self.CAMERA), dict(self.CLOSE_UP)
         self.gripper = None  # the gripper record of the world built last (its pad links)
+        # Keep every physics step's time, in-hand sag and pad 0's K_n, K_t (trajectory())
+        self.recording = False
+        self.last_episode = None  # the GraspEpisode played last
 
     @abc.abstractmethod
     def reset(self, params: dict) -> None:
@@ -88,6 +91,17 @@ class Scene(abc.ABC):
         (None: the scene reads nothing before the first decision).
         """
         return None
+
+    def trajectory(self) -> dict:
+        """Return the episode's recorded trajectory so far.
+
+        ``time`` (s), in-hand ``sag`` (m) and pad 0's ``K_n``, ``K_t`` (N/m) at every physics
+        step and at the end of every fast-forward jump; set ``recording = True`` before the
+        episode (empty arrays otherwise).
+        """
+        if self.last_episode is None:
+            return {key: np.zeros(0) for key in ("time", "sag", "K_n", "K_t")}
+        return self.last_episode.trajectory()
 
     def view(self, close_up: bool = False) -> dict:
         """Return the camera of a frame: :attr:`camera` (or :attr:`close_up`), its target resolved.

@@ -155,7 +155,7 @@ def test_the_contact_panel_draws_the_recorded_trajectory(tmp_path, env_id, actio
     pad 1's K_n, K_t: the same series as the episode played again without a camera (the world
     is rebuilt at each reset, so the physics does not depend on the frames); the pad creeps
     (K_n falls from its peak once the force is held) and the panel's ink grows frame by
-    frame."""
+    frame; the last frame adds G1-G3 of the test against the reference grasp's."""
     from visco_gym import demo
 
     seed = 2
@@ -185,3 +185,10 @@ def test_the_contact_panel_draws_the_recorded_trajectory(tmp_path, env_id, actio
         panel = np.asarray(gif.convert("RGB"))[:, 640:].astype(int)
         ink.append(int((panel.sum(axis=2) < 600).sum()))
     assert gif.size == (640 + 200, 480) and ink[1] > ink[0] + 200
+    # G1-G3 of the test against the reference at the panel's foot, in the last frame only
+    strips = []
+    for i in (0, gif.n_frames - 2, gif.n_frames - 1):
+        gif.seek(i)
+        strip = np.asarray(gif.convert("RGB"))[-demo.METRICS_HEIGHT :, 640:].astype(int)
+        strips.append(int((strip.sum(axis=2) < 600).sum()))
+    assert strips[0] == strips[1] == 0 and strips[2] > 100

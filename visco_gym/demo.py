@@ -59,6 +59,7 @@ CONTACT_ROWS = (  # what the contact does, from the recorded trajectory
     ("K_t", "pad 1 tangential stiffness K_t", 1.0, "N/m"),
 )
 PANEL_POINTS = 400  # the most trajectory points a plot draws (the data keep every one)
+METRICS_HEIGHT = 64  # px at the contact panel's foot: G1-G3 at the test (metrics_strip)
 
 
 def contact_series(trajectory: dict) -> list:
@@ -72,6 +73,28 @@ def contact_series(trajectory: dict) -> list:
         (float(t), {k: float(trajectory[k][i]) for k in keys})
         for i, t in enumerate(trajectory["time"])
     ]
+
+
+def metrics_strip(panel: np.ndarray, metrics: dict, reference, tested: str) -> np.ndarray:
+    """Return ``panel`` with G1-G3 of the test against the reference grasp's at its foot.
+
+    Each metric over the reference's as a number and a bar (full: twice the reference, a red
+    tick at the reference), under the test's verdict ``tested``; a copy, an RGB array.
+    """
+    from PIL import Image, ImageDraw
+
+    image = Image.fromarray(panel)
+    draw = ImageDraw.Draw(image)
+    top = panel.shape[0] - METRICS_HEIGHT + 4
+    draw.text((8, top), f"at the test: {tested}", fill=(20, 20, 20))
+    for i, (key, ref) in enumerate(zip(("G1", "G2", "G3"), reference, strict=True)):
+        ratio = metrics[key] / ref
+        draw.text((8, top + 14 * (i + 1)), f"{key} / reference {ratio:6.2f}", fill=(20, 20, 20))
+        bar = min(max(ratio / 2.0, 0.0), 1.0) * 60  # full bar: twice the reference
+        y = top + 14 * (i + 1) + 3
+        draw.rectangle((128, y, 128 + bar, y + 7), fill=(80, 80, 80))
+        draw.line((158, y - 2, 158, y + 9), fill=(200, 40, 40))  # the reference's level
+    return np.asarray(image)
 
 
 def readings_panel(
@@ -269,19 +292,29 @@ def run_demo(
             np.concatenate(
                 [
                     image,
-                    readings_panel(
-                        series,
-                        int(np.searchsorted(times, t + 1e-9)),
-                        image.shape[0],
-                        fields,
-                        CONTACT_ROWS,
-                        PANEL_POINTS,
+                    np.concatenate(
+                        [
+                            readings_panel(
+                                series,
+                                int(np.searchsorted(times, t + 1e-9)),
+                                image.shape[0] - METRICS_HEIGHT,
+                                fields,
+                                CONTACT_ROWS,
+                                PANEL_POINTS,
+                            ),
+                            np.full((METRICS_HEIGHT, PANEL_WIDTH, 3), 255, np.uint8),
+                        ]
                     ),
                 ],
                 1,
             )
             for image, (t, _, _) in zip(images, frames, strict=True)
         ]
+        if all(k in info for k in ("G1", "G2", "G3")):  # the last frame: the test's metrics
+            reference = env.unwrapped.task.reference
+            images[-1][:, -PANEL_WIDTH:] = metrics_strip(
+                images[-1][:, -PANEL_WIDTH:], info, reference, outcome
+            )
     out.parent.mkdir(parents=True, exist_ok=True)
     writer(out, images, fps)
     return {

@@ -138,6 +138,15 @@ class GraspEpisode:
         position = self.in_hand() if position is None else position
         return bool(position[2] - self.taken[2] > -DROP_DISTANCE)
 
+    def vertical_deflection(self, q: np.ndarray, pad: int) -> float:
+        """Return the vertical part of pad ``pad``'s tangential deflection (m, up positive).
+
+        ``q``: the pads' joint positions (:meth:`~visco_gym.sim.backend.PadControl.pad_state`);
+        the pad's tangent axes turn with its arm.
+        """
+        _, t1, t2 = self.gripper.pad_axes(self.arm_angles)[pad]
+        return float(q[pad, 1] * t1[2] + q[pad, 2] * t2[2])
+
     def trajectory(self) -> dict:
         """Return recorded ``time`` (s) and in-hand ``sag`` (m) of every physics step."""
         return {

@@ -158,13 +158,8 @@ class RegraspScene(Scene):
         """
         ep, task = self.episode, self.task
         end = ep.sim.time + task.dt
-        if regrasped:  # a move begins: it takes the next move_steps decisions
-            self.move = {
-                "start": ep.sim.time,
-                "from": self.theta,
-                "to": float(task.thetas[int(after["target_index"])]),
-                "finish": ep.sim.time + task.move_steps * task.dt,
-            }
+        if regrasped:
+            self.begin_move(after["target_index"])
         if self.move is not None:
             self._move(params, end)
         elif lifting:
@@ -183,6 +178,16 @@ class RegraspScene(Scene):
             out.update(ep.perturb(push, cfg["perturbation"]["duration"], cfg["tolerance"]))
         out["physics_steps"] = ep.steps
         return out
+
+    def begin_move(self, target_index) -> None:
+        """Begin a move to grid angle ``target_index``: it takes the next move_steps decisions."""
+        sim, task = self.episode.sim, self.task
+        self.move = {
+            "start": sim.time,
+            "from": self.theta,
+            "to": float(task.thetas[int(target_index)]),
+            "finish": sim.time + task.move_steps * task.dt,
+        }
 
     def _move(self, params: dict, end: float) -> None:
         """Play the move under way until ``end`` (a decision's end).

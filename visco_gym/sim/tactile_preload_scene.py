@@ -50,6 +50,16 @@ LOAD_RAMP = 0.05  # s the placement load rises over (slower than the grasp's ~10
 LOAD_HOLD = 0.05  # s it is held before the displacement is compared with the clearance
 
 
+def simulated_pad(task, params: dict, force: float, t_n: float, t_t: float) -> tuple:
+    """Return ``(a, K_n, K_t)`` of a pad at the normal force the simulation reports (N).
+
+    The task's pad model (Hertz with the creep) at that force and the contact's ages (s):
+    PyBullet's contacts are points. No force, no contact: a radius of 0.
+    """
+    a, k_n, k_t, _ = task.pad(params, max(force, 1e-9), t_n, t_t, SCALAR)
+    return (float(a) if force > 0 else 0.0), float(k_n), float(k_t)
+
+
 class TactilePreloadScene(PreloadScene):
     """Runs Tactile Preload episodes in its own world, one decision at a time (:class:`Scene`)."""
 
@@ -119,7 +129,7 @@ class TactilePreloadScene(PreloadScene):
         grasp.freeze()
         self.lift_orientation = grasp.orientation()
         q, _ = grasp.control.pad_state()
-        self.lift_tangent = [self._vertical_tangent(q, p) for p in range(2)]
+        self.lift_tangent = [grasp.vertical_deflection(q, p) for p in range(2)]
         grasp.lift(LIFT_HEIGHT, LIFT_SPEED, smooth=True)
         grasp.advance(TRANSIENT_TIME)
         grasp.thaw()
@@ -163,21 +173,12 @@ class TactilePreloadScene(PreloadScene):
         forces = state["contact_forces"]
         t_n, t_t = state["t_n"], state["t_t"]
         indentation = [abs(float(x)) for x in q[:, 0]]
-        radius, k_n, k_t = [], [], []
-        for f in forces:
-            a, kn, kt, _ = task.pad(params, max(f, 1e-9), t_n, t_t, SCALAR)
-            radius.append(float(a) if f > 0 else 0.0)
-            k_n.append(float(kn))
-            k_t.append(float(kt))
+        pads = [simulated_pad(task, params, f, t_n, t_t) for f in forces]
+        radius, k_n, k_t = (list(column) for column in zip(*pads, strict=True))
         if grasp.lifted_at is None:
             shear = [0.0, 0.0]
         else:
-            shear = [self.lift_tangent[p] - self._vertical_tangent(q, p) for p in range(2)]
+            shear = [self.lift_tangent[p] - grasp.vertical_deflection(q, p) for p in range(2)]
         true = [*indentation, *radius, *shear, *forces]
         reading = task.sensor.read(true, params, tick, SCALAR)
         return reading, {"K_n": k_n[0], "K_t": k_t[0], "contact_radius": radius[0]}
-
-    def _vertical_tangent(self, q: np.ndarray, pad: int) -> float:
-        """Return the vertical part of pad ``pad``'s tangential deflection (m, up positive)."""
-        _, t1, t2 = self.grasp.gripper.pad_axes()[pad]
-        return float(q[pad, 1] * t1[2] + q[pad, 2] * t2[2])

@@ -53,7 +53,7 @@ from ..model.backend import SCALAR
 from ..tasks.tactile_regrasp import TactileRegraspTask
 from .episode import GraspEpisode
 from .regrasp_scene import CLOSING_TIME, SETTLE_TIME, TRANSIENT_TIME, RegraspScene
-from .tactile_preload_scene import LOAD_HOLD, LOAD_RAMP
+from .tactile_preload_scene import LOAD_HOLD, LOAD_RAMP, simulated_pad
 
 # what the insertion reports (zero before it), as the twin's info has it
 INSERTION_KEYS = (
@@ -117,13 +117,8 @@ class TactileRegraspScene(RegraspScene):
         if self.params is None:
             raise RuntimeError("call reset() before play()")
         params, ep, task = self.params, self.episode, self.task
-        if decision["regrasp"]:  # a move begins: it takes the next move_steps decisions
-            self.move = {
-                "start": ep.sim.time,
-                "from": self.theta,
-                "to": float(task.thetas[int(decision["state"]["target_index"])]),
-                "finish": ep.sim.time + task.move_steps * task.dt,
-            }
+        if decision["regrasp"]:
+            self.begin_move(decision["state"]["target_index"])
         if self.move is not None:
             self._move(params, ep.sim.time + task.dt)
         elif decision["lift"]:
@@ -232,23 +227,10 @@ class TactileRegraspScene(RegraspScene):
         ep = self.episode
         q, _ = ep.control.pad_state()
         force = float(measured["contact_forces"][0])
-        t_n, t_t = measured["t_n"], measured["t_t"]
-        a, k_n, k_t, _ = self.task.pad(params, max(force, 1e-9), t_n, t_t, SCALAR)
-        a = float(a) if force > 0 else 0.0
+        a, k_n, k_t = simulated_pad(self.task, params, force, measured["t_n"], measured["t_t"])
         depth = abs(float(q[0, 0]))
         # the springs were reseated at the lift: their deflection since is the weight's
-        shear = 0.0 if ep.lifted_at is None else -self._vertical_tangent(q)
+        shear = 0.0 if ep.lifted_at is None else -ep.vertical_deflection(q, 0)
         reading = self.task.sensor.read([depth, a, shear, force], params, tick, SCALAR)
-        contact = {
-            "K_n": float(k_n),
-            "K_t": float(k_t),
-            "contact_radius": a,
-            "drift": depth - self.closed_depth,
-        }
+        contact = {"K_n": k_n, "K_t": k_t, "contact_radius": a, "drift": depth - self.closed_depth}
         return reading, contact
-
-    def _vertical_tangent(self, q: np.ndarray) -> float:
-        """Return the vertical part of pad 1's tangential deflection (m, up positive)."""
-        ep = self.episode
-        _, t1, t2 = ep.gripper.pad_axes(ep.arm_angles)[0]
-        return float(q[0, 1] * t1[2] + q[0, 2] * t2[2])

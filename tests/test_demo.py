@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import sys
+import zlib
 
 import gymnasium as gym
 import numpy as np
@@ -33,8 +34,8 @@ def test_demo_writes_an_animation_of_the_episode(tmp_path, capsys, env_id, actio
     first, last = np.asarray(gif.convert("RGB")), None
     gif.seek(gif.n_frames - 1)
     last = np.asarray(gif.convert("RGB"))
-    # the schematic's; the camera's and the contact panel beside it
-    size = (240, 320) if "Analytic" in env_id else (480, 640 + 200)
+    # the schematic's doubled; the camera's and the contact panel beside it
+    size = (480, 640) if "Analytic" in env_id else (480, 640 + 200)
     assert first.shape == (*size, 3) and not np.array_equal(first, last)  # something moved
 
 
@@ -192,3 +193,68 @@ def test_the_contact_panel_draws_the_recorded_trajectory(tmp_path, env_id, actio
         strip = np.asarray(gif.convert("RGB"))[-demo.METRICS_HEIGHT :, 640:].astype(int)
         strips.append(int((strip.sum(axis=2) < 600).sum()))
     assert strips[0] == strips[1] == 0 and strips[2] > 100
+
+
+def _orange_pixels(frame: np.ndarray) -> int:
+    from visco_gym.demo import PUSH_COLOUR
+
+    close = np.abs(frame.astype(int) - np.array(PUSH_COLOUR)).max(axis=2) <= 20
+    return int(close.sum())
+
+
+@pytest.mark.parametrize(
+    "env_id, action", [("visco_gym/Preload-v0", [0.5, 0.0, 0.2]), ("visco_gym/Regrasp-v0", None)]
+)
+def test_the_perturbation_is_an_arrow_while_it_acts(tmp_path, env_id, action):
+    """Frames every 20 ms: the arrow (and its label, in the arrow's colour) shows in exactly the
+    frames filmed while the perturbation pushes (its configured duration over the interval:
+    10 for the default 0.2 s), one run of them, and in no other."""
+    from visco_gym import demo
+
+    duration = gym.make(env_id).unwrapped.task.config["perturbation"]["duration"]
+    assert duration == 0.2
+    out = tmp_path / "episode.gif"
+    demo.run_demo(env_id, out, 2, action, interval=0.02)
+    gif = Image.open(out)
+    arrows = []
+    for i in range(gif.n_frames):
+        gif.seek(i)
+        arrows.append(_orange_pixels(np.asarray(gif.convert("RGB"))[:, :640]) > 100)
+    shown = np.flatnonzero(arrows)
+    assert len(shown) == round(duration / 0.02), shown
+    assert np.all(np.diff(shown) == 1) and shown[0] > 0
+
+
+def _all_ids():
+    import visco_gym
+
+    return sorted(visco_gym.env_ids())
+
+
+@pytest.mark.parametrize("env_id", _all_ids())
+@pytest.mark.parametrize("case", ["random", "edge"])
+def test_the_demo_runs_headless_for_every_id_seed_and_action(tmp_path, env_id, case):
+    """Every registered id, a seed drawn at random and either a random action or one at the
+    corners of the action box (every component -1 or +1): the demo finishes its episode and
+    writes an animation of 640 x 480 frames (the camera's or the doubled schematic, a panel
+    beside it where the task has one) that lasts the summary's frames at 25 fps."""
+    from visco_gym import demo
+
+    rng = np.random.default_rng(zlib.crc32(f"{env_id} {case}".encode()))
+    seed = int(rng.integers(0, 2**31))
+    shape = gym.make(env_id).action_space.shape
+    if case == "random":
+        action = rng.uniform(-1, 1, shape).tolist()
+    else:
+        action = rng.choice([-1.0, 1.0], shape).tolist()
+    out = tmp_path / "episode.gif"
+    summary = demo.run_demo(env_id, out, seed, action, interval=0.1, max_steps=200)
+    assert summary["steps"] >= 1 and np.isfinite(summary["return"])
+    with Image.open(out) as gif:
+        # Pillow merges identical consecutive frames, adding up their durations (25 fps)
+        durations = []
+        for i in range(gif.n_frames):
+            gif.seek(i)
+            durations.append(gif.info["duration"])
+        assert sum(durations) == 40 * summary["frames"] and summary["frames"] >= 2
+        assert gif.size[1] == 480 and gif.size[0] in (640, 640 + demo.PANEL_WIDTH)

@@ -43,3 +43,25 @@ def test_readme_has_exactly_two_setup_commands_and_ci_runs_the_test_one():
     test_block = readme.split("<!-- test-command -->", 1)[1]
     assert "pytest" in test_block.split("```")[1]
     assert "README.md" in (ROOT / ".ci" / "run").read_text()
+
+
+def test_the_readme_gifs_exist_load_and_are_small():
+    """Every GIF the README shows is in the repository, an animation of 640 x 480 frames and
+    more (the camera's, the panel beside it) that loads, under 2 MB; one per task, each made by
+    the demo command the README gives next to them."""
+    from PIL import Image
+
+    readme = (ROOT / "README.md").read_text()
+    gifs = re.findall(r"!\[[^\]]*\]\(([^)]+\.gif)\)", readme)
+    tasks = ("preload", "regrasp", "tactile_preload", "tactile_regrasp")
+    assert sorted(Path(g).stem for g in gifs) == sorted(tasks)
+    for gif in gifs:
+        path = ROOT / gif
+        assert path.stat().st_size < 2_000_000, gif
+        with Image.open(path) as image:
+            assert image.format == "GIF" and image.n_frames >= 5, gif
+            assert image.size[0] >= 640 and image.size[1] == 480, (gif, image.size)
+            image.seek(image.n_frames - 1)
+            image.convert("RGB")  # every frame decodes
+        command = f"--out {gif}"
+        assert command in readme, f"no demo command in the README writes {gif}"

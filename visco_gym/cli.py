@@ -133,6 +133,7 @@ def _demo(args) -> int:
         fps=args.fps,
         progress=progress,
         policy=args.policy,
+        full_stepping=args.full_stepping,
     )
     print(file=sys.stderr)
     summary.pop("panel")  # every physics step's sag and stiffness: the GIF draws them
@@ -266,6 +267,12 @@ def build_parser() -> argparse.ArgumentParser:
         "blind or estimate-then-act",
     )
     demo.add_argument("--fps", type=int, default=25, help="frames per second of the GIF")
+    demo.add_argument(
+        "--full-stepping",
+        action="store_true",
+        help="PyBullet: step every hold at 1 kHz (timing.fast_forward: false), so that the "
+        "frames film the creep while the grasp waits",
+    )
     demo.set_defaults(run=_demo)
 
     tr = sub.add_parser(

@@ -33,6 +33,43 @@ def _caption(frame: np.ndarray, lines: list[str]) -> np.ndarray:
     return np.asarray(image)
 
 
+def _enlarged(frame: np.ndarray) -> np.ndarray:
+    """Return a schematic frame (320x240) at the demo's 640x480: each pixel doubled (crisp)."""
+    return np.repeat(np.repeat(frame, 2, axis=0), 2, axis=1)
+
+
+PUSH_COLOUR = (230, 120, 20)
+
+
+def draw_push(frame: np.ndarray, push: dict, name: str = "perturbation") -> np.ndarray:
+    """Return ``frame`` with the push on the object drawn as an arrow labelled ``name`` (a copy).
+
+    ``push``: :meth:`~visco_gym.sim.scene.Scene.push_arrow`'s (the force, N, and the arrow's
+    start and end pixels).
+    """
+    from PIL import Image, ImageDraw
+
+    image = Image.fromarray(frame)
+    draw = ImageDraw.Draw(image)
+    start, end = np.asarray(push["start"]), np.asarray(push["end"])
+    draw.line([tuple(start), tuple(end)], fill=PUSH_COLOUR, width=4)
+    along = end - start
+    size = float(np.hypot(*along))
+    if size > 0:  # the head: two strokes back from the tip at +-30 degrees
+        back = -along / size * min(14.0, 0.4 * size)
+        for angle in (np.pi / 6, -np.pi / 6):
+            c, s = np.cos(angle), np.sin(angle)
+            wing = end + np.array([c * back[0] - s * back[1], s * back[0] + c * back[1]])
+            draw.line([tuple(end), tuple(wing)], fill=PUSH_COLOUR, width=4)
+    label = f"{name} {np.linalg.norm(push['force']):.2f} N"
+    # past the tip, on a white box: legible over the object
+    corner = end + (along / size * 8.0 if size > 0 else 0.0) + np.array([0.0, -6.0])
+    box = draw.textbbox(tuple(corner), label)
+    draw.rectangle((box[0] - 2, box[1] - 2, box[2] + 2, box[3] + 2), fill=(255, 255, 255))
+    draw.text(tuple(corner), label, fill=PUSH_COLOUR)
+    return np.asarray(image)
+
+
 def _policies(env, seed: int) -> dict:
     """Return the named policies a demo can play: the task's baselines and references."""
     from .policies import baselines
@@ -197,14 +234,16 @@ def run_demo(
     max_steps: int = 200,
     progress=None,
     policy: str | None = None,
+    full_stepping: bool = False,
 ) -> dict:
     """Play one episode of ``env_id`` and save it at ``out`` (a GIF, or an MP4: see ``_writer``).
 
     ``action``: the action taken at every step (a sequence of floats in [-1, 1]); ``policy``:
     the name of one of the task's heuristics or references (``optimum``, for a tactile task
     ``blind`` and ``estimate-then-act``); random actions seeded by ``seed`` when neither.
-    Returns a summary: steps, frames, return, the last step's survival and G1-G3, and the
-    path written.
+    ``full_stepping``: a PyBullet id steps its holds at 1 kHz instead of fast-forwarding them
+    (``timing.fast_forward: false``), so that frames show the grasp while it creeps. Returns a
+    summary: steps, frames, return, the last step's survival and G1-G3, and the path written.
     """
     out = Path(out)
     writer = _writer(out)  # a bad --out stops here, before the episode runs
@@ -217,7 +256,11 @@ def run_demo(
     known = sorted(visco_gym.env_ids())
     if env_id not in known:
         raise ValueError(f"--env must be one of {', '.join(known)}; got {env_id!r}")
-    env = gym.make(env_id, render_mode="rgb_array")
+    simulated = env_id.split("/")[-1] in visco_gym.SIMULATED
+    if full_stepping and not simulated:
+        raise ValueError(f"--full-stepping needs a PyBullet id, got {env_id!r}")
+    options = {"timing": {"fast_forward": False}} if full_stepping else {}
+    env = gym.make(env_id, render_mode="rgb_array", **options)
     sensor = getattr(env.unwrapped.task, "sensor", None)  # a tactile task's
     readings: list = []  # (time, info) of every reading
     try:
@@ -233,8 +276,7 @@ def run_demo(
                 raise ValueError(f"--policy must be one of {', '.join(named)}; got {policy!r}")
             player = named[policy]
         rng = np.random.default_rng(seed)
-        simulated = env.unwrapped.simulated
-        recorded = env.unwrapped.record(interval) if simulated else None
+        recorded = env.unwrapped.record(interval, pushes=True) if simulated else None
         contact = simulated and sensor is None  # a panel of what the contact does over time
         if contact:
             env.unwrapped.scene.recording = True
@@ -244,8 +286,8 @@ def run_demo(
         if sensor is not None:  # a reading the task takes at the start (Tactile Regrasp's)
             opening = env.unwrapped.task.decode_readings(obs)  # from the observation (float32)
             readings += [(float(r["time"]), r) for r in reversed(opening)]
-        # (time, frame, readings known when it was taken); the recorder films t = 0
-        frames = [] if simulated else [(0.0, env.render(), len(readings))]
+        # (time, frame, readings known when it was taken, push arrow); the recorder films t = 0
+        frames = [] if simulated else [(0.0, _enlarged(env.render()), len(readings), None)]
         total, steps, info = 0.0, 0, {}
         for steps in range(1, max_steps + 1):
             if player is not None:
@@ -260,30 +302,36 @@ def run_demo(
             if sensor is not None:
                 readings.append((float(info["time"]), info))
             if simulated:
-                frames += [(t, f, known_readings) for t, f in recorded]
+                frames += [(t, f, known_readings, push) for t, f, push in recorded]
                 if not recorded:  # a fast-forwarded decision: one frame at its end
-                    frames.append((env.unwrapped.scene.sim.time, env.render(), len(readings)))
+                    now = env.unwrapped.scene.sim.time
+                    frames.append((now, env.render(), len(readings), None))
                 recorded.clear()
             else:
                 step_time = float(info.get("time_used", steps))
-                frames.append((step_time, env.render(), len(readings)))
+                frames.append((step_time, _enlarged(env.render()), len(readings), None))
             if progress is not None:
                 progress(steps, len(frames))
             if terminated or truncated:
                 break
-        frames.append((frames[-1][0], env.render(), len(readings)))
+        last = env.render() if simulated else _enlarged(env.render())
+        frames.append((frames[-1][0], last, len(readings), None))
         series = contact_series(env.unwrapped.scene.trajectory()) if contact else []
     finally:
         env.close()
     outcome = "survived" if info.get("survived") else "dropped" if info.get("dropped") else "failed"
-    captions = [[env_id, f"t = {t:6.2f} s"] for t, _, _ in frames[:-1]]
+    push_name = "perturbation" if sensor is None else "load"  # the tactile tasks' placement
+    captions = [[env_id, f"t = {t:6.2f} s"] for t, *_ in frames[:-1]]
     captions.append([env_id, f"{outcome}, return {total:.3f}"])
-    images = [_caption(f, lines) for (_, f, _), lines in zip(frames, captions, strict=True)]
+    images = [
+        _caption(f if push is None else draw_push(f, push, push_name), lines)
+        for (_, f, _, push), lines in zip(frames, captions, strict=True)
+    ]
     if sensor is not None:  # the readings beside the gripper
         fields = {q: next(f for f in sensor.fields if f.startswith(q)) for q, *_ in READING_ROWS}
         images = [
             np.concatenate([image, readings_panel(readings, shown, image.shape[0], fields)], 1)
-            for image, (_, _, shown) in zip(images, frames, strict=True)
+            for image, (_, _, shown, _) in zip(images, frames, strict=True)
         ]
     elif contact:  # the sag and the pad's stiffness up to each frame's time
         times = np.array([t for t, _ in series])
@@ -308,7 +356,7 @@ def run_demo(
                 ],
                 1,
             )
-            for image, (t, _, _) in zip(images, frames, strict=True)
+            for image, (t, *_) in zip(images, frames, strict=True)
         ]
         if all(k in info for k in ("G1", "G2", "G3")):  # the last frame: the test's metrics
             reference = env.unwrapped.task.reference

@@ -251,3 +251,23 @@ def test_the_camera_stays_on_the_objects_start_so_that_the_lift_shows(env_id):
             held += 1
     assert held >= 1
     env.close()
+
+
+@pytest.mark.parametrize("env_id", ["visco_gym/Preload-v0", "visco_gym/Regrasp-v0"])
+def test_projected_points_land_on_their_bodies_pixels(env_id):
+    """Simulator.project maps world points into the frame of the same camera: the object's
+    centre falls on a pixel the segmentation mask gives to the object, and a point 2 cm further
+    along +x (the camera's right) lands to its right (the arrows the demo draws use it)."""
+    env = gym.make(env_id, render_mode="rgb_array")
+    env.reset(seed=2)
+    env.step(np.zeros(env.action_space.shape, np.float32))
+    scene = env.unwrapped.scene
+    sim, view = scene.sim, scene.view()
+    _, mask = sim.render(**view, segmentation=True)
+    centre = np.asarray(sim.pose("object")[0])
+    (col, row), (col_right, row_right) = sim.project(
+        np.stack([centre, centre + np.array([0.02, 0.0, 0.0])]), **view
+    )
+    assert mask[round(row), round(col)] == sim.bodies["object"]
+    assert col_right > col + 10 and abs(row_right - row) < 0.2 * (col_right - col)
+    env.close()

@@ -77,15 +77,17 @@ class SimulatedEnv(TaskEnv):
             return self.scene.render()
         return None
 
-    def record(self, interval: float | None) -> list:
+    def record(self, interval: float | None, pushes: bool = False) -> list:
         """Collect RGB frames every ``interval`` s of simulated time during steps (None: stop).
 
-        Returns the list the frames go to, as ``(time s, frame)`` pairs. Needs
-        ``render_mode="rgb_array"``. Fast-forwarded holds are skipped, as in the episode.
+        Returns the list the frames go to, as ``(time s, frame)`` pairs (with ``pushes``:
+        ``(time s, frame, push)``, the push on the object as an arrow in the frame, see
+        :meth:`~visco_gym.sim.scene.Scene.push_arrow`). Needs ``render_mode="rgb_array"``.
+        Fast-forwarded holds are skipped, as in the episode.
         """
         if interval is not None and self.render_mode != "rgb_array":
             raise ValueError(f"record() needs render_mode='rgb_array', got {self.render_mode!r}")
-        return self.scene.record(interval)
+        return self.scene.record(interval, pushes)
 
     def close(self):
         """Disconnect the simulator."""

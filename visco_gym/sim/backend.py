@@ -146,3 +146,6 @@ class Backend(Protocol):
 
     def render_object(self, name: str = "gripper", **camera) -> np.ndarray:
         """Return an RGB frame looking at a named body."""
+
+    def project(self, points, width: int, height: int, target, distance: float, yaw, pitch):
+        """Return the pixels ``(column, row)`` of world points (m, ``(n, 3)``) in a frame."""

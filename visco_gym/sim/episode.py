@@ -97,6 +97,7 @@ class GraspEpisode:
         self.frozen_at: float | None = None  # the contacts' clocks stand still since then
         self.turn_spring: dict | None = None  # the in-plane rolling stiffness (resist_turns)
         self.steps = 0
+        self.pushing: list[float] | None = None  # the push on the object at the last frame (N)
         self.taken = self.in_hand()
         self._times: list[float] = []
         self._sag: list[float] = []
@@ -252,6 +253,7 @@ class GraspEpisode:
         first = self.steps
         for i, t in enumerate(times.tolist()):
             if on_frame is not None and (first + i) % every == 0:
+                self.pushing = None if push is None else [float(x) for x in push(t)]
                 on_frame(t)
             if i % MOTOR_UPDATE_STEPS == 0:  # the motors' targets move slowly
                 control.hold_lift(self.lift_target(t))

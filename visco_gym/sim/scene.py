@@ -119,10 +119,11 @@ class Scene(abc.ABC):
         """Return an RGB frame of the world through :attr:`camera` (or :attr:`close_up`)."""
         return self.sim.render(**self.view(close_up))
 
-    def record(self, interval: float | None) -> list:
+    def record(self, interval: float | None, pushes: bool = False) -> list:
         """Collect RGB frames every ``interval`` s of simulated time (None: stop).
 
-        Returns the list the frames go to, as ``(time s, frame)`` pairs.
+        Returns the list the frames go to, as ``(time s, frame)`` pairs; with ``pushes``
+        triples ``(time s, frame, push)``, ``push`` the :meth:`push_arrow` of that moment.
         """
         if interval is None:
             self.sim.frame_hook = None
@@ -132,8 +133,28 @@ class Scene(abc.ABC):
         frames: list = []
         sim = self.sim
         every = max(1, round(interval / sim.dt))
-        sim.frame_hook = (every, lambda t: frames.append((t, self.render())))
+        if pushes:
+            sim.frame_hook = (every, lambda t: frames.append((t, self.render(), self.push_arrow())))
+        else:
+            sim.frame_hook = (every, lambda t: frames.append((t, self.render())))
         return frames
+
+    def push_arrow(self, length: float = 0.04) -> dict | None:
+        """Return the push acting on the object now as an arrow in :attr:`camera`'s frame.
+
+        ``{"force": N (world, 3), "start": (column, row), "end": (column, row)}``: from the
+        object's centre ``length`` m along the push, projected; None when nothing pushes (the
+        perturbation test and a placement's load push; see ``GraspEpisode.advance``).
+        """
+        episode = self.last_episode
+        push = None if episode is None else episode.pushing
+        if push is None or not any(push):
+            return None
+        force = np.asarray(push, dtype=float)
+        centre = self.sim.pose(episode.object_name)[0]
+        tip = centre + length * force / np.linalg.norm(force)
+        start, end = self.sim.project(np.stack([centre, tip]), **self.view())
+        return {"force": force, "start": tuple(start), "end": tuple(end)}
 
     def close(self) -> None:
         """Release the world."""

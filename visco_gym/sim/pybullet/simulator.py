@@ -301,8 +301,7 @@ class Simulator:
         segmentation (:meth:`pixels_of` counts a body's or a link's pixels in it).
         """
         c = self._require()
-        view = c.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0.0, 2)
-        projection = c.computeProjectionMatrixFOV(50.0, width / height, 0.01, 5.0)
+        view, projection = self._camera_matrices(width, height, target, distance, yaw, pitch)
         flags = pybullet.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX if segmentation else 0
         _, _, rgba, _, mask = c.getCameraImage(
             width, height, view, projection, renderer=pybullet.ER_TINY_RENDERER, flags=flags
@@ -311,6 +310,34 @@ class Simulator:
         if segmentation:
             return frame, np.asarray(mask, dtype=np.int64).reshape(height, width)
         return frame
+
+    def _camera_matrices(self, width, height, target, distance, yaw, pitch) -> tuple:
+        c = self._require()
+        view = c.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0.0, 2)
+        return view, c.computeProjectionMatrixFOV(50.0, width / height, 0.01, 5.0)
+
+    def project(
+        self,
+        points,
+        width: int = 320,
+        height: int = 240,
+        target=(0.0, 0.0, 0.05),
+        distance: float = 0.25,
+        yaw: float = 15.0,
+        pitch: float = -12.0,
+    ) -> np.ndarray:
+        """Return where world points (m, ``(n, 3)``) fall in :meth:`render`'s frame of this camera.
+
+        ``(n, 2)`` pixel coordinates ``(column, row)``, row 0 at the top (they may lie outside
+        the frame): PyBullet's view and projection matrices (column-major, OpenGL's clip space)
+        applied to the points.
+        """
+        view, projection = self._camera_matrices(width, height, target, distance, yaw, pitch)
+        to_clip = np.reshape(projection, (4, 4)).T @ np.reshape(view, (4, 4)).T
+        points = np.atleast_2d(np.asarray(points, dtype=float))
+        clip = np.concatenate([points, np.ones((len(points), 1))], axis=1) @ to_clip.T
+        ndc = clip[:, :2] / clip[:, 3:4]
+        return np.stack([(ndc[:, 0] + 1.0) * 0.5 * width, (1.0 - ndc[:, 1]) * 0.5 * height], 1)
 
     @staticmethod
     def pixels_of(mask: np.ndarray, body: int, link: int = -1) -> int:

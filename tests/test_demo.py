@@ -228,7 +228,7 @@ def test_the_perturbation_is_an_arrow_while_it_acts(tmp_path, env_id, action):
 def _all_ids():
     import visco_gym
 
-    return sorted(visco_gym.env_ids())
+    return sorted(env_id for spec in visco_gym.BUILTIN for env_id in spec.env_ids)
 
 
 @pytest.mark.parametrize("env_id", _all_ids())

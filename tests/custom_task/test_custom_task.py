@@ -152,3 +152,19 @@ def test_a_package_declaring_the_entry_point_is_registered_on_import(tmp_path):
     )
     assert done.returncode == 0, done.stderr
     assert "max_hold" in done.stdout and done.stderr == ""
+
+
+def test_the_demo_films_its_simulation_and_names_a_twin_without_frames(tmp_path):
+    """A custom task's simulated id is filmed like the built-in ones (640 x 480 camera frames
+    from its scene's default camera, the contact panel beside them); its analytic twin has no schematic: one clear error naming the
+    id, before any episode."""
+    from visco_gym import demo
+
+    summary = demo.run_demo(SIMULATED, tmp_path / "press.gif", seed=1, interval=0.1)
+    from PIL import Image
+
+    with Image.open(tmp_path / "press.gif") as gif:
+        assert gif.size == (640 + demo.PANEL_WIDTH, 480) and summary["frames"] >= 2
+    with pytest.raises(ValueError, match="PressAnalytic-v0' draws no frames"):
+        demo.run_demo(ANALYTIC, tmp_path / "twin.gif", seed=1)
+    assert not (tmp_path / "twin.gif").exists()

@@ -156,8 +156,8 @@ def test_a_package_declaring_the_entry_point_is_registered_on_import(tmp_path):
 
 def test_the_demo_films_its_simulation_and_names_a_twin_without_frames(tmp_path):
     """A custom task's simulated id is filmed like the built-in ones (640 x 480 camera frames
-    from its scene's default camera, the contact panel beside them); its analytic twin has no schematic: one clear error naming the
-    id, before any episode."""
+    from its scene's default camera, the contact panel beside them); its analytic twin has no
+    schematic: one clear error naming the id, before any episode."""
     from visco_gym import demo
 
     summary = demo.run_demo(SIMULATED, tmp_path / "press.gif", seed=1, interval=0.1)

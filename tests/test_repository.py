@@ -24,7 +24,7 @@ def _code_blocks(path: Path, language: str) -> list[str]:
     return re.findall(rf"```{language}\n(.*?)```", path.read_text(), re.S)
 
 
-@pytest.mark.parametrize("document", ["README.md", "docs/envs.md"])
+@pytest.mark.parametrize("document", ["README.md", "docs/envs.md", "docs/materials.md"])
 def test_documented_python_examples_run(document, monkeypatch):
     monkeypatch.chdir(ROOT)  # examples name files relative to the repository
     blocks = _code_blocks(ROOT / document, "python")

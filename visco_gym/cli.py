@@ -141,6 +141,21 @@ def _demo(args) -> int:
     return 0
 
 
+def _fit_material(args) -> int:
+    from .materials import command
+
+    summary = command.run(args)
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(
+            f"{summary['test']} fit of {summary['path']}: {summary['branches']} branches "
+            f"({summary['chosen']}), RMS relative error over the hold "
+            f"{100 * summary['rms_relative_error']:.2f} %; wrote {summary['out']}"
+        )
+    return 0
+
+
 def _train(args) -> int:
     # The agents package builds on visco_gym (never the reverse): imported only here.
     from agents import config as agent_config
@@ -321,6 +336,37 @@ def build_parser() -> argparse.ArgumentParser:
     ref.add_argument("--workers", type=int, default=1, help="processes sharing the tasks")
     ref.add_argument("--json", action="store_true", help="print one JSON object")
     ref.set_defaults(run=_references)
+
+    fm = sub.add_parser(
+        "fit-material",
+        help="fit a fingertip material to a measured relaxation or creep test",
+        description="Fit the shear relaxation modulus (a Prony series) to a test-machine file "
+        "and write a material YAML that every environment takes as its material.",
+    )
+    fm.add_argument("file", type=Path, help="the test's data (CSV-like text)")
+    fm.add_argument("--test", required=True, choices=("relaxation", "creep"))
+    fm.add_argument(
+        "--columns",
+        default="time,displacement,force",
+        help="the time, displacement and force columns: header names or positions from 1",
+    )
+    fm.add_argument("--units", default="s,mm,N", help="their units (s|ms|min, m|mm|um, N|kN|mN)")
+    fm.add_argument("--length", type=_floats, required=True, help="gauge length L0, m")
+    fm.add_argument("--area", type=_floats, required=True, help="cross-section A0, m^2")
+    fm.add_argument("--nu", type=_floats, default=0.48, help="Poisson's ratio of the material")
+    fm.add_argument(
+        "--fit-until", type=_floats, help="fit the data up to this time (s); predict the rest"
+    )
+    fm.add_argument("--max-branches", type=int, default=10, help="the most Maxwell branches")
+    fm.add_argument(
+        "--bootstrap", type=int, default=20, help="block-bootstrap replicates (standard errors)"
+    )
+    fm.add_argument("--seed", type=int, default=0, help="seed of the bootstrap")
+    fm.add_argument("--name", help="the material's name (default: the file's, and the test)")
+    fm.add_argument("--out", type=Path, required=True, help="material YAML to write")
+    fm.add_argument("--plot", type=Path, help="PNG of data, fit, residuals and spectrum")
+    fm.add_argument("--json", action="store_true", help="print one JSON object")
+    fm.set_defaults(run=_fit_material)
 
     met = sub.add_parser(
         "metrics",

@@ -41,6 +41,7 @@ from ..model import Material
 GRID_PER_DECADE = 8  # log-spaced relaxation times of the NNLS spectrum
 KNOTS_PER_BLOCK = 250  # samples per doubling of the stride in a held input (see _knots)
 PARSIMONY = 1.02  # a branch more must lower the held-out error by 2 %
+RAMP_RESOLUTION = 20.0  # the shortest relaxation time fitted: the ramp over this
 # The fits weigh absolute errors (a floor of the whole range: every sample alike), the
 # maximum-likelihood fit for a sensor's additive noise: the small responses early in a ramp
 # are the noisiest in relative terms, and weighing them as relative errors skewed a creep
@@ -385,7 +386,10 @@ def _fit(kind, t, x, y, columns, *, fit_until, max_branches, bootstrap, seed, ho
     end = t[-1] if fit_until is None else fit_until
     span = end - t[0]
     steps = np.diff(t)
-    tau_bounds = (max(float(np.median(steps)), 1e-6 * span), 3.0 * span)
+    # the shortest time a test resolves: a twentieth of its ramp (faster branches show only
+    # through G tau, their modulus unidentified), and never below the sampling interval
+    shortest = max(float(np.median(steps)), hold_start / RAMP_RESOLUTION, 1e-6 * span)
+    tau_bounds = (shortest, 3.0 * span)
     decades = np.log10(tau_bounds[1] / tau_bounds[0])
     grid = np.geomspace(*tau_bounds, int(decades * GRID_PER_DECADE) + 1)
     knots = _knots(t, 3.0 * hold_start)
@@ -454,8 +458,10 @@ def _bootstrap(fit: PronyFit, problem: _Problem, rows, coefficients, tau, replic
 
     Blocks of ~1/20 of the fitted rows (residuals of neighbouring samples correlate: the force
     oscillates after the ramp, drifts with temperature) are drawn with replacement onto the
-    fitted curve and the curve refitted from the fit's own times.
+    fitted curve and the curve refitted from the fit's own times (free times refined again;
+    fixed times stay, their standard error 0).
     """
+    free = fit.chosen.endswith("free")
     rng = np.random.default_rng(seed)
     fitted = problem.columns(tau, rows) @ coefficients
     weighted = (problem.y[rows] - fitted) * problem.weight[rows]
@@ -466,13 +472,14 @@ def _bootstrap(fit: PronyFit, problem: _Problem, rows, coefficients, tau, replic
         starts = rng.integers(0, n - size + 1, -(-n // size))
         resampled = np.concatenate([weighted[s : s + size] for s in starts])[:n]
         target = fitted + resampled / problem.weight[rows]
-        times = problem.refine(tau, rows, target)
+        times = problem.refine(tau, rows, target) if free else tau
         moduli = _solve_moduli(problem.columns(times, rows), target, problem.weight[rows])
         draws.append(np.concatenate([moduli, times]))
     draws = np.array(draws)
     std = draws.std(axis=0, ddof=1) if replicates > 1 else np.full(draws.shape[1], math.nan)
     m = len(tau)
-    fit.equilibrium_std, fit.moduli_std, fit.times_std = float(std[0]), std[1 : m + 1], std[m + 1 :]
+    times_std = std[m + 1 :] if free else np.zeros(m)  # fixed times: exactly, by design
+    fit.equilibrium_std, fit.moduli_std, fit.times_std = float(std[0]), std[1 : m + 1], times_std
 
 
 def fit_relaxation(

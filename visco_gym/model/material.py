@@ -183,12 +183,17 @@ class Material:
             {name: ..., nu: 0.48, e_inf: ..., e: [...], tau: [...]}   # Young's moduli
             {name: ..., nu: 0.48, elastic: 3.6e5}                 # elastic, Young's modulus
 
-        ``gamma`` (Eq. 11) may be added to any form. Unknown keys are an error.
+        ``gamma`` (Eq. 11) may be added to any form, and ``provenance`` (a mapping: where a
+        fitted material's data came from and how well it fits, as ``visco-gym fit-material``
+        writes it; not used by the model). Unknown keys are an error.
         """
         if not isinstance(spec, Mapping):
             raise ValueError(f"a material spec must be a mapping, got {spec!r}")
         spec = dict(spec)
         gamma = spec.pop("gamma", None)
+        provenance = spec.pop("provenance", None)  # where a fitted material came from
+        if provenance is not None and not isinstance(provenance, Mapping):
+            raise ValueError(f"a material's provenance must be a mapping, got {provenance!r}")
         forms = {
             "preset": {"preset"},
             "shear": {"s_inf", "s", "tau"},

@@ -11,7 +11,8 @@ Kinds:
 - ``range``: a quantity drawn per episode, written as a number (fixed) or ``[low, high]``
   (uniform, or log-uniform when the parameter says ``log=True``); resolved to ``(low, high)``;
 - ``floats``: a fixed-length list of numbers;
-- ``material``: a fingertip material mapping (see :meth:`visco_gym.model.Material.from_dict`);
+- ``material``: a fingertip material mapping (see :meth:`visco_gym.model.Material.from_dict`)
+  or the path of a YAML file holding one (``visco-gym fit-material`` writes them);
 - ``mapping``: a free mapping, checked by its user (e.g. keyword arguments of another library);
 - ``ints``: a non-empty list of integers.
 
@@ -120,12 +121,32 @@ def _check_leaf(key: str, value, param: Param):
             _check_number(key, v, param)
         return [int(v) for v in value]
     if kind == "material":
+        if isinstance(value, str | Path):  # a material YAML file (visco-gym fit-material's)
+            value = load_material_file(key, value)
         try:
             Material.from_dict(value)
         except ValueError as exc:
             raise ValueError(f"config key {key!r}: {exc}") from None
         return dict(value)
     raise AssertionError(f"unknown parameter kind {kind!r}")  # a schema bug, not user input
+
+
+def load_material_file(key: str, path) -> dict:
+    """Return the mapping of a material YAML file, or a ValueError naming the key and file."""
+    path = Path(path)
+    if path.suffix.lower() not in (".yaml", ".yml"):
+        raise ValueError(f"config key {key!r}: a material file must be .yaml, got {str(path)!r}")
+    try:
+        spec = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as error:
+        raise ValueError(
+            f"config key {key!r}: cannot read {str(path)!r}: {error.strerror}"
+        ) from None
+    except yaml.YAMLError as error:
+        raise ValueError(f"config key {key!r}: {str(path)!r} is not YAML: {error}") from None
+    if not isinstance(spec, Mapping):
+        raise ValueError(f"config key {key!r}: {str(path)!r} holds no material mapping")
+    return dict(spec)
 
 
 def defaults(schema: Mapping) -> dict:

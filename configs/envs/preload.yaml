@@ -1,7 +1,7 @@
 # Default configuration of the preload task.
 # Generated from the task schema by `visco-gym config preload`.
 
-# fingertip material (preset or moduli)
+# fingertip material (preset, moduli or YAML file; a list: drawn per episode)
 material: {preset: VHB 4910}
 # creep-modulus definition; one of exact, paper
 creep: exact

@@ -1,7 +1,7 @@
 # Default configuration of the regrasp task.
 # Generated from the task schema by `visco-gym config regrasp`.
 
-# fingertip 1 material (preset or moduli)
+# fingertip 1 material (preset, moduli or YAML file; a list: drawn per episode)
 material: {preset: VHB 4910}
 # Young's modulus of the elastic fingertips 2-3 (default E(0) of VHB 4910) [Pa]; admissible 1 .. 1e+12
 others_modulus: 359344.0

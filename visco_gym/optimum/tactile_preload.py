@@ -210,6 +210,7 @@ def prior_analysis(
     task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES, grid=None, blind_grid=None
 ) -> PriorAnalysis:
     """Return the blind plan and the adaptive pose of an episode (observed quantities only)."""
+    task.require_one_material("the blind optimum")
     observed = observed_part(params)
     s, g, w = prior_nodes(task, nodes)
     materials = with_material(observed, s, g)
@@ -372,6 +373,7 @@ def fit_material(
     ``scipy.optimize.least_squares`` from its best node. With readings at t = 0 only, the time
     scale is not identified and stays at the prior's median.
     """
+    task.require_one_material("the maximum-likelihood material estimate")
     cfg = task.config
     sensor = cfg["sensor"]
     times = np.array([r["time"] for r in readings])

@@ -127,6 +127,7 @@ def _prior_terms(task, params, nodes, jj, kk, hh) -> dict:
 
 def blind_plan(task: TactileRegraspTask, params: dict, nodes=PRIOR_NODES) -> TactileRegraspPlan:
     """Return the best plan for the material prior, one correction for every material."""
+    task.require_one_material("the blind optimum")
     first = int(params["initial_index"])
     prior = prior_nodes(task, nodes)
     weights = prior[2]
@@ -248,6 +249,7 @@ def fit_material(task: TactileRegraspTask, observed: dict, readings: list) -> tu
     the scales over the prior's box, from the best node of a grid. Before the readings span
     time the time scale is the prior's median.
     """
+    task.require_one_material("the maximum-likelihood material estimate")
     cfg = task.config
     s_low, s_high = cfg["hidden"]["stiffness_scale"]
     g_low, g_high = cfg["hidden"]["time_scale"]

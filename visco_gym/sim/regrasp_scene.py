@@ -137,10 +137,11 @@ class RegraspScene(Scene):
         """Return each fingertip's contact radius (m) at its grasp force as the grasp closes."""
         task = self.task
         radius = task.elastic_contacts(params, NUMPY)[0]
+        fingertip_1 = task.by_material(params, lambda m: m)  # the episode's material
         return [
             float(contact_radius_from_g(material, task.creep, f, radius, 1.0, NUMPY))
             for material, f in zip(
-                (task.material, task.others, task.others), forces.tolist(), strict=True
+                (fingertip_1, task.others, task.others), forces.tolist(), strict=True
             )
         ]
 

@@ -38,7 +38,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ..model.backend import NUMPY
-from .config import resolve
+from .config import materials_of, resolve
 
 
 class StiffnessLaw(Protocol):
@@ -56,6 +56,17 @@ class StiffnessLaw(Protocol):
 
 # One step's result: (state, reward, terminated, truncated, info).
 StepResult = tuple[dict, Any, Any, Any, dict]
+
+
+def _pick(index: np.ndarray, values: list):
+    """Return, element by element, ``values[index]`` of equally shaped values (or tuples)."""
+    first = values[0]
+    if isinstance(first, tuple | list):
+        return type(first)(_pick(index, [v[i] for v in values]) for i in range(len(first)))
+    out = np.asarray(first, dtype=float)
+    for k, value in enumerate(values[1:], start=1):
+        out = np.where(index == k, value, out)
+    return out
 
 
 class Task(abc.ABC):
@@ -93,6 +104,58 @@ class Task(abc.ABC):
 
     def __init__(self, config=None, **overrides):
         self.config = resolve(self.schema, config, **overrides)
+        if "material" in self.config:
+            self.materials, self._material_cdf = materials_of(self.config["material"])
+            # the nominal material: the reference grasp's, the sensor's full scale's
+            self.material = self.materials[0]
+            if len(self.materials) > 1:  # one uniform more per episode draws its material
+                self.random_slots = type(self).random_slots + 1
+
+    # --- materials drawn per episode ------------------------------------------------------------
+    def draw_material(self, params: dict, u) -> None:
+        """Put the episode's material in ``params`` (``material_index``), from the last uniform.
+
+        Nothing for a task of one material (its uniforms, and so its episodes, as before).
+        The index is the first material whose cumulative weight exceeds the uniform.
+        """
+        if len(getattr(self, "materials", ())) <= 1:
+            return
+        last = u[-1]
+        cdf = self._material_cdf
+        if isinstance(last, float):
+            params["material_index"] = float(next(i for i, c in enumerate(cdf) if last < c))
+        else:
+            index = np.searchsorted(np.asarray(cdf), np.asarray(last), side="right")
+            params["material_index"] = np.minimum(index, len(cdf) - 1).astype(float)
+
+    def require_one_material(self, what: str) -> None:
+        """Raise a ValueError naming ``what`` when the episodes draw from a list of materials.
+
+        For the references that marginalize over the hidden material by the task's family
+        around one nominal material (a tactile task's blind optimum and its estimate): with
+        a list their prior would leave the list out, so they refuse it instead.
+        """
+        if len(getattr(self, "materials", ())) > 1:
+            raise ValueError(
+                f"{what} assumes one nominal material; the config's 'material' is a list of "
+                f"{len(self.materials)}: give one material for it"
+            )
+
+    def by_material(self, params: dict, compute):
+        """Return ``compute(material)`` for each episode's material (:meth:`draw_material`).
+
+        One material, or one episode (a scalar index): ``compute`` of that material; parameters
+        without an index (the reference grasp's) take the nominal (first) material. A batch of
+        episodes (an index array) evaluates ``compute`` for every material and picks each
+        episode's, value by value (tuples of arrays alike).
+        """
+        materials = getattr(self, "materials", ())
+        index = params.get("material_index") if len(materials) > 1 else None
+        if index is None:  # one material, or parameters of no episode (the reference grasp)
+            return compute(self.material)
+        if np.ndim(index) == 0:
+            return compute(materials[int(index)])
+        return _pick(np.asarray(index), [compute(m) for m in materials])
 
     # --- episodes -------------------------------------------------------------------------------
     @abc.abstractmethod

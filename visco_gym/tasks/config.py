@@ -12,7 +12,8 @@ Kinds:
   (uniform, or log-uniform when the parameter says ``log=True``); resolved to ``(low, high)``;
 - ``floats``: a fixed-length list of numbers;
 - ``material``: a fingertip material mapping (see :meth:`visco_gym.model.Material.from_dict`)
-  or the path of a YAML file holding one (``visco-gym fit-material`` writes them);
+  or the path of a YAML file holding one (``visco-gym fit-material`` writes them), or a list of
+  them (each optionally ``{material: ..., weight: w}``) drawn per episode;
 - ``mapping``: a free mapping, checked by its user (e.g. keyword arguments of another library);
 - ``ints``: a non-empty list of integers.
 
@@ -121,14 +122,64 @@ def _check_leaf(key: str, value, param: Param):
             _check_number(key, v, param)
         return [int(v) for v in value]
     if kind == "material":
-        if isinstance(value, str | Path):  # a material YAML file (visco-gym fit-material's)
-            value = load_material_file(key, value)
-        try:
-            Material.from_dict(value)
-        except ValueError as exc:
-            raise ValueError(f"config key {key!r}: {exc}") from None
-        return dict(value)
+        if isinstance(value, list | tuple):  # materials drawn per episode, with weights
+            return _material_list(key, value)
+        return _one_material(key, value)
     raise AssertionError(f"unknown parameter kind {kind!r}")  # a schema bug, not user input
+
+
+def _one_material(key: str, value) -> dict:
+    """Return a material mapping (loaded from its file if ``value`` is a path), checked."""
+    if isinstance(value, str | Path):  # a material YAML file (visco-gym fit-material's)
+        value = load_material_file(key, value)
+    try:
+        Material.from_dict(value)
+    except ValueError as exc:
+        raise ValueError(f"config key {key!r}: {exc}") from None
+    return dict(value)
+
+
+def _material_list(key: str, entries) -> list[dict]:
+    """Return ``[{"material": mapping, "weight": w}, ...]`` of a list of materials.
+
+    Each entry is a material (a mapping or a file's path), or ``{material: ..., weight: w}``
+    with ``w > 0`` (1 by default): the episode's material is drawn with probability
+    proportional to its weight.
+    """
+    if not entries:
+        raise ValueError(f"config key {key!r}: a list of materials must not be empty")
+    out = []
+    for i, entry in enumerate(entries):
+        where = f"{key}[{i}]"
+        weight = 1.0
+        if isinstance(entry, Mapping) and "material" in entry:
+            unknown = set(entry) - {"material", "weight"}
+            if unknown:
+                raise ValueError(f"config key {where!r}: unknown key(s) {sorted(unknown)}")
+            weight = entry.get("weight", 1.0)
+            if not (_is_number(weight) and math.isfinite(weight) and weight > 0):
+                raise ValueError(
+                    f"config key {where + '.weight'!r}: expected a number > 0, got {weight!r}"
+                )
+            entry = entry["material"]
+        out.append({"material": _one_material(where, entry), "weight": float(weight)})
+    return out
+
+
+def materials_of(value) -> tuple[tuple, tuple]:
+    """Return ``(materials, cumulative probabilities)`` of a resolved ``material`` value.
+
+    One material: ``((material,), (1.0,))``; a list: its materials and the running sums of
+    their normalized weights (the last exactly 1).
+    """
+    if isinstance(value, Mapping):
+        return (Material.from_dict(value),), (1.0,)
+    materials = tuple(Material.from_dict(entry["material"]) for entry in value)
+    weights = [entry["weight"] for entry in value]
+    total = math.fsum(weights)
+    cumulative = [math.fsum(weights[: i + 1]) / total for i in range(len(weights))]
+    cumulative[-1] = 1.0
+    return materials, tuple(cumulative)
 
 
 def load_material_file(key: str, path) -> dict:

@@ -26,7 +26,6 @@ from typing import TypedDict
 import numpy as np
 from gymnasium import spaces
 
-from ..model import Material
 from ..model.backend import NUMPY, SCALAR
 from ..model.cases import two_finger
 from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
@@ -36,7 +35,9 @@ from .base import StepResult, Task, TaskSpec
 from .config import Param
 
 SCHEMA = {
-    "material": common.material_param("fingertip material (preset or moduli)"),
+    "material": common.material_param(
+        "fingertip material (preset, moduli or YAML file; a list: drawn per episode)"
+    ),
     "creep": common.CREEP,
     "fingertip_radius": common.FINGERTIP_RADIUS,
     "gamma": common.gamma_param("viscosity coefficient of the pads per episode (Eq. 11)"),
@@ -119,7 +120,6 @@ class PreloadTask(Task):
     def __init__(self, config=None, **overrides):
         super().__init__(config, **overrides)
         cfg = self.config
-        self.material = Material.from_dict(cfg["material"])
         self.creep = cfg["creep"]
         self.observed = common.resolve_observed(cfg, OBSERVED)
         self.action_bounds = [cfg["action"][name] for name in ACTIONS]
@@ -149,6 +149,7 @@ class PreloadTask(Task):
         params["direction"], params["magnitude"] = common.draw_perturbation(
             u[n], u[n + 1], params["max_force"], self.config["perturbation"]
         )
+        self.draw_material(params, u)
         return params
 
     def initial_state(self, params: dict, xp=NUMPY) -> dict:
@@ -219,13 +220,16 @@ class PreloadTask(Task):
         The task's one contact law, used by the analytic twin and by the simulated pads alike
         (:meth:`contact_law`).
         """
-        m, creep = self.material, self.creep
-        gamma = params["gamma"]
+        creep, gamma = self.creep, params["gamma"]
         radius = 1.0 / (1.0 / self.config["fingertip_radius"] + params["curvature"])
-        g_n = m.g_kernel(t_n / gamma, creep, xp)
-        g_t = m.g_kernel(t_t / gamma, creep, xp)
-        a = contact_radius_from_g(m, creep, force, radius, g_n, xp)
-        return (*stiffness_from_contact_radius(m, creep, a, g_n, g_t, 1.0), a)
+
+        def law(m):  # the episode's material (one of a list, drawn per episode)
+            g_n = m.g_kernel(t_n / gamma, creep, xp)
+            g_t = m.g_kernel(t_t / gamma, creep, xp)
+            a = contact_radius_from_g(m, creep, force, radius, g_n, xp)
+            return (*stiffness_from_contact_radius(m, creep, a, g_n, g_t, 1.0), a)
+
+        return self.by_material(params, law)
 
     def evaluate(
         self, params: dict, preload, offset, force, xp=NUMPY, direction=None, score_dropped=False

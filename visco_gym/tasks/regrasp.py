@@ -48,7 +48,9 @@ from .config import Param
 KEEP, REGRASP, LIFT = 0, 1, 2
 
 SCHEMA = {
-    "material": common.material_param("fingertip 1 material (preset or moduli)"),
+    "material": common.material_param(
+        "fingertip 1 material (preset, moduli or YAML file; a list: drawn per episode)"
+    ),
     "others_modulus": Param(
         "float",
         359344.0,
@@ -200,7 +202,6 @@ class RegraspTask(Task):
     def __init__(self, config=None, **overrides):
         super().__init__(config, **overrides)
         cfg = self.config
-        self.material = Material.from_dict(cfg["material"])
         self.others = Material.elastic(cfg["others_modulus"], self.material.nu, "fingertips 2-3")
         self.creep = cfg["creep"]
         self.dt = cfg["timing"]["decision_interval"]
@@ -260,6 +261,7 @@ class RegraspTask(Task):
         )
         xp = SCALAR if isinstance(u[0], float) else NUMPY
         radius, a_2, (k_n, k_t, k_m) = self.elastic_contacts(params, xp)
+        self.draw_material(params, u)
         params.update(
             {
                 "effective_radius": radius,
@@ -341,7 +343,7 @@ class RegraspTask(Task):
         ``cos_sin`` may pass ``(cos theta, sin theta)`` already known (a grid lookup).
         """
         r, gamma, mu = params["radius"], params["gamma"], params["friction"]
-        m, creep = self.material, self.creep
+        creep = self.creep
         cos, sin = (xp.cos(theta), xp.sin(theta)) if cos_sin is None else cos_sin
         radius, a_2, k2 = self.elastic_contacts(params, xp)
         if not _is_one(force_fraction):  # a ~ F^(1/3): K_n, K_t ~ a, K_m ~ a^3
@@ -349,12 +351,18 @@ class RegraspTask(Task):
             a_2, k2 = a_2 * scale, (k2[0] * scale, k2[1] * scale, k2[2] * scale**3)
         force = params["force"] * force_fraction
         force_1 = 2.0 * force * cos
-        if xp is SCALAR:
-            g_n, g_t = m.g_kernel(t / gamma, creep, xp), m.g_kernel(t_lifted / gamma, creep, xp)
-        else:  # both ages in one pass
-            g_n, g_t = m.g_kernel(np.stack(np.broadcast_arrays(t, t_lifted)) / gamma, creep, xp)
-        a_1 = contact_radius_from_g(m, creep, force_1, radius, g_n, xp)
-        k1 = stiffness_from_contact_radius(m, creep, a_1, g_n, g_t, g_t)
+
+        def fingertip_1(m):  # the episode's material (one of a list, drawn per episode)
+            if xp is SCALAR:
+                g_n = m.g_kernel(t / gamma, creep, xp)
+                g_t = m.g_kernel(t_lifted / gamma, creep, xp)
+            else:  # both ages in one pass
+                ages = np.stack(np.broadcast_arrays(t, t_lifted))
+                g_n, g_t = m.g_kernel(ages / gamma, creep, xp)
+            a = contact_radius_from_g(m, creep, force_1, radius, g_n, xp)
+            return a, stiffness_from_contact_radius(m, creep, a, g_n, g_t, g_t)
+
+        a_1, k1 = self.by_material(params, fingertip_1)
         contacts = (
             (r, 0.0, -1.0, 0.0, *k1, force_1, mu, a_1),
             (-r * cos, -r * sin, cos, sin, *k2, force, mu, a_2),
@@ -389,12 +397,16 @@ class RegraspTask(Task):
         measured (in the analytic grasp they follow from theta). Each result has the shape of
         ``forces``, last axis the fingertip.
         """
-        m, creep, gamma = self.material, self.creep, params["gamma"]
+        creep, gamma = self.creep, params["gamma"]
         radius = self.elastic_contacts(params, xp)[0]
         forces = np.asarray(forces, dtype=float)
-        g_n, g_t = m.g_kernel(t_n / gamma, creep, xp), m.g_kernel(t_t / gamma, creep, xp)
-        a_1 = contact_radius_from_g(m, creep, forces[..., :1], radius, g_n, xp)
-        k_1 = stiffness_from_contact_radius(m, creep, a_1, g_n, g_t, g_t)
+
+        def fingertip_1(m):  # the episode's material
+            g_n, g_t = m.g_kernel(t_n / gamma, creep, xp), m.g_kernel(t_t / gamma, creep, xp)
+            a_1 = contact_radius_from_g(m, creep, forces[..., :1], radius, g_n, xp)
+            return stiffness_from_contact_radius(m, creep, a_1, g_n, g_t, g_t)
+
+        k_1 = self.by_material(params, fingertip_1)
         a_2 = contact_radius_from_g(self.others, creep, forces[..., 1:], radius, 1.0, xp)
         k_2 = stiffness_from_contact_radius(self.others, creep, a_2, 1.0, 1.0, 1.0)
         return common.fingertip_columns(k_1, k_2, forces)

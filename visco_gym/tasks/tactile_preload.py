@@ -49,7 +49,6 @@ import numpy as np
 from gymnasium import spaces
 
 from ..constants import GRAVITY
-from ..model import Material
 from ..model.backend import NUMPY, SCALAR
 from ..model.grasp import planar_entries, planar_metrics
 from . import common, tactile
@@ -60,7 +59,9 @@ from .rng import stream_key
 MINIMUM_JERK_PEAK = 10.0 / math.sqrt(3.0)  # peak acceleration of a rest-to-rest move, x D / T^2
 
 SCHEMA = {
-    "material": common.material_param("nominal pad material (preset or moduli)"),
+    "material": common.material_param(
+        "nominal pad material (preset, moduli or YAML file; a list: drawn per episode)"
+    ),
     "creep": common.CREEP,
     "fingertip_radius": common.FINGERTIP_RADIUS,
     "hidden": tactile.hidden_material_schema(),
@@ -207,7 +208,6 @@ class TactilePreloadTask(Task):
     def __init__(self, config=None, **overrides):
         super().__init__(config, **overrides)
         cfg = self.config
-        self.material = Material.from_dict(cfg["material"])
         self.creep = cfg["creep"]
         self.dt = cfg["timing"]["control_interval"]
         self.max_preload_steps = math.floor(cfg["timing"]["max_preload"] / self.dt + 1e-9)
@@ -231,8 +231,16 @@ class TactilePreloadTask(Task):
         self.reference = (1.0, 1.0, 1.0)  # no metric term: the metrics are reported, not scored
 
     def _largest_readings(self) -> dict:
-        """Largest noiseless readings the config admits (the sensor's full scale)."""
-        cfg, m = self.config, self.material
+        """Largest noiseless readings the config admits (the sensor's full scale).
+
+        Over every material the episodes draw from (a list's), so the scale is the config's.
+        """
+        each = [self._largest_readings_of(m) for m in self.materials]
+        return {key: max(r[key] for r in each) for key in each[0]}
+
+    def _largest_readings_of(self, m) -> dict:
+        """Largest noiseless readings of one material ``m``."""
+        cfg = self.config
         s_low = cfg["hidden"]["stiffness_scale"][0]
         c_low, c_high = cfg["object"]["curvature"]
         f_low, f_high = cfg["action"]["force"]
@@ -261,6 +269,7 @@ class TactilePreloadTask(Task):
         spread = self.config["transport"]["spread"]
         params["load_fraction"] = 1.0 - spread * u[n_obs + n_hid]
         params["noise_key"] = 1.0 * stream_key(u[n_obs + n_hid + 1])
+        self.draw_material(params, u)
         return params
 
     def initial_state(self, params: dict, xp=NUMPY) -> dict:
@@ -367,16 +376,22 @@ class TactilePreloadTask(Task):
 
     def pad(self, params: dict, force, t_n, t_t, xp=NUMPY):
         """Return ``(a, K_n, K_t, K_m)`` of a pad at ages ``t_n``, ``t_t`` (s) of the episode."""
-        m, creep, gamma = self.material, self.creep, params["time_scale"]
-        if xp is SCALAR:
-            g_n = m.g_kernel(t_n / gamma, creep, xp)
-            g_t = 1.0 if t_t == 0 else m.g_kernel(t_t / gamma, creep, xp)
-        else:  # both ages in one pass
+        creep, gamma = self.creep, params["time_scale"]
+        if xp is not SCALAR:
             t_n, t_t, gamma = np.broadcast_arrays(t_n, t_t, gamma)  # a grid over materials
-            g_n, g_t = m.g_kernel(np.stack((t_n, t_t)) / gamma, creep, xp)
-        return tactile.pad_contact(
-            m, creep, force, self.effective_radius(params), g_n, g_t, params["stiffness_scale"], xp
-        )
+
+        def law(m):  # the episode's material (one of a list, drawn per episode)
+            if xp is SCALAR:
+                g_n = m.g_kernel(t_n / gamma, creep, xp)
+                g_t = 1.0 if t_t == 0 else m.g_kernel(t_t / gamma, creep, xp)
+            else:  # both ages in one pass
+                g_n, g_t = m.g_kernel(np.stack((t_n, t_t)) / gamma, creep, xp)
+            radius = self.effective_radius(params)
+            return tactile.pad_contact(
+                m, creep, force, radius, g_n, g_t, params["stiffness_scale"], xp
+            )
+
+        return self.by_material(params, law)
 
     def grasp(self, params: dict, offset, force, t_n, t_t, xp=NUMPY):
         """Return the planar entries and contacts of the two-finger grasp at the ages."""

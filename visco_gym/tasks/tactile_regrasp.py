@@ -65,7 +65,10 @@ from .regrasp import KEEP, LIFT, REGRASP
 from .rng import stream_key
 
 SCHEMA = {
-    "material": common.material_param("nominal material of fingertip 1's pad (preset or moduli)"),
+    "material": common.material_param(
+        "nominal material of fingertip 1's pad (preset, moduli or YAML file; a list: drawn "
+        "per episode)"
+    ),
     "others_modulus": regrasp.SCHEMA["others_modulus"],
     "creep": common.CREEP,
     "fingertip_radius": common.FINGERTIP_RADIUS,
@@ -230,7 +233,6 @@ class TactileRegraspTask(Task):
     def __init__(self, config=None, **overrides):
         super().__init__(config, **overrides)
         cfg = self.config
-        self.material = Material.from_dict(cfg["material"])
         self.others = Material.elastic(cfg["others_modulus"], self.material.nu, "fingertips 2-3")
         self.creep = cfg["creep"]
         self.dt = cfg["timing"]["control_interval"]
@@ -282,8 +284,16 @@ class TactileRegraspTask(Task):
         self.reference = (1.0, 1.0, 1.0)  # no metric term: the metrics are reported, not scored
 
     def _largest_readings(self) -> dict:
-        """Largest noiseless readings the config admits (the sensor's full scale)."""
-        cfg, m, creep = self.config, self.material, self.creep
+        """Largest noiseless readings the config admits (the sensor's full scale).
+
+        Over every material the episodes draw from (a list's), so the scale is the config's.
+        """
+        each = [self._largest_readings_of(m) for m in self.materials]
+        return {key: max(r[key] for r in each) for key in each[0]}
+
+    def _largest_readings_of(self, m) -> dict:
+        """Largest noiseless readings of one material ``m``."""
+        cfg, creep = self.config, self.creep
         s_low = cfg["hidden"]["stiffness_scale"][0]
         g_min = m.equilibrium_ratio(creep)
         r_f = cfg["fingertip_radius"]
@@ -313,6 +323,7 @@ class TactileRegraspTask(Task):
         params["initial_index"] = 1.0 * (math.floor(k) if isinstance(k, float) else np.floor(k))
         params["press_fraction"] = 1.0 - self.config["insertion"]["spread"] * u[n_obs + n_hid + 1]
         params["noise_key"] = 1.0 * stream_key(u[n_obs + n_hid + 2])
+        self.draw_material(params, u)
         xp = SCALAR if isinstance(u[0], float) else NUMPY
         return self.derive(params, xp)
 
@@ -337,15 +348,18 @@ class TactileRegraspTask(Task):
         )
         cos, _ = self._trig(params["initial_index"], xp)
         force_0 = 2.0 * params["force"] * cos
-        a_0, k_n0, _, _ = tactile.pad_contact(  # at the close: no creep yet, g = 1
-            self.material,
-            self.creep,
-            force_0,
-            params["effective_radius"],
-            1.0,
-            1.0,
-            params["stiffness_scale"],
-            xp,
+        a_0, k_n0, _, _ = self.by_material(  # at the close: no creep yet, g = 1
+            params,
+            lambda m: tactile.pad_contact(
+                m,
+                self.creep,
+                force_0,
+                params["effective_radius"],
+                1.0,
+                1.0,
+                params["stiffness_scale"],
+                xp,
+            ),
         )
         params["initial_indentation"] = force_0 / k_n0
         params["initial_radius"] = a_0
@@ -452,16 +466,28 @@ class TactileRegraspTask(Task):
 
     def pad(self, params: dict, force, t_n, t_t, xp=NUMPY):
         """Return ``(a, K_n, K_t, K_m)`` of fingertip 1's pad at ages ``t_n``, ``t_t`` (s)."""
-        m, creep, gamma = self.material, self.creep, params["time_scale"]
-        if xp is SCALAR:
-            g_n = 1.0 if t_n == 0 else m.g_kernel(t_n / gamma, creep, xp)
-            g_t = 1.0 if t_t == 0 else m.g_kernel(t_t / gamma, creep, xp)
-        else:  # both ages in one pass
+        creep, gamma = self.creep, params["time_scale"]
+        if xp is not SCALAR:
             t_n, t_t, gamma = np.broadcast_arrays(t_n, t_t, gamma)
-            g_n, g_t = m.g_kernel(np.stack((t_n, t_t)) / gamma, creep, xp)
-        return tactile.pad_contact(
-            m, creep, force, params["effective_radius"], g_n, g_t, params["stiffness_scale"], xp
-        )
+
+        def law(m):  # the episode's material (one of a list, drawn per episode)
+            if xp is SCALAR:
+                g_n = 1.0 if t_n == 0 else m.g_kernel(t_n / gamma, creep, xp)
+                g_t = 1.0 if t_t == 0 else m.g_kernel(t_t / gamma, creep, xp)
+            else:  # both ages in one pass
+                g_n, g_t = m.g_kernel(np.stack((t_n, t_t)) / gamma, creep, xp)
+            return tactile.pad_contact(
+                m,
+                creep,
+                force,
+                params["effective_radius"],
+                g_n,
+                g_t,
+                params["stiffness_scale"],
+                xp,
+            )
+
+        return self.by_material(params, law)
 
     def elastic_pad(self, params: dict, force, xp=NUMPY):
         """Return ``(a, K_n, K_t, K_m)`` of an elastic fingertip 2-3 at normal force ``force``."""

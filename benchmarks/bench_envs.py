@@ -29,6 +29,7 @@ import time  # noqa: E402
 
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
+from timing import median_time  # noqa: E402  (benchmarks/timing.py, beside this script)
 
 import visco_gym  # noqa: E402
 import visco_gym.sim.pybullet  # noqa: E402  (imports PyBullet, quietly)
@@ -41,16 +42,6 @@ GOALS = {
     "stepped_over_raw": 1.3,  # fully stepped episode time / its raw stepSimulation time
     "preload_fast_episodes_per_s": 10,
 }
-
-
-def _median(fn, repeats: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
 
 
 def bench_single(env_id: str, steps: int, repeats: int) -> float:
@@ -66,7 +57,7 @@ def bench_single(env_id: str, steps: int, repeats: int) -> float:
             if terminated or truncated:
                 env.reset()
 
-    return steps / _median(run, repeats)
+    return steps / median_time(run, repeats)
 
 
 def bench_vector(env_id: str, num_envs: int, steps: int, repeats: int, mode: str) -> float:
@@ -81,7 +72,7 @@ def bench_vector(env_id: str, num_envs: int, steps: int, repeats: int, mode: str
         for a in actions:
             env.step(a)
 
-    return steps * num_envs / _median(run, repeats)
+    return steps * num_envs / median_time(run, repeats)
 
 
 def _episodes(env, seeds) -> tuple[int, int]:

@@ -23,26 +23,15 @@ import argparse  # noqa: E402
 import json  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
-import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-import numpy as np  # noqa: E402
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests.materials, from a clone
+from timing import median_time  # noqa: E402  (benchmarks/timing.py, beside this script)
+
 from tests.materials.test_command import A0, L0, machine_file  # noqa: E402
 from visco_gym.materials.command import fit_file  # noqa: E402
 
 GOAL_S = 2.0
-
-
-def _median(fn, repeats: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
 
 
 def main(argv=None) -> dict:
@@ -73,8 +62,8 @@ def main(argv=None) -> dict:
             )
 
         summary = fit(0)[2]
-        plain = _median(lambda: fit(0), args.repeats)
-        with_bootstrap = _median(lambda: fit(20), max(args.repeats // 2, 1))
+        plain = median_time(lambda: fit(0), args.repeats)
+        with_bootstrap = median_time(lambda: fit(20), max(args.repeats // 2, 1))
     result = {
         "rows": lines,
         "fit_s": plain,

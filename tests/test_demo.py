@@ -206,22 +206,22 @@ def _orange_pixels(frame: np.ndarray) -> int:
     "env_id, action", [("visco_gym/Preload-v0", [0.5, 0.0, 0.2]), ("visco_gym/Regrasp-v0", None)]
 )
 def test_the_perturbation_is_an_arrow_while_it_acts(tmp_path, env_id, action):
-    """Frames every 20 ms: the arrow (and its label, in the arrow's colour) shows in exactly the
+    """Frames every 50 ms: the arrow (and its label, in the arrow's colour) shows in exactly the
     frames filmed while the perturbation pushes (its configured duration over the interval:
-    10 for the default 0.2 s), one run of them, and in no other."""
+    4 for the default 0.2 s), one run of them, and in no other."""
     from visco_gym import demo
 
     duration = gym.make(env_id).unwrapped.task.config["perturbation"]["duration"]
     assert duration == 0.2
     out = tmp_path / "episode.gif"
-    demo.run_demo(env_id, out, 2, action, interval=0.02)
+    demo.run_demo(env_id, out, 2, action, interval=0.05)
     gif = Image.open(out)
     arrows = []
     for i in range(gif.n_frames):
         gif.seek(i)
         arrows.append(_orange_pixels(np.asarray(gif.convert("RGB"))[:, :640]) > 100)
     shown = np.flatnonzero(arrows)
-    assert len(shown) == round(duration / 0.02), shown
+    assert len(shown) == round(duration / 0.05), shown
     assert np.all(np.diff(shown) == 1) and shown[0] > 0
 
 

@@ -256,16 +256,14 @@ def run_demo(
     known = sorted(visco_gym.env_ids())
     if env_id not in known:
         raise ValueError(f"--env must be one of {', '.join(known)}; got {env_id!r}")
-    simulated = env_id == visco_gym.spec_of(env_id).simulated_id
+    task_spec = visco_gym.spec_of(env_id)
+    simulated = env_id == task_spec.simulated_id
     if full_stepping and not simulated:
         raise ValueError(f"--full-stepping needs a PyBullet id, got {env_id!r}")
+    if not simulated and task_spec.frame is None:
+        raise ValueError(f"--env {env_id!r} draws no frames: its task record has no schematic")
     options = {"timing": {"fast_forward": False}} if full_stepping else {}
-    try:
-        env = gym.make(env_id, render_mode="rgb_array", **options)
-    except ValueError as error:
-        if "render_mode" not in str(error):
-            raise
-        raise ValueError(f"--env {env_id!r} draws no frames ({error})") from None
+    env = gym.make(env_id, render_mode="rgb_array", **options)
     sensor = getattr(env.unwrapped.task, "sensor", None)  # a tactile task's
     readings: list = []  # (time, info) of every reading
     try:

@@ -165,6 +165,6 @@ def test_the_demo_films_its_simulation_and_names_a_twin_without_frames(tmp_path)
 
     with Image.open(tmp_path / "press.gif") as gif:
         assert gif.size == (640 + demo.PANEL_WIDTH, 480) and summary["frames"] >= 2
-    with pytest.raises(ValueError, match="PressAnalytic-v0' draws no frames"):
+    with pytest.raises(ValueError, match="PressAnalytic-v0' draws no frames: its task record"):
         demo.run_demo(ANALYTIC, tmp_path / "twin.gif", seed=1)
     assert not (tmp_path / "twin.gif").exists()

@@ -43,7 +43,14 @@ SCHEMA = {
     "timesteps": Param("int", 200_000, "environment steps to train", "", 1, 1e10),
     "seeds": Param("ints", [0, 1, 2], "training seeds (one run each)", "", 0, 2**31 - 1),
     "n_envs": Param("int", 8, "parallel environments per vector env", "", 1, 1024),
-    "vec_env": Param("str", "dummy", "vector env class", choices=("dummy", "subproc")),
+    "vec_env": Param(
+        "str",
+        "dummy",
+        "vector env class: SB3's DummyVecEnv or SubprocVecEnv of single environments, or "
+        "'native', the task's own numpy-batched vector environment (analytic twins; "
+        "agents/vec_env.py)",
+        choices=("dummy", "subproc", "native"),
+    ),
     "normalize": {
         "observation": Param("bool", False, "VecNormalize the observations"),
         "reward": Param("bool", False, "VecNormalize the rewards"),
@@ -123,6 +130,18 @@ def load(config=None, **overrides) -> dict:
             raise ValueError(
                 "config key 'training_reward': algorithm 'dagger' learns from its teacher's "
                 f"labels, not from a reward; must be 'realized', got {cfg['training_reward']!r}"
+            )
+    if cfg["vec_env"] == "native":
+        if cfg["env"] != spec.analytic_id:
+            raise ValueError(
+                f"config key 'vec_env': 'native' needs an analytic id (a native vector "
+                f"environment), got env {cfg['env']!r}"
+            )
+        if cfg["algorithm"] == "dagger" or cfg["training_reward"] != "realized":
+            raise ValueError(
+                "config key 'vec_env': 'native' trains on the environment's own reward, without "
+                "the per-environment wrappers of a teacher's labels or a training reward; use "
+                "'dummy'"
             )
     reward = cfg["training_reward"]
     if reward != "realized" and (

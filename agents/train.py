@@ -64,11 +64,21 @@ def make_vec_env(cfg: dict, seed: int, n_envs: int | None = None, training: bool
     """Return the config's environment as an SB3 VecEnv (Monitor-wrapped), seeded with ``seed``.
 
     ``training`` applies the config's ``training_reward``; evaluations use the environment's.
+    ``vec_env: native`` steps the task's own vector environment (:mod:`agents.vec_env`, under
+    SB3's ``VecMonitor``), for the evaluations too (one environment: bitwise the single one).
     """
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     n = cfg["n_envs"] if n_envs is None else n_envs
+    if cfg["vec_env"] == "native":  # numpy-batched, evaluations too (as SB3's EvalCallback wants)
+        from stable_baselines3.common.vec_env import VecMonitor
+
+        from .vec_env import NativeVecEnv
+
+        venv = NativeVecEnv(cfg["env"], n, {"render_mode": None, **cfg["env_config"]})
+        venv.seed(seed)
+        return VecMonitor(venv)
     subproc = cfg["vec_env"] == "subproc" and n > 1
     spec = spec_of(cfg["env"])
     # workers import the module that registers the task

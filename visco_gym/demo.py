@@ -289,8 +289,12 @@ def run_demo(
         if sensor is not None:  # a reading the task takes at the start (Tactile Regrasp's)
             opening = env.unwrapped.task.decode_readings(obs)  # from the observation (float32)
             readings += [(float(r["time"]), r) for r in reversed(opening)]
+
         # (time, frame, readings known when it was taken, push arrow); the recorder films t = 0
-        frames = [] if simulated else [(0.0, _enlarged(env.render()), len(readings), None)]
+        def shot():  # a frame of the world now, at the demo's size
+            return env.render() if simulated else _enlarged(env.render())
+
+        frames = [] if simulated else [(0.0, shot(), len(readings), None)]
         total, steps, info = 0.0, 0, {}
         for steps in range(1, max_steps + 1):
             if player is not None:
@@ -308,17 +312,16 @@ def run_demo(
                 frames += [(t, f, known_readings, push) for t, f, push in recorded]
                 if not recorded:  # a fast-forwarded decision: one frame at its end
                     now = env.unwrapped.scene.sim.time
-                    frames.append((now, env.render(), len(readings), None))
+                    frames.append((now, shot(), len(readings), None))
                 recorded.clear()
             else:
                 step_time = float(info.get("time_used", steps))
-                frames.append((step_time, _enlarged(env.render()), len(readings), None))
+                frames.append((step_time, shot(), len(readings), None))
             if progress is not None:
                 progress(steps, len(frames))
             if terminated or truncated:
                 break
-        last = env.render() if simulated else _enlarged(env.render())
-        frames.append((frames[-1][0], last, len(readings), None))
+        frames.append((frames[-1][0], shot(), len(readings), None))
         series = contact_series(env.unwrapped.scene.trajectory()) if contact else []
     finally:
         env.close()

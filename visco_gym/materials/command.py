@@ -17,7 +17,14 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .fit import PronyFit, fit_creep, fit_relaxation, relaxation_modulus, stretch_measure
+from .fit import (
+    PronyFit,
+    fit_creep,
+    fit_relaxation,
+    relative_weight,
+    relaxation_modulus,
+    stretch_measure,
+)
 from .reader import parse_units, read_test
 
 TESTS = ("relaxation", "creep")
@@ -70,10 +77,9 @@ def fit_file(
         seed=seed,
     )
     label = name or f"{Path(path).stem} ({test} fit)"
-    material = fit.material(nu, label)  # raises if the fit is no material
+    # a Material checks every modulus and time finite and > 0: a NaN material is never written
+    fit.material(nu, label)
     g_inf, g, tau = fit.relaxation()
-    if not all(math.isfinite(v) for v in (g_inf, *g, *tau)):  # never a NaN material
-        raise ValueError(f"the fit of {path} is not finite: G_inf {g_inf}, G {g}, tau {tau}")
     held = float(np.median(stretch[data.time >= fit.hold_start]))
     errors = {
         "rms_relative_error": round(fit.rms_relative_error, 6),
@@ -124,16 +130,21 @@ def fit_file(
         "material": mapping,
         "seconds": round(time.perf_counter() - start, 3),
     }
-    del material
     response = stress if test == "relaxation" else stretch_measure(stretch)
     return fit, mapping, summary, (data.time, response)
 
 
-def write_material(mapping: dict, out) -> None:
-    """Write a fitted material mapping as YAML (a header comment says what made it)."""
+def _yaml_path(out) -> Path:
+    """Return ``out`` as a path, or the ValueError of a file that is not YAML."""
     out = Path(out)
     if out.suffix.lower() not in (".yaml", ".yml"):
         raise ValueError(f"--out must name a .yaml file, got {str(out)!r}")
+    return out
+
+
+def write_material(mapping: dict, out) -> None:
+    """Write a fitted material mapping as YAML (a header comment says what made it)."""
+    out = _yaml_path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     source = mapping["provenance"]["source"]
     header = (
@@ -167,9 +178,7 @@ def plot_fit(fit: PronyFit, t, response, out, title: str = "", reference=None) -
     top.set_ylabel(f"{label} ({unit})" if unit else label)
     top.set_title(title or f"{fit.kind} test: {fit.branches} branches ({fit.chosen})")
     top.legend()
-    relative = (fit.predicted - response) / np.maximum(
-        np.abs(response), 0.01 * np.abs(response).max()
-    )
+    relative = (fit.predicted - response) * relative_weight(response)
     middle.semilogx(t[shown], 100 * relative[shown], ",", color="C0")
     middle.axhline(0, color="0.5", lw=0.8)
     middle.set_ylim(-5, 5)
@@ -200,8 +209,7 @@ def run(args) -> dict:
     """Run the command from parsed arguments; return the summary (the CLI prints it)."""
     units = parse_units(args.units)
     columns = [c.strip() for c in args.columns.split(",")]
-    if not str(args.out).lower().endswith((".yaml", ".yml")):
-        raise ValueError(f"--out must name a .yaml file, got {str(args.out)!r}")
+    _yaml_path(args.out)  # a bad --out stops here, before the fit
     fit, mapping, summary, (t, response) = fit_file(
         args.file,
         args.test,

@@ -290,11 +290,11 @@ def _fewer(times: list[float], count: int) -> list[float]:
     return times
 
 
-def _relative_weight(y: np.ndarray, floor: float = 0.01) -> np.ndarray:
+def relative_weight(y: np.ndarray, floor: float = 0.01) -> np.ndarray:
     """Return ``1 / |y|`` (relative errors), floored at ``floor`` times the largest ``|y|``.
 
-    The reported errors use 1 % (the ramp's first samples, near zero, would weigh without
-    bound); the fits ``FIT_FLOOR``.
+    The reported errors (and the plot's residuals) use 1 % (the ramp's first samples, near
+    zero, would weigh without bound); the fits ``FIT_FLOOR``.
     """
     return 1.0 / np.maximum(np.abs(y), floor * float(np.max(np.abs(y))))
 
@@ -305,8 +305,8 @@ class _Problem:
     def __init__(self, t, x, y, tau_bounds, columns):
         self.t, self.x, self.y = t, x, y
         self._columns = columns
-        self.weight = _relative_weight(y, FIT_FLOOR)
-        self.relative = _relative_weight(y)
+        self.weight = relative_weight(y, FIT_FLOOR)
+        self.relative = relative_weight(y)
         self.log_bounds = np.log(tau_bounds)
 
     def columns(self, tau, rows=None):
@@ -429,7 +429,7 @@ def _fit(kind, t, x, y, columns, *, fit_until, max_branches, bootstrap, seed, ho
     keep = np.concatenate([[True], coefficients[1:] > 0])  # a branch the data set to zero
     tau, coefficients = tau[keep[1:]], coefficients[keep]
     predicted = columns(t, x, tau) @ coefficients  # every sample, the input as measured
-    relative = (predicted - y) * _relative_weight(y)
+    relative = (predicted - y) * relative_weight(y)
     hold, window = t >= hold_start, t <= end
     after = None
     if fit_until is not None:

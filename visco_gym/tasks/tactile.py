@@ -308,6 +308,16 @@ def pad_contact(material, creep, force, radius, g_n, g_t, scale, xp=NUMPY):
     return a, k_n * scale, k_t * scale, k_m * scale
 
 
+def full_scale(materials, largest_of) -> dict:
+    """Return the largest noiseless readings over every material an episode may draw.
+
+    ``largest_of(material)`` gives one material's largest readings the config admits; the
+    sensor's full scale takes each quantity's largest over them (a list's materials alike).
+    """
+    each = [largest_of(m) for m in materials]
+    return {key: max(r[key] for r in each) for key in each[0]}
+
+
 def reading_scales(task_bounds: dict) -> dict:
     """Full-scale values of the sensor (its range): a reading maps ``[0, full] -> [-1, 1]``.
 

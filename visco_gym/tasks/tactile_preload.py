@@ -222,7 +222,10 @@ class TactilePreloadTask(Task):
         t_high = cfg["action"]["transport_time"][1]
         self.time_span = (self.max_preload_steps + self.max_hold_steps) * self.dt + t_high
         self.sensor = tactile.Sensor(
-            cfg["sensor"], self._largest_readings(), self.time_span, self.dt
+            cfg["sensor"],
+            tactile.full_scale(self.materials, self._largest_readings_of),
+            self.time_span,
+            self.dt,
         )
         self.scales = self.sensor.scales
         n_obs = 2 + len(tactile.READING_FIELDS) * self.history + len(OBSERVED)
@@ -230,16 +233,8 @@ class TactilePreloadTask(Task):
         self.action_space = spaces.Box(-1.0, 1.0, (len(ACTIONS),), np.float32)
         self.reference = (1.0, 1.0, 1.0)  # no metric term: the metrics are reported, not scored
 
-    def _largest_readings(self) -> dict:
-        """Largest noiseless readings the config admits (the sensor's full scale).
-
-        Over every material the episodes draw from (a list's), so the scale is the config's.
-        """
-        each = [self._largest_readings_of(m) for m in self.materials]
-        return {key: max(r[key] for r in each) for key in each[0]}
-
     def _largest_readings_of(self, m) -> dict:
-        """Largest noiseless readings of one material ``m``."""
+        """Largest noiseless readings of material ``m`` the config admits (see full_scale)."""
         cfg = self.config
         s_low = cfg["hidden"]["stiffness_scale"][0]
         c_low, c_high = cfg["object"]["curvature"]

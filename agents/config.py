@@ -10,6 +10,7 @@ SB3 model with its ``hyperparameters``, so a bad config stops before the first s
 from __future__ import annotations
 
 import inspect
+import math
 from pathlib import Path
 
 import visco_gym
@@ -68,7 +69,12 @@ SCHEMA = {
         "(Regrasp and the tactile tasks: 'expected', the outcome's draw replaced by its "
         "expectation; Tactile Regrasp also 'shaped', that less 1 per mm of correction error)",
     ),
-    "hyperparameters": Param("mapping", {}, "keyword arguments of the SB3 algorithm"),
+    "hyperparameters": Param(
+        "mapping",
+        {},
+        "keyword arguments of the SB3 algorithm (learning_rate, clip_range, clip_range_vf: a "
+        "number or lin_<start>, linear from start to 0 over the training)",
+    ),
     "evaluation": {
         "every": Param("int", 20_000, "environment steps between evaluations", "", 1, 1e10),
         "episodes": Param("int", 50, "episodes per evaluation", "", 1, 1e6),
@@ -160,6 +166,27 @@ def load(config=None, **overrides) -> dict:
     return cfg
 
 
+# Hyperparameters SB3 also takes as a schedule over the training's progress: written
+# ``lin_<start>`` (rl-baselines3-zoo's convention), linear from ``start`` to 0 at the end.
+SCHEDULED = ("learning_rate", "clip_range", "clip_range_vf")
+
+
+def linear_start(key: str, value) -> float | None:
+    """Return the start of a ``lin_<start>`` schedule (None for a plain value), else an error."""
+    if not isinstance(value, str):
+        return None
+    try:
+        start = float(value[4:]) if value.startswith("lin_") else math.nan
+    except ValueError:
+        start = math.nan
+    if not (math.isfinite(start) and start > 0):
+        raise ValueError(
+            f"config key 'hyperparameters.{key}': expected a number or lin_<start> (a linear "
+            f"schedule from start > 0 to 0), got {value!r}"
+        )
+    return start
+
+
 def _check_hyperparameters(algorithm: str, hyperparameters: dict) -> None:
     cls = algorithm_class(algorithm)
     signature = inspect.signature(cls.__init__)
@@ -170,6 +197,8 @@ def _check_hyperparameters(algorithm: str, hyperparameters: dict) -> None:
                 f"config key 'hyperparameters.{key}': not an argument of {cls.__name__}; "
                 f"known: {sorted(known)}"
             )
+        if key in SCHEDULED and linear_start(key, value) is not None:
+            continue
         default = signature.parameters[key].default
         numeric = isinstance(default, int | float) and not isinstance(default, bool)
         if numeric and (isinstance(value, bool) or not isinstance(value, int | float)):

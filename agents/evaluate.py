@@ -21,7 +21,8 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from visco_gym.evaluation import mean_ci, paired_margin, play, play_in_chunks
+from visco_gym.evaluation import mean_ci, paired_margin, play
+from visco_gym.parallel import check_workers, map_jobs
 from visco_gym.policies import baselines
 
 from .policies import LearnedPolicy
@@ -95,11 +96,53 @@ def baseline_policies(env, seed: int = 0) -> list:
     return policies
 
 
+def learned_blob(run: str | Path) -> dict:
+    """Return a run's trained policy as bytes (config, model, normalization) for a worker.
+
+    A worker on another machine of a cluster may not see the run folder: it gets the files.
+    """
+    from .train import CONFIG, MODEL, NORMALIZATION
+
+    run = Path(run)
+    if not (run / MODEL).is_file():
+        raise ValueError(f"--run: no trained model in {str(run)!r} (expected {MODEL})")
+    return {
+        name: (run / name).read_bytes()
+        for name in (CONFIG, MODEL, NORMALIZATION)
+        if (run / name).is_file()
+    }
+
+
+def _learned_policy(blob: dict) -> LearnedPolicy:
+    """Return the policy of a :func:`learned_blob`, loaded as from its run folder."""
+    import tempfile
+
+    import torch
+
+    from .train import load_run
+
+    with tempfile.TemporaryDirectory() as folder:
+        for name, data in blob.items():
+            (Path(folder) / name).write_bytes(data)
+        model, cfg, normalization = load_run(folder)
+    torch.set_num_threads(cfg["torch_threads"])
+    return LearnedPolicy(model, normalization)
+
+
 def _play_chunk(job) -> dict:
-    """Play the named baselines of a task on a chunk of seeds (one worker's share)."""
-    env_id, config, seeds, seed, names = job
+    """Play the named policies of a task on a chunk of seeds (one worker's share).
+
+    ``job``: ``(env id, config, seeds, seed of the random policy, names, learned blob or
+    None)``; the learned policy plays first, as ``"learned"``.
+    """
+    env_id, config, seeds, seed, names, blob = job
     env = gym.make(env_id, **config)
-    out = {p.name: play(env, p, seeds) for p in baseline_policies(env, seed) if p.name in names}
+    out = {}
+    if blob is not None:
+        out["learned"] = play(env, _learned_policy(blob), seeds)
+    for p in baseline_policies(env, seed):
+        if p.name in names:
+            out[p.name] = play(env, p, seeds)
     env.close()
     return out
 
@@ -113,17 +156,20 @@ def play_baselines(
     progress=None,
     names=None,
     sequential: bool = False,
+    address: str | None = None,
+    learned: dict | None = None,
 ) -> dict:
     """Play every baseline of :func:`baseline_policies` on the seeded tasks.
 
-    ``workers`` processes share the tasks of all but the random policy, whose one stream of
-    actions runs through the tasks in order: the results do not depend on ``workers``.
-    ``sequential``: the tasks of one environment seeded once with ``seeds[0]`` (``play``),
-    played by one process. Returns ``{name: episodes}`` in :func:`baseline_policies`' order
-    (only ``names``, if given).
+    ``workers`` workers (:func:`visco_gym.parallel.map_jobs`: Ray's, on the cluster at
+    ``address`` if given, else local processes) share the tasks in chunks; the random policy,
+    whose one stream of actions runs through the tasks in order, plays them all in one job.
+    The results do not depend on ``workers`` or ``address``. ``sequential``: the tasks of one
+    environment seeded once with ``seeds[0]`` (``play``), played by this process. ``learned``:
+    a :func:`learned_blob` that plays the tasks too, as ``"learned"``, first. Returns
+    ``{name: episodes}`` in :func:`baseline_policies`' order (only ``names``, if given).
     """
-    if not (isinstance(workers, int) and workers >= 1):
-        raise ValueError(f"--workers must be a positive integer, got {workers!r}")
+    check_workers(workers)
     env = gym.make(env_id, **config)
     policies = baseline_policies(env, seed)
     if names is not None:
@@ -134,24 +180,40 @@ def play_baselines(
                 f"unknown baselines {unknown}; {env_id} has {[p.name for p in policies]}"
             )
         policies = [p for p in policies if p.name in names]
+    order = [p.name for p in policies]
     seeds = [int(s) for s in seeds]
-    results = {}
-    for policy in policies:
-        if workers == 1 or sequential or policy.name == "random":
+    if sequential or (workers == 1 and address is None):
+        results = {}
+        if learned is not None:
+            if progress is not None:
+                progress("learned")
+            results["learned"] = play(env, _learned_policy(learned), seeds, sequential)
+        for policy in policies:
             if progress is not None:
                 progress(policy.name)
             results[policy.name] = play(env, policy, seeds, sequential)
+        env.close()
+        return results
     env.close()
-    names = [p.name for p in policies if p.name not in results]
-    if names:
-        if progress is not None:
-            progress(f"{', '.join(names)} ({workers} workers)")
-        results.update(
-            play_in_chunks(
-                _play_chunk, lambda chunk: (env_id, config, chunk, seed, names), seeds, workers
-            )
-        )
-    return {p.name: results[p.name] for p in policies}
+    if progress is not None:
+        playing = ["learned"] * (learned is not None) + order
+        progress(f"{', '.join(playing)} ({workers} workers)")
+    # the longest job first: random's one stream through every task, then chunks of the others
+    jobs = [(env_id, config, seeds, seed, ["random"], None)] if "random" in order else []
+    chunked = [name for name in order if name != "random"]
+    size = max(1, min(25, math.ceil(len(seeds) / (4 * workers))))
+    for i in range(0, len(seeds), size):
+        chunk = seeds[i : i + size]
+        if learned is not None:
+            jobs.append((env_id, config, chunk, seed, [], learned))
+        if chunked:
+            jobs.append((env_id, config, chunk, seed, chunked, None))
+    parts = map_jobs(_play_chunk, jobs, workers, address)
+    results = {name: [] for name in ["learned"] * (learned is not None) + order}
+    for part in parts:  # in the jobs' order: each name's chunks in the seeds' order
+        for name, episodes in part.items():
+            results[name] += episodes
+    return results
 
 
 def evaluate(
@@ -163,19 +225,22 @@ def evaluate(
     progress=None,
     workers: int = 1,
     baseline_results: dict | None = None,
+    address: str | None = None,
 ) -> dict:
     """Evaluate the run's policy, every baseline and the optimum on the same seeded tasks.
 
-    ``workers``: processes sharing the baselines' tasks (the report does not depend on it).
-    ``baseline_results``: the baselines' episodes on these tasks, if already played
-    (:func:`play_baselines`; several runs of one task share them).
+    ``workers``: workers sharing every policy's tasks, the learned one's too (Ray's if
+    installed, on the cluster at ``address`` if given; else local processes): the report does
+    not depend on them. ``baseline_results``: the baselines' episodes on these tasks, if
+    already played (:func:`play_baselines`; several runs of one task share them).
     """
     from .train import load_run
 
     if not (isinstance(episodes, int) and episodes >= 2):
         raise ValueError(f"--episodes must be an integer >= 2, got {episodes!r}")
+    check_workers(workers)
     run = Path(run)
-    model, cfg, normalization = load_run(run)
+    model, cfg, _ = load_run(run)
     env_id = env_id or cfg["env"]
     env = gym.make(env_id, **cfg["env_config"])
     if env.observation_space.shape != model.observation_space.shape:
@@ -183,16 +248,26 @@ def evaluate(
             f"--env: {env_id} observes {env.observation_space.shape}, the policy of "
             f"{str(run)!r} expects {model.observation_space.shape}"
         )
-    seeds = range(seed, seed + episodes)
-    if progress is not None:
-        progress("learned")
-    results = {"learned": play(env, LearnedPolicy(model, normalization), seeds)}
     env.close()
-    if baseline_results is None:
-        baseline_results = play_baselines(env_id, cfg["env_config"], seeds, seed, workers, progress)
-    elif any([e["seed"] for e in eps] != list(seeds) for eps in baseline_results.values()):
+    seeds = range(seed, seed + episodes)
+    if baseline_results is not None and any(
+        [e["seed"] for e in eps] != list(seeds) for eps in baseline_results.values()
+    ):
         raise ValueError("baseline_results: not played on the evaluation's seeds")
-    results.update(baseline_results)
+    names = None if baseline_results is None else []
+    results = play_baselines(
+        env_id,
+        cfg["env_config"],
+        seeds,
+        seed,
+        workers,
+        progress,
+        names,
+        address=address,
+        learned=learned_blob(run),
+    )
+    if baseline_results is not None:
+        results.update(baseline_results)
     summary = summarize(results)
     margins = {
         name: dict(zip(("mean", "ci95"), paired_margin(results, "learned", name), strict=True))

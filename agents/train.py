@@ -130,8 +130,14 @@ def check(cfg: dict, seed: int | None = None) -> None:
 
 
 def _model(cfg: dict, venv, seed: int, tensorboard_log):
+    from stable_baselines3.common.utils import LinearSchedule
+
     cls = agent_config.algorithm_class(cfg["algorithm"])
     hyperparameters = dict(cfg["hyperparameters"])
+    for key in agent_config.SCHEDULED:
+        start = agent_config.linear_start(key, hyperparameters.get(key))
+        if start is not None:  # lin_<start>: from start at the beginning to 0 at the end
+            hyperparameters[key] = LinearSchedule(start, 0.0, 1.0)
     if "action_noise" in hyperparameters:
         hyperparameters["action_noise"] = action_noise(
             hyperparameters["action_noise"], venv.action_space
@@ -221,12 +227,14 @@ def train(
     progress_bar: bool = True,
     extra_callbacks=(),
     overwrite: bool = False,
+    after_evaluation=None,
 ) -> dict:
     """Train one seed of ``cfg`` into ``run_folder(out, seed)``; returns its metrics.
 
     ``resume`` continues from the newest checkpoint there (an error if there is none);
     ``overwrite`` deletes a run already there (otherwise an error). A KeyboardInterrupt saves
-    a checkpoint, then propagates.
+    a checkpoint, then propagates. ``after_evaluation``: an SB3 callback run after every
+    evaluation (EvalCallback's ``callback_after_eval``: its ``parent`` holds the evaluation).
     """
     import torch
     from stable_baselines3.common.callbacks import (
@@ -269,7 +277,7 @@ def train(
             )
         run.mkdir(parents=True, exist_ok=True)
         model = _model(cfg, venv, seed, str(run / "tb"))
-    (run / CONFIG).write_text(yaml.safe_dump(_plain(cfg), sort_keys=False))
+    (run / CONFIG).write_text(yaml.safe_dump(plain(cfg), sort_keys=False))
 
     start = time.perf_counter()
     every = max(1, cfg["evaluation"]["every"] // n_envs)
@@ -303,6 +311,7 @@ def train(
                 log_path=str(run / "eval"),
                 deterministic=True,
                 verbose=0,
+                callback_after_eval=after_evaluation,
             ),
             *extra_callbacks,
         ]
@@ -340,6 +349,16 @@ def train(
     return metrics
 
 
+def train_job(job: tuple) -> dict:
+    """Train one ``(cfg, out, seed)`` from scratch, quietly; its metrics (a worker's job).
+
+    The job of :func:`visco_gym.parallel.map_jobs` when runs train in parallel
+    (``benchmarks/results.py --workers``); a run already in the folder is replaced.
+    """
+    cfg, out, seed = job
+    return train(cfg, out, seed, progress_bar=False, overwrite=True)
+
+
 def _evaluation_curve(run: Path) -> list[dict]:
     path = run / "eval" / "evaluations.npz"
     if not path.exists():
@@ -351,11 +370,12 @@ def _evaluation_curve(run: Path) -> list[dict]:
     ]
 
 
-def _plain(value):
+def plain(value):
+    """Return a config as plain dicts and lists (tuples listed), ready for ``yaml.safe_dump``."""
     if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
+        return {k: plain(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
+        return [plain(v) for v in value]
     return value
 
 

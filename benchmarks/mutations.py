@@ -204,6 +204,13 @@ MUTATIONS = (
             "test_the_fit_recovers_the_time_scale_within_1_percent_from_the_first_readings",
         ),
     ),
+    Mutation(
+        "Ray workers' results kept in the order they finish",
+        "visco_gym/parallel.py",
+        "        index = pending.pop(done[0])\n",
+        "        pending.pop(done[0])\n        index = results.index(None)\n",
+        ("tests/test_parallel.py",),
+    ),
 )
 
 

@@ -14,8 +14,14 @@ Writes ``docs/results.md`` (the tables, with the command of each row) and the le
 as reference lines the optimum (the clairvoyant for a tactile task), the blind optimum and the
 best heuristic on the same evaluation tasks (cached in ``docs/results/reference_lines.json``).
 
+``--workers N``: the runs still to train are trained N at a time (each a worker of one CPU
+and one torch thread: Ray's if installed, on the cluster at ``--address`` if given, else local
+processes; :func:`visco_gym.parallel.map_jobs`), then every evaluation shares its tasks over
+the N workers. Rows do not depend on N: each run is seeded and trains alone on its worker
+(its wall time is its own, with the others training beside it).
+
 Run:  python benchmarks/results.py [--out runs/results] [--configs ...] [--workers N]
-      [--pybullet CONFIG ...] [--only-pybullet]
+      [--address ADDR] [--pybullet CONFIG ...] [--only-pybullet]
 """
 
 from __future__ import annotations
@@ -29,7 +35,8 @@ import numpy as np
 
 from agents import config as agent_config
 from agents.evaluate import EVALUATION_SEED, evaluate, play_baselines
-from agents.train import METRICS, run_folder, train
+from agents.train import METRICS, run_folder, train, train_job
+from visco_gym.parallel import map_jobs
 from visco_gym.registration import spec_of
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -122,7 +129,9 @@ def _curves(name: str, runs: dict, out: Path, lines: dict | None = None, spec=No
     plt.close(fig)
 
 
-def _baselines(out: Path, env_id: str, cfg: dict, episodes: int, workers: int) -> dict:
+def _baselines(
+    out: Path, env_id: str, cfg: dict, episodes: int, workers: int, address=None
+) -> dict:
     """The baselines' episodes on an environment's evaluation tasks, played once per code.
 
     Kept in ``OUT/baselines/`` under a digest of the environment, its config, the tasks and the
@@ -144,7 +153,7 @@ def _baselines(out: Path, env_id: str, cfg: dict, episodes: int, workers: int) -
     if path.is_file():
         return json.loads(path.read_text())["episodes"]
     seeds = range(EVALUATION_SEED, EVALUATION_SEED + episodes)
-    played = play_baselines(env_id, cfg["env_config"], seeds, workers=workers)
+    played = play_baselines(env_id, cfg["env_config"], seeds, workers=workers, address=address)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({"key": json.loads(key), "episodes": played}))
     return played
@@ -182,8 +191,12 @@ def main(argv=None) -> list[dict]:
     )
     parser.add_argument("--configs", nargs="+", default=CONFIGS)
     parser.add_argument(
-        "--workers", type=int, default=1, help="processes sharing the baselines' tasks"
+        "--workers",
+        type=int,
+        default=1,
+        help="runs trained at once, and workers sharing each evaluation's tasks",
     )
+    parser.add_argument("--address", help="a Ray cluster's address (default: embedded Ray)")
     args = parser.parse_args(argv)
     if args.render_only:  # the table from results.json, the curves from the runs' metrics
         for name in args.configs:
@@ -196,6 +209,14 @@ def main(argv=None) -> list[dict]:
                 _config_curves(name, cfg, runs)
         _write([], args)
         return []
+    if args.workers > 1 or args.address:  # the runs still to train, in parallel first
+        jobs = []
+        for name in args.configs:
+            cfg = agent_config.load(ROOT / "configs" / "agents" / f"{name}.yaml")
+            for seed in cfg["seeds"] if args.seeds is None else args.seeds:
+                if not (run_folder(Path(args.out) / name, seed) / METRICS).is_file():
+                    jobs.append((cfg, Path(args.out).resolve() / name, seed))
+        map_jobs(train_job, jobs, args.workers, args.address)
     rows = []
     shared = {}  # the baselines of one environment's evaluation tasks, for every seed
     for name in args.configs:
@@ -219,8 +240,17 @@ def main(argv=None) -> list[dict]:
                 episodes = args.episodes or spec.evaluation_episodes
                 key = json.dumps([env_id, cfg["env_config"], episodes])
                 if key not in shared:
-                    shared[key] = _baselines(Path(args.out), env_id, cfg, episodes, args.workers)
-                report = evaluate(run, env_id, episodes, baseline_results=shared[key])
+                    shared[key] = _baselines(
+                        Path(args.out), env_id, cfg, episodes, args.workers, args.address
+                    )
+                report = evaluate(
+                    run,
+                    env_id,
+                    episodes,
+                    baseline_results=shared[key],
+                    workers=args.workers,
+                    address=args.address,
+                )
                 reference = spec.best_heuristic  # the heuristic to beat
                 margin = report["learned_minus"][reference]
                 learned = report["summary"]["learned"]

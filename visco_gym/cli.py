@@ -202,9 +202,43 @@ def _evaluate(args) -> int:
 
     print(f"evaluating {args.run_dir} on {args.episodes} tasks", file=sys.stderr)
     report = evaluate(
-        args.run_dir, args.env, args.episodes, args.out, progress=progress, workers=args.workers
+        args.run_dir,
+        args.env,
+        args.episodes,
+        args.out,
+        progress=progress,
+        workers=args.workers,
+        address=args.address,
     )
     print((Path(report["out"]) / "report.md").read_text())
+    return 0
+
+
+def _sweep(args) -> int:
+    from agents.sweep import run
+
+    print(f"sweeping {args.config}", file=sys.stderr)
+    summary = run(
+        args.config,
+        out=args.out,
+        address=args.address,
+        trials=args.trials,
+        timesteps=args.timesteps,
+        resume=args.resume,
+    )
+    counts: dict = {}
+    for row in summary["trials"]:
+        counts[row["status"]] = counts.get(row["status"], 0) + 1
+        if row["status"] == "failed":
+            print(f"  {row['trial']} failed: {row['error']}", file=sys.stderr)
+    print(json.dumps({"out": summary["out"], "trials": counts, "best": summary["best"]}))
+    if summary["unfinished"]:  # interrupted (Ctrl-C): Tune saved the experiment's state
+        print(
+            f"interrupted with {summary['unfinished']} trials to run; continue with: visco-gym "
+            f"sweep --config {args.config} --out {summary['out']} --resume",
+            file=sys.stderr,
+        )
+        return 130
     return 0
 
 
@@ -216,7 +250,12 @@ def _references(args) -> int:
 
     print(f"playing the references of {args.env} on {args.episodes} tasks", file=sys.stderr)
     summary = compare_references(
-        args.env, args.episodes, args.seed, workers=args.workers, progress=progress
+        args.env,
+        args.episodes,
+        args.seed,
+        workers=args.workers,
+        progress=progress,
+        address=args.address,
     )
     print(file=sys.stderr)
     summary.pop("episodes_detail")
@@ -229,6 +268,14 @@ def _floats(text: str) -> float:
         return float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+
+
+def _address_argument(parser) -> None:
+    parser.add_argument(
+        "--address",
+        help="a running Ray cluster's address (ray start --head prints it; 'auto': the local "
+        "one; default RAY_ADDRESS, else Ray embedded here); needs the scale extra",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -321,9 +368,31 @@ def build_parser() -> argparse.ArgumentParser:
         "--workers",
         type=int,
         default=1,
-        help="processes sharing the baselines' tasks (the report is the same)",
+        help="workers sharing every policy's tasks, Ray's if installed, else local processes "
+        "(the report is the same)",
     )
+    _address_argument(ev)
     ev.set_defaults(run=_evaluate)
+
+    sw = sub.add_parser(
+        "sweep",
+        help="sweep an agent config's hyperparameters on Ray Tune (the scale extra)",
+        description="Trials of an agent config over a search space (configs/sweeps/*.yaml), each "
+        "one visco-gym train reporting its evaluations; writes OUT/trials.csv, OUT/best.yaml (a "
+        "ready agent config) and OUT/sweep.png. docs/scale.md.",
+    )
+    sw.add_argument("--config", required=True, help="sweep config YAML (configs/sweeps/*.yaml)")
+    _address_argument(sw)
+    sw.add_argument("--trials", type=int, help="trials Optuna samples (overrides search.trials)")
+    sw.add_argument("--timesteps", type=int, help="training steps of every trial")
+    sw.add_argument("--out", type=Path, help="output folder (default runs/sweeps/<config name>)")
+    sw.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the sweep in --out: finished trials kept, the others from their last "
+        "checkpoint",
+    )
+    sw.set_defaults(run=_sweep)
 
     ref = sub.add_parser(
         "references",
@@ -333,7 +402,10 @@ def build_parser() -> argparse.ArgumentParser:
     ref.add_argument("--env", required=True, help="environment id (a tactile task)")
     ref.add_argument("--episodes", type=int, default=500, help="seeded tasks")
     ref.add_argument("--seed", type=int, default=3_000_000, help="seed of the first task")
-    ref.add_argument("--workers", type=int, default=1, help="processes sharing the tasks")
+    ref.add_argument(
+        "--workers", type=int, default=1, help="workers sharing the tasks (as for evaluate)"
+    )
+    _address_argument(ref)
     ref.add_argument("--json", action="store_true", help="print one JSON object")
     ref.set_defaults(run=_references)
 

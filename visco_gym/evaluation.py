@@ -11,12 +11,12 @@ of the clairvoyant return) and the share of it that estimate-then-act recovers.
 from __future__ import annotations
 
 import math
-from concurrent.futures import ProcessPoolExecutor
 
 import gymnasium as gym
 import numpy as np
 from scipy import stats
 
+from .parallel import check_workers, map_jobs
 from .policies import Policy
 
 REFERENCE_SEED = 3_000_000  # held out from training (< 2e6) and from agent evaluations (2e6 +)
@@ -111,10 +111,12 @@ def play_references(
     names=None,
     workers: int = 1,
     progress=None,
+    address: str | None = None,
 ) -> dict[str, list[dict]]:
     """Play a task's references and heuristics (or those ``names``) on seeded tasks.
 
-    Returns ``{name: episodes}`` (:func:`play`'s records), the same whatever ``workers``.
+    Returns ``{name: episodes}`` (:func:`play`'s records), the same whatever ``workers`` and
+    ``address`` (:func:`play_in_chunks`).
     """
     from .registration import spec_of
 
@@ -123,8 +125,7 @@ def play_references(
         raise ValueError(
             f"--env: {env_id} has no clairvoyant and blind references (the tactile tasks do)"
         )
-    if not (isinstance(workers, int) and workers >= 1):
-        raise ValueError(f"--workers must be a positive integer, got {workers!r}")
+    check_workers(workers)
     config = dict(config or {})
     env = gym.make(env_id, **config)  # a bad config fails here, in this process
     known = list(_reference_policies(env))
@@ -133,36 +134,39 @@ def play_references(
     if unknown:
         raise ValueError(f"unknown policies {unknown}; {env_id} has {known}")
     return play_in_chunks(
-        _play_chunk, lambda chunk: (env_id, config, chunk, names), seeds, workers, progress
+        _play_chunk,
+        lambda chunk: (env_id, config, chunk, names),
+        seeds,
+        workers,
+        progress,
+        address,
     )
 
 
-def play_in_chunks(play_chunk, job, seeds, workers: int = 1, progress=None) -> dict:
-    """Play seeded tasks in chunks, in this process or shared by ``workers`` processes.
+def play_in_chunks(
+    play_chunk, job, seeds, workers: int = 1, progress=None, address: str | None = None
+) -> dict:
+    """Play seeded tasks in chunks, in this process or shared by ``workers`` workers.
 
     ``play_chunk(job(chunk))`` plays the tasks of one chunk of seeds and returns ``{name:
     episodes}``; ``play_chunk`` is a module-level function and ``job(chunk)`` a tuple, so that
-    both pickle to a worker. Chunks of at most 25 tasks, four or more per worker, keep the
-    workers busy to the end. The episodes of every name are joined in the seeds' order: the
-    result does not depend on ``workers``. ``progress(done, total)`` after each chunk.
+    both pickle to a worker (:func:`visco_gym.parallel.map_jobs`: Ray workers, on the cluster
+    at ``address`` if given, else local processes). Chunks of at most 25 tasks, four or more
+    per worker, keep the workers busy to the end. The episodes of every name are joined in the
+    seeds' order: the result does not depend on ``workers`` or on where they ran.
+    ``progress(done, total)`` after each chunk.
     """
     seeds = [int(s) for s in seeds]
     size = max(1, min(25, math.ceil(len(seeds) / (4 * workers))))
     jobs = [job(seeds[i : i + size]) for i in range(0, len(seeds), size)]
-    parts = []
+    done = [0]
 
     def collect(part):
-        parts.append(part)
+        done[0] += len(next(iter(part.values())))
         if progress is not None:
-            progress(sum(len(next(iter(p.values()))) for p in parts), len(seeds))
+            progress(done[0], len(seeds))
 
-    if workers == 1:
-        for one in jobs:
-            collect(play_chunk(one))
-    else:
-        with ProcessPoolExecutor(workers) as pool:
-            for part in pool.map(play_chunk, jobs):
-                collect(part)
+    parts = map_jobs(play_chunk, jobs, workers, address, collect)
     return {name: [e for part in parts for e in part[name]] for name in parts[0]}
 
 
@@ -173,6 +177,7 @@ def compare_references(
     config: dict | None = None,
     workers: int = 1,
     progress=None,
+    address: str | None = None,
 ) -> dict:
     """Play the references and heuristics of a task on the same seeded tasks; summarize.
 
@@ -187,9 +192,12 @@ def compare_references(
     config : dict, optional
         Config overrides of the environment (e.g. the sensor's noise).
     workers : int
-        Processes sharing the tasks (the result does not depend on it).
+        Workers sharing the tasks (the result does not depend on it): Ray's if installed,
+        else local processes (:func:`visco_gym.parallel.map_jobs`).
     progress : callable, optional
         ``progress(done, total)`` after each chunk of tasks.
+    address : str, optional
+        A Ray cluster's address: the tasks are played there.
 
     Returns
     -------
@@ -203,7 +211,7 @@ def compare_references(
     if not (isinstance(episodes, int) and episodes >= 2):
         raise ValueError(f"--episodes must be an integer >= 2, got {episodes!r}")
     seeds = range(seed, seed + episodes)
-    results = play_references(env_id, seeds, config, None, workers, progress)
+    results = play_references(env_id, seeds, config, None, workers, progress, address)
     return summarize_references(env_id, results, seed)
 
 

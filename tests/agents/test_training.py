@@ -8,6 +8,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+import yaml
 from stable_baselines3.common.callbacks import BaseCallback
 
 from agents import config as agent_config
@@ -65,11 +66,41 @@ def test_every_algorithm_trains_on_both_tasks(tmp_path, algorithm, env):
         ({"hyperparameters": {"n_steps": "64"}}, "'hyperparameters.n_steps': expected a number"),
         ({"seeds": []}, "config key 'seeds': expected a list of integers"),
         ({"env": "visco_gym/Nope-v0"}, "config key 'env': must be one of"),
+        ({"hyperparameters": {"learning_rate": "lin_"}}, "expected a number or lin_<start>"),
+        ({"hyperparameters": {"learning_rate": "lin_-1e-3"}}, "got 'lin_-1e-3'"),
+        ({"hyperparameters": {"clip_range": "lin_nan"}}, "'hyperparameters.clip_range'"),
+        ({"hyperparameters": {"learning_rate": "cos_1e-3"}}, "got 'cos_1e-3'"),
+        ({"hyperparameters": {"n_steps": "lin_64"}}, "'hyperparameters.n_steps': expected a"),
     ],
 )
 def test_bad_config_is_one_clear_message(config, message):
     with pytest.raises(ValueError, match=message.replace("(", r"\(")):
         agent_config.load(config)
+
+
+def test_a_linear_schedule_falls_from_its_start_to_zero_over_the_training(tmp_path):
+    """`learning_rate: lin_2e-3` (rl-baselines3-zoo's notation): the optimizer's rate starts at
+    2e-3, and each update uses 2e-3 times the share of the steps left after its rollout."""
+    rates = []
+
+    class Rates(BaseCallback):
+        def _on_rollout_start(self) -> None:  # after each update: the rate it used
+            rates.append(self.model.policy.optimizer.param_groups[0]["lr"])
+
+        def _on_step(self) -> bool:
+            return True
+
+    cfg = _config(
+        "ppo",
+        timesteps=1024,
+        hyperparameters={**SMOKE["ppo"], "learning_rate": "lin_2e-3", "n_steps": 64},
+    )
+    train(cfg, tmp_path, 0, progress_bar=False, extra_callbacks=[Rates()])
+    # 4 environments x 64 steps: updates after 256, 512, 768 (and 1024) steps, each with the
+    # rate of the share left, 1 - 256 k / 1024
+    assert rates == pytest.approx([2e-3 * (1 - k / 4) for k in (0, 1, 2, 3)], rel=1e-9)
+    saved = yaml.safe_load((tmp_path / "seed_0" / "config.yaml").read_text())
+    assert saved["hyperparameters"]["learning_rate"] == "lin_2e-3"  # as written
 
 
 def test_bad_env_config_and_missing_file_stop_before_training(tmp_path, capsys):
@@ -346,6 +377,25 @@ def test_baselines_played_by_workers_are_the_serial_ones():
     assert shared == serial
     with pytest.raises(ValueError, match="--workers must be a positive integer, got 0"):
         play_baselines(env_id, {}, seeds, workers=0)
+
+
+def test_an_evaluation_over_ray_workers_reports_what_the_serial_one_does(tmp_path):
+    """`visco-gym evaluate --workers 2`: every policy's tasks (the learned one's too, its
+    model shipped to the workers as bytes) over Ray, in PyBullet with full stepping; the report
+    (JSON with every episode, Markdown) is the serial one, byte for byte."""
+    fully_stepped = {"timing": {"fast_forward": False}}
+    cfg = _config("ppo", timesteps=256, env_config=fully_stepped, normalize={"observation": True})
+    train(cfg, tmp_path, 0, progress_bar=False)
+    run = tmp_path / "seed_0"
+    reports = {}
+    for workers in (1, 2):
+        out = tmp_path / f"report_{workers}"
+        evaluate(run, "visco_gym/Preload-v0", episodes=4, out=out, workers=workers)
+        reports[workers] = [(out / name).read_bytes() for name in ("report.json", "report.md")]
+    assert reports[2] == reports[1]
+    detail = json.loads(reports[1][0])["episodes_detail"]
+    assert next(iter(detail)) == "learned" and len(detail["learned"]) == 4
+    assert {"random", "optimum"} <= set(detail)
 
 
 def test_sequential_play_meets_the_tasks_of_the_training_evaluation():

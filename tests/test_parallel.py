@@ -1,0 +1,48 @@
+"""visco_gym.parallel: jobs on Ray workers or local processes, results in the jobs' order."""
+
+from __future__ import annotations
+
+import os
+import time
+
+import pytest
+
+from visco_gym import parallel
+
+
+def _square_and_process(x: int) -> tuple[int, int]:
+    if x % 2 == 0:  # the even jobs finish after the odd ones submitted after them
+        time.sleep(0.05)
+    return x * x, os.getpid()
+
+
+@pytest.mark.parametrize("ray", [True, False], ids=["ray", "process pool"])
+def test_jobs_come_back_in_order_from_other_processes(monkeypatch, ray):
+    if not ray:  # the core install without the scale extra: a local process pool
+        monkeypatch.setattr(parallel, "ray_installed", lambda: False)
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    finished = []
+    results = parallel.map_jobs(_square_and_process, range(12), 2, progress=finished.append)
+    assert [value for value, _ in results] == [x * x for x in range(12)]
+    assert os.getpid() not in {pid for _, pid in results}  # played by workers
+    assert sorted(finished) == sorted(results)  # progress once per job
+
+
+def test_one_worker_plays_here_in_order():
+    finished = []
+    results = parallel.map_jobs(_square_and_process, [3, 1, 2], 1, progress=finished.append)
+    assert results == finished == [(9, os.getpid()), (1, os.getpid()), (4, os.getpid())]
+
+
+@pytest.mark.parametrize("workers", [0, -1, 1.5, True, "2"])
+def test_bad_workers_is_an_error_naming_them(workers):
+    with pytest.raises(ValueError, match=r"--workers must be a positive integer, got "):
+        parallel.map_jobs(_square_and_process, [1], workers)
+
+
+def test_a_bad_or_silent_address_is_an_error_before_ray_waits():
+    with pytest.raises(ValueError, match="--address: expected host:port"):
+        parallel.check_address("headnode")
+    with pytest.raises(RuntimeError, match=r"no Ray cluster answers at '127\.0\.0\.1:1'"):
+        parallel.check_address("127.0.0.1:1", timeout=1.0)
+    parallel.check_address("auto")  # Ray's own lookup of the local cluster

@@ -46,3 +46,20 @@ def test_a_bad_or_silent_address_is_an_error_before_ray_waits():
     with pytest.raises(RuntimeError, match=r"no Ray cluster answers at '127\.0\.0\.1:1'"):
         parallel.check_address("127.0.0.1:1", timeout=1.0)
     parallel.check_address("auto")  # Ray's own lookup of the local cluster
+
+
+def test_without_ray_a_sweep_and_an_address_name_the_scale_extra(monkeypatch, tmp_path, capsys):
+    import sys
+
+    from visco_gym.cli import main
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` fails, as without the extra
+    assert not parallel.ray_installed()
+    with pytest.raises(RuntimeError, match=r'--address needs Ray: pip install -e "\.\[scale\]"'):
+        parallel.map_jobs(_square_and_process, [1], 1, address="127.0.0.1:6379")
+    config = tmp_path / "sweep.yaml"
+    config.write_text("agent: missing.yaml\n")
+    with pytest.raises(SystemExit) as exit_info:
+        main(["sweep", "--config", str(config)])
+    assert exit_info.value.code == 2
+    assert 'visco-gym sweep needs Ray: pip install -e ".[scale]"' in capsys.readouterr().err

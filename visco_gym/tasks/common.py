@@ -351,7 +351,9 @@ def survival_probability(low, high, p_max, spread=1.0, xp=NUMPY):
     top = p_max
     bottom = (1.0 - spread) * p_max
     width = top - bottom
-    if spread == 0 or (np.ndim(width) == 0 and width == 0):
+    # (a float's test first: np.ndim costs a single environment's step a few microseconds)
+    degenerate = width == 0 if type(width) is float else (np.ndim(width) == 0 and width == 0)
+    if spread == 0 or degenerate:
         return 1.0 * (low <= top) * (high >= top)
     covered = xp.minimum(high, top) - xp.maximum(low, bottom)
     return xp.maximum(covered, 0.0) / width

@@ -2,14 +2,16 @@
 
 SB3's ``DummyVecEnv`` steps its environments one by one in Python; the analytic twins have a
 native vector environment (``gym.make_vec(id, vectorization_mode="vector_entry_point")``) that
-steps them all in a handful of numpy calls and reproduces single environments seeded ``s, s + 1,
-...`` bit for bit. :class:`NativeVecEnv` presents it to SB3: Gymnasium's ``SameStep`` autoreset
-is SB3's convention (the observation after a last step is the next episode's first, the last one
-in ``info["terminal_observation"]``), and the per-environment ``info`` dicts SB3 expects are views
+steps them all in a handful of numpy calls and plays the episodes of single environments seeded
+``s, s + 1, ...`` (the float64 physics within an ulp or so: :mod:`visco_gym.envs.analytic`).
+:class:`NativeVecEnv` presents it to SB3: Gymnasium's ``SameStep`` autoreset is SB3's
+convention (the observation after a last step is the next episode's first, the last one in
+``info["terminal_observation"]``), and the per-environment ``info`` dicts SB3 expects are views
 that read the vector environment's arrays only for the keys asked (SB3's own loop asks two).
 Wrapped in SB3's ``VecMonitor`` for the episode statistics, it trains bit for bit as the same
-environments in a ``DummyVecEnv`` of ``Monitor``-wrapped single environments
-(tests/agents/test_native_vec_env.py).
+environments in a ``DummyVecEnv`` of ``Monitor``-wrapped single environments: SB3 learns from
+float32 observations and rewards, and an ulp of the float64 value moves a float32 only on a
+rounding boundary, about once in 2**29 (tests/agents/test_native_vec_env.py: the same weights).
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """Training throughput on one core: SB3's DummyVecEnv of single environments against the
 task's native vector environment (``vec_env: native``, agents/vec_env.py), same config.
 
-Both train bit for bit alike (tests/agents/test_native_vec_env.py), so the ratio is what the
+Both train bit for bit alike (the same float32 observations and rewards,
+tests/agents/test_native_vec_env.py), so the ratio is what the
 stepping costs. For each config: ``--timesteps`` steps of ``model.learn`` (no evaluation, no
 checkpoint), one torch thread, the median of ``--repeats`` runs of each, alternated.
 

@@ -22,7 +22,17 @@ ANALYTIC = [
 @pytest.mark.parametrize("env_id", ANALYTIC)
 def test_native_steps_as_dummy_vec_env_of_monitored_singles(env_id):
     """Seeded alike, 300 steps of random actions: the same observations, rewards, dones,
-    terminal observations, episode returns and info values as SB3's DummyVecEnv, bitwise."""
+    terminal observations and episode lengths as SB3's DummyVecEnv bitwise, and every numeric
+    ``info`` value of the singles' within 1e-12, relative and absolute.
+
+    Why ``info`` is not bitwise: it holds the float64 physics, which the singles compute with
+    the C library (``math``) and the native environment with numpy, whose SIMD ``exp`` and
+    ``cbrt`` differ from the C library's by an ulp on some CPUs (measured on 2026-12-20, an
+    Intel Xeon with AVX-512, numpy dispatch AVX512_SPR: ``cbrt`` differs on 51 % of inputs,
+    ``exp`` on 5 %; on an X86_V3 CPU without AVX-512 they agreed). The float32 observations
+    and rewards SB3 trains on absorb it; any change of the physics or the logic moves a value
+    by far more than 1e-12 (see tests/envs/test_golden.py).
+    """
     cfg = _config(env=env_id)
     dummy = make_vec_env({**cfg, "vec_env": "dummy"}, seed=7)
     native = make_vec_env({**cfg, "vec_env": "native"}, seed=7)
@@ -35,7 +45,16 @@ def test_native_steps_as_dummy_vec_env_of_monitored_singles(env_id):
         for x, y in zip(a[:3], b[:3], strict=True):
             assert np.array_equal(x, y)
         for info_a, info_b, done in zip(a[3], b[3], a[2], strict=True):
-            assert info_a["reward"] == info_b["reward"]
+            numeric = [
+                key
+                for key, value in info_a.items()
+                if isinstance(value, int | float | np.number)
+                and key not in ("episode", "TimeLimit.truncated")  # (that one: below)
+            ]
+            assert "reward" in numeric
+            for key in numeric:  # (a single's flags are bools, the vector's 0.0 or 1.0)
+                expected = float(info_a[key])
+                assert float(info_b[key]) == pytest.approx(expected, rel=1e-12, abs=1e-12), key
             if done:
                 done_seen += 1
                 assert np.array_equal(

@@ -148,10 +148,36 @@ def test_info_carries_metrics_survival_ages_and_reward_terms(env_id):
     check_info_and_reward_terms(env_id)
 
 
+def _step_infos(info: dict, final: bool) -> dict:
+    """The numeric step ``info`` of a vector step: ``{key: (values, mask)}``.
+
+    ``final``: SyncVectorEnv's ``SameStep`` layout, where a finished environment's step info
+    is under ``final_info`` and the top level holds its next episode's reset info.
+    """
+    out = {}
+    for key, value in info.items():
+        if key.startswith("_") or key in ("final_obs", "final_info", "task"):
+            continue
+        out[key] = (np.asarray(value, dtype=float), np.asarray(info[f"_{key}"]))
+    if final and "final_info" in info:
+        done = info["_final_info"]
+        for key, value in info["final_info"].items():
+            if key.startswith("_"):
+                continue
+            values, mask = out.get(key, (np.zeros(len(done)), np.zeros(len(done), dtype=bool)))
+            values = np.where(done, np.asarray(value, dtype=float), values)
+            out[key] = (values, np.where(done, info["final_info"][f"_{key}"], mask))
+    return out
+
+
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)
 @pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
 def test_native_vector_env_equals_single_envs(env_id, mode):
-    n, steps = 5, 12
+    """Observations, rewards, flags and every numeric step ``info`` value of the native vector
+    environment as a SyncVectorEnv of single ones, within 1e-12 (numpy's SIMD ``exp`` and
+    ``cbrt`` differ from the C library's by an ulp on some CPUs, tests/envs/test_golden.py);
+    and an ``info`` once returned does not change when later steps restart episodes."""
+    n, steps = 5, 40
     vec = gym.make_vec(
         env_id, num_envs=n, vectorization_mode="vector_entry_point", autoreset_mode=mode
     )
@@ -162,16 +188,32 @@ def test_native_vector_env_equals_single_envs(env_id, mode):
     obs_v, _ = vec.reset(seed=40)
     obs_s, _ = sync.reset(seed=40)
     assert np.array_equal(obs_v, obs_s)
+    returned, expected = [], []
+    done_seen = 0
     for _ in range(steps):
         actions = rng.uniform(-1.2, 1.2, vec.action_space.shape).astype(np.float32)
         out_v, out_s = vec.step(actions), sync.step(actions)
         for a, b in zip(out_v[:4], out_s[:4], strict=True):
             assert np.allclose(a, b, rtol=1e-12, atol=0), (a, b)
-        for key in ("G1", "survived", "reward"):
-            if f"_{key}" in out_s[4] and mode == "NextStep":
-                mask = out_s[4][f"_{key}"]
-                assert np.array_equal(out_v[4][f"_{key}"], mask)
-                assert np.allclose(out_v[4][key][mask], out_s[4][key][mask], rtol=1e-12)
+        done_seen += int((out_s[2] | out_s[3]).sum())
+        info_v, info_s = out_v[4], _step_infos(out_s[4], mode == "SameStep")
+        assert set(info_s) <= set(info_v)
+        if "final_info" in out_s[4]:  # Gymnasium's SameStep layout holds the step's info too
+            assert np.array_equal(info_v["_final_info"], out_s[4]["_final_info"])
+            done, final_s = out_s[4]["_final_info"], out_s[4]["final_info"]
+            for key in (k for k in final_s if not k.startswith("_")):
+                got = np.asarray(info_v["final_info"][key], dtype=float)[done]
+                want = np.asarray(final_s[key], dtype=float)[done]
+                assert np.allclose(got, want, rtol=1e-12, atol=1e-12), key
+        returned.append(info_v)
+        expected.append(info_s)
+    assert done_seen >= n  # episodes ended and restarted within the steps
+    assert {"reward", "time_used"} <= set().union(*expected)
+    for info_v, info_s in zip(returned, expected, strict=True):  # after every later step
+        for key, (values, mask) in info_s.items():
+            assert np.array_equal(info_v[f"_{key}"], mask), key
+            got = np.asarray(info_v[key], dtype=float)[mask]
+            assert np.allclose(got, values[mask], rtol=1e-12, atol=1e-12), (key, got, values)
 
 
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)

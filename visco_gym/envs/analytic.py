@@ -8,7 +8,10 @@ interfaces: the physics lives in the task. The per-task classes are generated fr
 records (:mod:`visco_gym.registration`).
 
 Random numbers are counter-based (:mod:`visco_gym.tasks.rng`): the vector environment seeded
-with ``s`` reproduces single environments seeded with ``s, s + 1, ...`` bit for bit.
+with ``s`` plays the episodes of single environments seeded with ``s, s + 1, ...``, the random
+numbers bitwise and the physics within float64 rounding (the single environments compute with
+the C library's ``math``, the vector one with numpy, whose SIMD ``exp`` and ``cbrt`` differ
+from it by an ulp on some CPUs, e.g. with AVX-512; the float32 observations agree bitwise).
 """
 
 from __future__ import annotations
@@ -257,7 +260,10 @@ def _stack_info(info: dict, num_envs: int, mask: np.ndarray) -> dict:
 class AnalyticVectorEnv(gym.vector.VectorEnv):
     """N episodes of a task stepped together with numpy (``make_vec(..., "vector_entry_point")``).
 
-    ``autoreset_mode``: ``"NextStep"`` (Gymnasium's default) or ``"SameStep"``.
+    ``autoreset_mode``: ``"NextStep"`` (Gymnasium's default) or ``"SameStep"``. In ``SameStep``
+    a finished environment's last observation and step info are in ``info["final_obs"]`` and
+    ``info["final_info"]`` (Gymnasium's layout) and, unlike a ``SyncVectorEnv``, its step info
+    stays at the top level too (its next episode's is in the next step's ``info``).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -313,7 +319,11 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         params, state = self._sample(index)
         for store, new in ((self._params, params), (self._state, state)):
             for key, value in new.items():
-                store[key][index] = value
+                # a new array, not a write into the old: the ``info`` already returned (or about
+                # to be, in SameStep) holds the old ones and must keep its episode's values
+                column = store[key].copy()
+                column[index] = value
+                store[key] = column
         self._episode_obs[index] = self._episode_observation(params)
 
     def _episode_observation(self, params: dict) -> np.ndarray:
@@ -402,6 +412,8 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         done = terminated | truncated
         obs = self._observation()
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
+            # Gymnasium's layout (final_obs, final_info); the top level keeps the step's info too
+            info["final_info"], info["_final_info"] = dict(info), done
             info["final_obs"], info["_final_obs"] = obs.copy(), done
             index = np.flatnonzero(done)
             self._episodes[index] += np.uint64(1)

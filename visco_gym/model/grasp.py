@@ -182,9 +182,13 @@ def planar_pivots(entries: PlanarEntries, xp=NUMPY):
     of a PSD matrix comes with a zero row, hence the safe division.
     """
     k00, k01, k02, k11, k12, k22 = entries
-    l10, l20 = xp.safe_divide(k01, k00), xp.safe_divide(k02, k00)
-    s11 = k11 - k01 * l10
-    s12 = k12 - k01 * l20
+    l20 = xp.safe_divide(k02, k00)
+    if is_zero(k01):  # parallel jaws: no coupling of the two forces (the same numbers)
+        s11, s12 = k11, k12
+    else:
+        l10 = xp.safe_divide(k01, k00)
+        s11 = k11 - k01 * l10
+        s12 = k12 - k01 * l20
     s22 = k22 - k02 * l20
     return k00, s11, s22 - s12 * xp.safe_divide(s12, s11)
 
@@ -195,7 +199,10 @@ def planar_metrics(entries: PlanarEntries, pivots=None, xp=NUMPY):
     d1, d2, d3 = planar_pivots(entries, xp) if pivots is None else pivots
     g1 = xp.cbrt(xp.abs(d1 * d2 * d3))
     det_ff = xp.abs(d1 * d2)
-    sigma_max_ff = xp.abs(0.5 * (k00 + k11)) + xp.hypot(0.5 * (k00 - k11), k01)
+    half_gap = 0.5 * (k00 - k11)
+    # (hypot(x, 0) is |x| exactly, and an order of magnitude cheaper on arrays)
+    spread = xp.abs(half_gap) if is_zero(k01) else xp.hypot(half_gap, k01)
+    sigma_max_ff = xp.abs(0.5 * (k00 + k11)) + spread
     # det / sigma_max avoids the cancellation of (tr - sqrt(disc)) / 2 for the small one.
     sigma_min_ff = xp.safe_divide(det_ff, sigma_max_ff)
     k_mm = xp.abs(k22)
@@ -218,12 +225,19 @@ def planar_solve(entries: PlanarEntries, *wrenches, xp=NUMPY):
     """
     k00, k01, k02, k11, k12, k22 = entries
     c00 = k11 * k22 - k12 * k12
-    c01 = k02 * k12 - k01 * k22
-    c02 = k01 * k12 - k02 * k11
     c11 = k00 * k22 - k02 * k02
-    c12 = k01 * k02 - k00 * k12
-    c22 = k00 * k11 - k01 * k01
-    inv_det = 1.0 / (k00 * c00 + k01 * c01 + k02 * c02)
+    if is_zero(k01):  # parallel jaws: the products with k01 vanish (the same numbers)
+        c01 = k02 * k12
+        c02 = -(k02 * k11)
+        c12 = -(k00 * k12)
+        c22 = k00 * k11
+        inv_det = 1.0 / (k00 * c00 + k02 * c02)
+    else:
+        c01 = k02 * k12 - k01 * k22
+        c02 = k01 * k12 - k02 * k11
+        c12 = k01 * k02 - k00 * k12
+        c22 = k00 * k11 - k01 * k01
+        inv_det = 1.0 / (k00 * c00 + k01 * c01 + k02 * c02)
     if xp is SCALAR:  # plain floats: the explicit products are cheaper than skipping zeros
         out = [
             (
@@ -242,7 +256,17 @@ def planar_solve(entries: PlanarEntries, *wrenches, xp=NUMPY):
             for col, wi in zip(zip(*adjugate, strict=True), w, strict=True)
             if not is_zero(wi)
         ]
-        out.append(tuple(sum(col[r] * s for col, s in terms) for r in range(3)))
+        if not terms:  # a zero wrench
+            out.append((0, 0, 0))
+            continue
+        rows = []
+        for r in range(3):  # the first product, then the others added (no array of zeros first)
+            (col, scale), *others = terms
+            total = col[r] * scale
+            for col, scale in others:
+                total = total + col[r] * scale
+            rows.append(total)
+        out.append(tuple(rows))
     return out[0] if len(out) == 1 else out
 
 

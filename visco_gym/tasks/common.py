@@ -211,7 +211,11 @@ def _deformation(x, z, nx, nz, displacement):
     dx, dz, dtheta = displacement
     ux = dx + dtheta * z
     uz = dz - dtheta * x
-    if is_zero(nz):  # normal along +-x
+    if is_zero(nz):  # normal along +-x (parallel jaws): a sign, no product
+        if nx == 1.0 and type(nx) is float:
+            return ux, uz, dtheta
+        if nx == -1.0 and type(nx) is float:
+            return -ux, -uz, dtheta
         return nx * ux, nx * uz, dtheta
     return nx * ux + nz * uz, nx * uz - nz * ux, dtheta
 
@@ -276,17 +280,23 @@ def survival_interval(
         en_1, et_1, em_1 = _deformation(x, z, nx, nz, d_1)
         normal_a, normal_b = f_n - k_n * en_g, -k_n * en_1
         mu_m = TORSION_FRICTION_FACTOR * mu * a
-        per_contact = [(normal_a, normal_b)]
-        for sign in (1.0, -1.0):
-            per_contact.append(
-                (mu * normal_a - sign * k_t * et_g, mu * normal_b - sign * k_t * et_1)
+        # each product once: the two signs of a slip are a difference and a sum (exactly the
+        # same numbers as subtracting -1 times the product)
+        slip_a, slip_b = mu * normal_a, mu * normal_b
+        shear_g, shear_1 = k_t * et_g, k_t * et_1
+        twist_a, twist_b = mu_m * normal_a, mu_m * normal_b
+        torque_g, torque_1 = k_m * em_g, k_m * em_1
+        constraints.extend(
+            (
+                (normal_a, normal_b),
+                (slip_a - shear_g, slip_b - shear_1),
+                (twist_a - torque_g, twist_b - torque_1),
+                (slip_a + shear_g, slip_b + shear_1),
+                (twist_a + torque_g, twist_b + torque_1),
             )
-            per_contact.append(
-                (mu_m * normal_a - sign * k_m * em_g, mu_m * normal_b - sign * k_m * em_1)
-            )
-        constraints.extend(per_contact)
+        )
         if with_holds:
-            slack = _grip_slack(normal_a, et_g, em_g, k_t, k_m, mu, mu_m, xp)
+            slack = _grip_slack(normal_a, slip_a, shear_g, twist_a, torque_g, xp)
             margin = slack if margin is None else xp.minimum(margin, slack)
     low, high = xp.feasible_interval(constraints)
     if with_holds:
@@ -330,16 +340,19 @@ def holds_load(entries, contacts, wrench, xp=NUMPY):
     for x, z, nx, nz, k_n, k_t, k_m, f_n, mu, a in contacts:
         e_n, e_t, e_m = _deformation(x, z, nx, nz, displacement)
         normal = f_n - k_n * e_n
-        slack = _grip_slack(normal, e_t, e_m, k_t, k_m, mu, TORSION_FRICTION_FACTOR * mu * a, xp)
+        mu_m = TORSION_FRICTION_FACTOR * mu * a
+        slack = _grip_slack(normal, mu * normal, k_t * e_t, mu_m * normal, k_m * e_m, xp)
         margin = slack if margin is None else xp.minimum(margin, slack)
     return 1.0 * (margin >= 0)
 
 
-def _grip_slack(normal, e_t, e_m, k_t, k_m, mu, mu_m, xp):
-    """Return a contact's least margin: normal force, slip and twist slip (>= 0: it holds)."""
-    return xp.minimum(
-        xp.minimum(normal, mu * normal - xp.abs(k_t * e_t)), mu_m * normal - xp.abs(k_m * e_m)
-    )
+def _grip_slack(normal, friction, shear, twist_friction, torque, xp):
+    """Return a contact's least margin: normal force, slip and twist slip (>= 0: it holds).
+
+    ``friction = mu N`` and ``twist_friction = mu_m N`` bound the tangential force ``shear``
+    (``K_t e_t``) and the torque ``torque`` (``K_m e_m``).
+    """
+    return xp.minimum(xp.minimum(normal, friction - xp.abs(shear)), twist_friction - xp.abs(torque))
 
 
 def survival_probability(low, high, p_max, spread=1.0, xp=NUMPY):

@@ -334,16 +334,21 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             obs[:, i] = column  # in [-1, 1] up to float64 rounding, absorbed by the cast
         return obs
 
-    def _observation(self) -> np.ndarray:
+    def _observation(self, index: np.ndarray | None = None) -> np.ndarray:
         """Progress entries (computed) and episode entries (cached at each episode's start).
 
         A progress entry is a column (one value per environment) or a block of columns (a
-        2-D array, e.g. a reading history).
+        2-D array, e.g. a reading history). ``index``: only those environments' rows.
         """
-        progress = self.task.observe_state(self._state, NUMPY)
+        if index is None:
+            state, episode_obs = self._state, self._episode_obs
+        else:
+            state = {key: value[index] for key, value in self._state.items()}
+            episode_obs = self._episode_obs[index]
+        progress = self.task.observe_state(state, NUMPY)
         widths = [np.shape(entry)[1] if np.ndim(entry) == 2 else 1 for entry in progress]
         n_state = sum(widths)
-        obs = np.empty((self.num_envs, n_state + self._episode_obs.shape[1]), dtype=np.float32)
+        obs = np.empty((len(episode_obs), n_state + episode_obs.shape[1]), dtype=np.float32)
         i = 0
         for entry, width in zip(progress, widths, strict=True):
             if np.ndim(entry) == 2:
@@ -351,7 +356,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             else:
                 obs[:, i] = entry
             i += width
-        obs[:, n_state:] = self._episode_obs
+        obs[:, n_state:] = episode_obs
         return obs
 
     def reset(self, *, seed=None, options: dict | None = None):
@@ -414,11 +419,12 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
             # Gymnasium's layout (final_obs, final_info); the top level keeps the step's info too
             info["final_info"], info["_final_info"] = dict(info), done
-            info["final_obs"], info["_final_obs"] = obs.copy(), done
+            info["final_obs"], info["_final_obs"] = obs, done
             index = np.flatnonzero(done)
             self._episodes[index] += np.uint64(1)
             self._restart(index)
-            obs = self._observation()
+            obs = obs.copy()  # the restarted environments' rows anew, the others' as they were
+            obs[index] = self._observation(index)
             self._autoreset[:] = False
         else:
             self._autoreset = done

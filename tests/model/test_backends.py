@@ -52,3 +52,70 @@ def test_planar_solve_matches_linear_algebra(seed):
     expected = np.linalg.solve(grasp.planar_matrix(entries), w)
     assert np.allclose(grasp.planar_solve(entries, w, xp=SCALAR), expected, rtol=1e-9)
     assert np.allclose(grasp.planar_solve(entries, w, xp=NUMPY), expected, rtol=1e-9)
+
+
+def _parallel_jaws(rng, batch=None):
+    """Two pads on the sides x = +-w, normals along -+x: the entry k01 is a structural 0."""
+    size = () if batch is None else (batch,)
+    w, offset = rng.uniform(0.01, 0.05, size), rng.uniform(-0.02, 0.02, size)
+    k_n, k_t, k_m = (rng.uniform(0.5, 5.0, size) for _ in range(3))
+    if batch is None:
+        w, offset, k_n, k_t, k_m = (float(v) for v in (w, offset, k_n, k_t, k_m))
+    return [(w, offset, -1.0, 0.0, k_n, k_t, k_m), (-w, offset, 1.0, 0.0, k_n, k_t, k_m)]
+
+
+@given(st.integers(0, 2**32 - 1))
+def test_parallel_jaws_solve_and_metrics_match_linear_algebra(seed):
+    """The shortcuts for a structural k01 = 0 against numpy's solve and the eigenvalue metrics,
+    on floats and on a batch."""
+    rng = np.random.default_rng(seed)
+    for batch in (None, 5):
+        entries = grasp.planar_entries(_parallel_jaws(rng, batch), NUMPY)
+        assert grasp.is_zero(entries[1])  # the case under test
+        matrix = grasp.planar_matrix(entries)
+        wrenches = ((0.0, -2.0, 0.0), tuple(rng.normal(size=3)))
+        xp = SCALAR if batch is None else NUMPY
+        for w, d in zip(wrenches, grasp.planar_solve(entries, *wrenches, xp=xp), strict=True):
+            rhs = np.broadcast_to(w, (*matrix.shape[:-2], 3))[..., None]
+            expected = np.linalg.solve(matrix, rhs)[..., 0]
+            assert np.allclose(np.moveaxis(np.array(np.broadcast_arrays(*d)), 0, -1), expected)
+        metrics = grasp.planar_metrics(entries, xp=xp)
+        assert np.allclose(metrics, grasp.grasp_metrics(matrix), rtol=1e-12)
+
+
+def _brute_force_interval(a, b):
+    """The feasible s of ``a_i + b_i s >= 0`` from the constraints one at a time (floats)."""
+    low, high = -np.inf, np.inf
+    for a_i, b_i in zip(a, b, strict=True):
+        if b_i > 0:
+            low = max(low, -a_i / b_i)
+        elif b_i < 0:
+            high = min(high, -a_i / b_i)
+        elif a_i < 0:
+            return np.inf, -np.inf
+    return low, high
+
+
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["arrays", "floats among", "broadcast"]))
+def test_feasible_interval_of_a_batch_equals_each_environment_alone(seed, layout):
+    """Every layout a batch passes (arrays of one shape, floats among them, shapes that
+    broadcast), zero coefficients and zero constants included, against each element alone."""
+    rng = np.random.default_rng(seed)
+    n, m = 40, 9
+    a, b = rng.normal(size=(m, n)), rng.normal(size=(m, n))
+    b[rng.random((m, n)) < 0.15] = 0.0
+    a[rng.random((m, n)) < 0.15] = 0.0
+    constraints = [(a[i], b[i]) for i in range(m)]
+    if layout == "floats among":
+        a[0], b[0] = 0.5, -0.25
+        constraints[0] = (0.5, -0.25)
+    elif layout == "broadcast":  # rows of shape (1, n), one constant of shape (1, 1)
+        a[1] = a[1, 0]
+        constraints = [(x.reshape(1, n), y.reshape(1, n)) for x, y in constraints]
+        constraints[1] = (a[1, :1].reshape(1, 1), b[1].reshape(1, n))
+    low, high = NUMPY.feasible_interval(constraints)
+    low, high = np.ravel(low), np.ravel(high)
+    for j in range(n):
+        expected = _brute_force_interval(a[:, j], b[:, j])
+        assert (low[j], high[j]) == expected, j
+        assert expected == SCALAR.feasible_interval(list(zip(a[:, j], b[:, j], strict=True)))

@@ -96,16 +96,23 @@ class _Numpy:
 
     @staticmethod
     def feasible_interval(constraints):
-        # the distinct shapes first: a batch's constraints share one or two
-        shape = np.broadcast_shapes(*{np.shape(v) for pair in constraints for v in pair})
-        size = len(constraints) * math.prod(shape)
+        stacked = _stack_pairs(constraints)
+        if stacked is None:
+            # the distinct shapes first: a batch's constraints share one or two
+            shape = np.broadcast_shapes(*{np.shape(v) for pair in constraints for v in pair})
+            size = len(constraints) * math.prod(shape)
+        else:
+            size = 0
         # a coefficient b of ~1e-311 overflows a / b to inf, which is the right bound
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             if size <= 1 << 17:  # a batch of environments: all constraints in one stack
-                a = np.empty((len(constraints), *shape))
-                b = np.empty((len(constraints), *shape))
-                for i, (a_i, b_i) in enumerate(constraints):
-                    a[i], b[i] = a_i, b_i
+                if stacked is None:
+                    a = np.empty((len(constraints), *shape))
+                    b = np.empty((len(constraints), *shape))
+                    for i, (a_i, b_i) in enumerate(constraints):
+                        a[i], b[i] = a_i, b_i
+                else:
+                    a, b = stacked
                 ratio = -a / b
                 low = np.where(b > 0, ratio, -np.inf).max(axis=0)
                 high = np.where(b < 0, ratio, np.inf).min(axis=0)
@@ -124,6 +131,25 @@ class _Numpy:
     @staticmethod
     def ones_like(x):
         return np.ones(np.shape(x))
+
+
+def _stack_pairs(constraints):
+    """Return the ``(a, b)`` stacks of constraints that are all arrays of one small shape.
+
+    The common case of a batch of environments, in two calls; None for anything else (floats
+    among them, shapes that broadcast, a grid too large to stack).
+    """
+    first = constraints[0][0]
+    if type(first) is not np.ndarray or first.size * len(constraints) > 1 << 17:
+        return None
+    try:  # numpy refuses a list of arrays of different shapes (and of floats among arrays)
+        a = np.array([pair[0] for pair in constraints], dtype=float)
+        b = np.array([pair[1] for pair in constraints], dtype=float)
+    except ValueError:
+        return None
+    if a.shape != b.shape or a.shape[1:] != first.shape:
+        return None
+    return a, b
 
 
 SCALAR = _Scalar()

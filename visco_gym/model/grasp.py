@@ -183,7 +183,8 @@ def planar_pivots(entries: PlanarEntries, xp=NUMPY):
     """
     k00, k01, k02, k11, k12, k22 = entries
     l20 = xp.safe_divide(k02, k00)
-    if is_zero(k01):  # parallel jaws: no coupling of the two forces (the same numbers)
+    # parallel jaws (arrays): no coupling of the two forces, the same numbers
+    if xp is not SCALAR and is_zero(k01):
         s11, s12 = k11, k12
     else:
         l10 = xp.safe_divide(k01, k00)
@@ -201,7 +202,7 @@ def planar_metrics(entries: PlanarEntries, pivots=None, xp=NUMPY):
     det_ff = xp.abs(d1 * d2)
     half_gap = 0.5 * (k00 - k11)
     # (hypot(x, 0) is |x| exactly, and an order of magnitude cheaper on arrays)
-    spread = xp.abs(half_gap) if is_zero(k01) else xp.hypot(half_gap, k01)
+    spread = xp.abs(half_gap) if xp is not SCALAR and is_zero(k01) else xp.hypot(half_gap, k01)
     sigma_max_ff = xp.abs(0.5 * (k00 + k11)) + spread
     # det / sigma_max avoids the cancellation of (tr - sqrt(disc)) / 2 for the small one.
     sigma_min_ff = xp.safe_divide(det_ff, sigma_max_ff)
@@ -226,7 +227,8 @@ def planar_solve(entries: PlanarEntries, *wrenches, xp=NUMPY):
     k00, k01, k02, k11, k12, k22 = entries
     c00 = k11 * k22 - k12 * k12
     c11 = k00 * k22 - k02 * k02
-    if is_zero(k01):  # parallel jaws: the products with k01 vanish (the same numbers)
+    # parallel jaws (arrays): the products with k01 vanish, the same numbers
+    if xp is not SCALAR and is_zero(k01):
         c01 = k02 * k12
         c02 = -(k02 * k11)
         c12 = -(k00 * k12)

@@ -211,11 +211,11 @@ def _deformation(x, z, nx, nz, displacement):
     dx, dz, dtheta = displacement
     ux = dx + dtheta * z
     uz = dz - dtheta * x
-    if is_zero(nz):  # normal along +-x (parallel jaws): a sign, no product
-        if nx == 1.0 and type(nx) is float:
-            return ux, uz, dtheta
-        if nx == -1.0 and type(nx) is float:
-            return -ux, -uz, dtheta
+    if is_zero(nz):  # normal along +-x
+        # arrays with a unit normal (parallel jaws): a sign, no product (floats: the product
+        # is as cheap as the test)
+        if type(ux) is np.ndarray and type(nx) is float and (nx == 1.0 or nx == -1.0):
+            return (ux, uz, dtheta) if nx == 1.0 else (-ux, -uz, dtheta)
         return nx * ux, nx * uz, dtheta
     return nx * ux + nz * uz, nx * uz - nz * ux, dtheta
 

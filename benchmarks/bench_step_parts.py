@@ -1,0 +1,134 @@
+"""Where the time of a vector step goes: each part of a tactile step left out in turn.
+
+A diagnostic beside ``bench_envs.py`` (which measures the goals): for each tactile analytic id,
+the time of one ``SameStep`` step of ``--num-envs`` environments with random actions, whole and
+with one part replaced by a stub, in the same process and alternated round by round so that
+the differences are measured under the same load:
+
+- ``test``: the placement (Tactile Preload) or insertion (Tactile Regrasp) test of the
+  environments that carry, i.e. :func:`visco_gym.tasks.common.where_needed`, answered with its
+  fill values;
+- ``noise``: the reading's Box-Muller deviates, :func:`visco_gym.tasks.tactile.deviates`, as
+  zeros;
+- ``metrics``: the grasp metrics G1-G3, :func:`visco_gym.model.grasp.planar_metrics`, as a copy
+  of an entry.
+
+A stub changes the episodes (a zero noise reads other values, a skipped test never drops), so
+the differences are what each part costs in these runs, not an exact decomposition.
+
+Run:  python benchmarks/bench_step_parts.py [--num-envs 1024] [--steps 200] [--rounds 7]
+      [--json out.json]
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import contextlib  # noqa: E402
+import json  # noqa: E402
+import time  # noqa: E402
+
+import gymnasium as gym  # noqa: E402
+import numpy as np  # noqa: E402
+
+import visco_gym  # noqa: E402, F401  (registers the ids)
+from visco_gym.tasks import common, tactile, tactile_preload, tactile_regrasp  # noqa: E402
+
+IDS = ("visco_gym/TactilePreloadAnalytic-v0", "visco_gym/TactileRegraspAnalytic-v0")
+
+
+def _skip_test(mask, compute, fill, xp):
+    return {key: np.full(np.shape(mask), value, dtype=float) for key, value in fill.items()}
+
+
+def _zero_noise(params, tick, xp=None, count=tactile.NOISE_PER_READING):
+    return np.zeros((count, np.size(params["noise_key"])))
+
+
+def _no_metrics(entries, pivots=None, xp=None):
+    return entries[0], entries[0], entries[0]
+
+
+STUBS = {  # part -> [(module, name, stub)]
+    "test": [(common, "where_needed", _skip_test)],
+    "noise": [(tactile, "deviates", _zero_noise)],
+    "metrics": [
+        (tactile_preload, "planar_metrics", _no_metrics),
+        (tactile_regrasp, "planar_metrics", _no_metrics),
+    ],
+}
+
+
+@contextlib.contextmanager
+def stubbed(part: str | None):
+    """Replace one part by its stub while the block runs (None: nothing replaced)."""
+    saved = [(module, name, getattr(module, name)) for module, name, _ in STUBS.get(part, [])]
+    try:
+        for module, name, stub in STUBS.get(part, []):
+            setattr(module, name, stub)
+        yield
+    finally:
+        for module, name, original in saved:
+            setattr(module, name, original)
+
+
+def step_time(env_id: str, num_envs: int, steps: int, part: str | None) -> float:
+    """Seconds per vector step over ``steps`` seeded random steps, ``part`` stubbed."""
+    with stubbed(part):
+        env = gym.make_vec(
+            env_id,
+            num_envs=num_envs,
+            vectorization_mode="vector_entry_point",
+            autoreset_mode="SameStep",
+        )
+        shape = env.action_space.shape
+        actions = np.random.default_rng(0).uniform(-1, 1, (steps, *shape)).astype(np.float32)
+        env.reset(seed=0)
+        for action in actions[:10]:  # warm-up
+            env.step(action)
+        start = time.perf_counter()
+        for action in actions:
+            env.step(action)
+        return (time.perf_counter() - start) / steps
+
+
+def main(argv=None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--num-envs", type=int, default=1024)
+    parser.add_argument("--steps", type=int, default=200)
+    parser.add_argument("--rounds", type=int, default=7)
+    parser.add_argument("--json", help="write the medians (s per step) here")
+    args = parser.parse_args(argv)
+    if args.num_envs < 1 or args.steps < 1 or args.rounds < 1:
+        parser.error(
+            f"--num-envs, --steps and --rounds must be positive, got {args.num_envs}, "
+            f"{args.steps}, {args.rounds}"
+        )
+    parts = [None, *STUBS]
+    results = {}
+    for env_id in IDS:
+        times = {part: [] for part in parts}
+        for _ in range(args.rounds):  # alternated: each round measures every variant once
+            for part in parts:
+                times[part].append(step_time(env_id, args.num_envs, args.steps, part))
+        medians = {part or "whole": float(np.median(t)) for part, t in times.items()}
+        results[env_id] = medians
+        whole = medians["whole"]
+        print(f"{env_id}  x{args.num_envs}, SameStep, median of {args.rounds}")
+        print(f"  whole step            {whole * 1e6:8.0f} us")
+        for part in STUBS:
+            saved = whole - medians[part]
+            left_out = medians[part] * 1e6
+            print(f"  {part:<8} left out  {left_out:8.0f} us  (the part ~{saved * 1e6:.0f} us)")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=2)
+    return results
+
+
+if __name__ == "__main__":
+    main()

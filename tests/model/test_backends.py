@@ -83,17 +83,19 @@ def test_parallel_jaws_solve_and_metrics_match_linear_algebra(seed):
         assert np.allclose(metrics, grasp.grasp_metrics(matrix), rtol=1e-12)
 
 
-def _brute_force_interval(a, b):
-    """The feasible s of ``a_i + b_i s >= 0`` from the constraints one at a time (floats)."""
-    low, high = -np.inf, np.inf
-    for a_i, b_i in zip(a, b, strict=True):
-        if b_i > 0:
-            low = max(low, -a_i / b_i)
-        elif b_i < 0:
-            high = min(high, -a_i / b_i)
-        elif a_i < 0:
-            return np.inf, -np.inf
-    return low, high
+def _check_bounds(a, b, low, high) -> None:
+    """The interval's ends satisfy every constraint ``a_i + b_i s >= 0`` (up to rounding), and a
+    step beyond a finite end breaks one: the bounds are the tightest, independently of how they
+    were found."""
+    if low > high:
+        return
+    for s in (low, high):
+        if np.isfinite(s):
+            assert np.all(a + b * s >= -1e-9 * (np.abs(a) + np.abs(b * s)) - 1e-300)
+    for s, step in ((low, -1.0), (high, 1.0)):
+        if np.isfinite(s):
+            beyond = s + step * (1e-6 * abs(s) + 1e-9)
+            assert np.any(a + b * beyond < 0)
 
 
 @given(st.integers(0, 2**32 - 1), st.sampled_from(["arrays", "floats among", "broadcast"]))
@@ -102,7 +104,8 @@ def test_feasible_interval_of_a_batch_equals_each_environment_alone(seed, layout
     broadcast), zero coefficients and zero constants included, against each element alone."""
     rng = np.random.default_rng(seed)
     n, m = 40, 9
-    a, b = rng.normal(size=(m, n)), rng.normal(size=(m, n))
+    # constants mostly positive: about two environments in three have a feasible interval
+    a, b = rng.uniform(-0.2, 2.0, size=(m, n)), rng.normal(size=(m, n))
     b[rng.random((m, n)) < 0.15] = 0.0
     a[rng.random((m, n)) < 0.15] = 0.0
     constraints = [(a[i], b[i]) for i in range(m)]
@@ -115,7 +118,8 @@ def test_feasible_interval_of_a_batch_equals_each_environment_alone(seed, layout
         constraints[1] = (a[1, :1].reshape(1, 1), b[1].reshape(1, n))
     low, high = NUMPY.feasible_interval(constraints)
     low, high = np.ravel(low), np.ravel(high)
-    for j in range(n):
-        expected = _brute_force_interval(a[:, j], b[:, j])
+    for j in range(n):  # the single environments' (scalar) interval, and the tightest one
+        expected = SCALAR.feasible_interval(list(zip(a[:, j], b[:, j], strict=True)))
         assert (low[j], high[j]) == expected, j
-        assert expected == SCALAR.feasible_interval(list(zip(a[:, j], b[:, j], strict=True)))
+        _check_bounds(a[:, j], b[:, j], low[j], high[j])
+    assert (low <= high).any()  # the bounds' check ran

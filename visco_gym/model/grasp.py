@@ -261,10 +261,10 @@ def planar_solve(entries: PlanarEntries, *wrenches, xp=NUMPY):
         if not terms:  # a zero wrench
             out.append((0, 0, 0))
             continue
+        (first, first_scale), *others = terms
         rows = []
         for r in range(3):  # the first product, then the others added (no array of zeros first)
-            (col, scale), *others = terms
-            total = col[r] * scale
+            total = first[r] * first_scale
             for col, scale in others:
                 total = total + col[r] * scale
             rows.append(total)

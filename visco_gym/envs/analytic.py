@@ -27,7 +27,7 @@ from gymnasium.vector.utils import batch_space
 
 from ..model.backend import NUMPY, SCALAR
 from ..tasks.base import TaskSpec
-from ..tasks.rng import seed_from_generator, uniforms_columns, uniforms_scalar
+from ..tasks.rng import seed_bases, seed_from_generator, uniforms_columns, uniforms_scalar
 
 
 def check_action(action, space: gym.spaces.Box, batch: int | None = None):
@@ -304,18 +304,24 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._action_bounds = column_bounds(self.single_action_space)
         self._keys = np.zeros(self.num_envs, dtype=np.uint64)
         self._episodes = np.zeros(self.num_envs, dtype=np.uint64)
+        self._hashed = seed_bases(self._keys)
         self._params: dict | None = None
         self._state: dict | None = None
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
 
     # --- episodes -------------------------------------------------------------------------------
     def _sample(self, index: np.ndarray) -> tuple[dict, dict]:
-        u = uniforms_columns(self._keys[index], self._episodes[index], self.task.random_slots)
+        u = uniforms_columns(
+            self._keys[index], self._episodes[index], self.task.random_slots, self._hashed[index]
+        )
         params = self.task.sample(tuple(u))
         return params, self.task.initial_state(params, NUMPY)
 
-    def _restart(self, index: np.ndarray) -> None:
-        """Start new episodes in the environments ``index`` (their counters advanced already)."""
+    def _restart(self, index: np.ndarray) -> dict:
+        """Start new episodes in the environments ``index`` (their counters advanced already).
+
+        Returns their initial state (the rows ``index`` of the new state).
+        """
         params, state = self._sample(index)
         for store, new in ((self._params, params), (self._state, state)):
             for key, value in new.items():
@@ -325,6 +331,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
                 column[index] = value
                 store[key] = column
         self._episode_obs[index] = self._episode_observation(params)
+        return state
 
     def _episode_observation(self, params: dict) -> np.ndarray:
         columns = self.task.observe_episode(params, NUMPY)
@@ -334,16 +341,16 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             obs[:, i] = column  # in [-1, 1] up to float64 rounding, absorbed by the cast
         return obs
 
-    def _observation(self, index: np.ndarray | None = None) -> np.ndarray:
+    def _observation(self, index: np.ndarray | None = None, state: dict | None = None) -> np.ndarray:
         """Progress entries (computed) and episode entries (cached at each episode's start).
 
         A progress entry is a column (one value per environment) or a block of columns (a
-        2-D array, e.g. a reading history). ``index``: only those environments' rows.
+        2-D array, e.g. a reading history). ``index``: only those environments' rows, whose
+        state is ``state`` (as a restart returns it).
         """
         if index is None:
             state, episode_obs = self._state, self._episode_obs
         else:
-            state = {key: value[index] for key, value in self._state.items()}
             episode_obs = self._episode_obs[index]
         progress = self.task.observe_state(state, NUMPY)
         widths = [np.shape(entry)[1] if np.ndim(entry) == 2 else 1 for entry in progress]
@@ -375,6 +382,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
                 )
             self._keys = np.array([int(s) for s in seed], dtype=np.uint64)
         self._episodes = np.zeros(self.num_envs, dtype=np.uint64)
+        self._hashed = seed_bases(self._keys)  # each restart draws from its env's hashed seed
         params, state = self._sample(np.arange(self.num_envs))
         self._params = {
             k: np.broadcast_to(v, (self.num_envs,)).astype(float) for k, v in params.items()
@@ -408,7 +416,9 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             terminated, truncated = terminated & ~resetting, truncated & ~resetting
             rows = resetting[:, None]  # for state entries with columns of their own
             state = {
-                key: np.where(resetting if np.ndim(value) < 2 else rows, self._state[key], value)
+                key: value
+                if value is self._state[key]  # unchanged by the step: as restarted already
+                else np.where(resetting if np.ndim(value) < 2 else rows, self._state[key], value)
                 for key, value in state.items()
             }
         self._state.update(state)
@@ -422,9 +432,9 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             info["final_obs"], info["_final_obs"] = obs, done
             index = np.flatnonzero(done)
             self._episodes[index] += np.uint64(1)
-            self._restart(index)
+            started = self._restart(index)
             obs = obs.copy()  # the restarted environments' rows anew, the others' as they were
-            obs[index] = self._observation(index)
+            obs[index] = self._observation(index, started)
             self._autoreset[:] = False
         else:
             self._autoreset = done

@@ -66,15 +66,21 @@ def uniforms_array(seeds: np.ndarray, episodes: np.ndarray, count: int) -> np.nd
     return uniforms_columns(seeds, episodes, count).T
 
 
-def uniforms_columns(seeds: np.ndarray, episodes: np.ndarray, count: int) -> np.ndarray:
+def seed_bases(seeds: np.ndarray) -> np.ndarray:
+    """Return the hashed seeds ``splitmix64(seed)`` every episode of a seed draws from."""
+    return _splitmix64_array(np.asarray(seeds, dtype=np.uint64))
+
+
+def uniforms_columns(
+    seeds: np.ndarray, episodes: np.ndarray, count: int, bases: np.ndarray | None = None
+) -> np.ndarray:
     """``(count, N)`` uniforms: column i is ``uniforms_scalar(seeds[i], episodes[i], count)``.
 
-    The layout a batch of episodes samples from (a contiguous row per slot).
+    The layout a batch of episodes samples from (a contiguous row per slot). ``bases``: the
+    seeds' :func:`seed_bases`, if kept (an environment's restarts hash its seed once).
     """
-    seeds = np.asarray(seeds, dtype=np.uint64)
     episodes = np.asarray(episodes, dtype=np.uint64)
-    base = _splitmix64_array(seeds)
-    base += episodes
+    base = (seed_bases(seeds) if bases is None else bases) + episodes
     _splitmix64_array(base, out=base)
     bits = np.arange(count, dtype=np.uint64)[:, None] + base
     _splitmix64_array(bits, out=bits)

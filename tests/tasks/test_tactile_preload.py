@@ -288,3 +288,98 @@ def test_timeline_costs_and_forced_lift_and_carry():
 def test_bad_config_is_an_error_naming_the_key(key, value):
     with pytest.raises(ValueError, match=key.split(".")[-1]):
         gym.make(ENV_ID, **{key: value})
+
+
+@pytest.mark.parametrize("tol_z", [None, math.inf, 5e-4])
+@pytest.mark.parametrize("with_holds", [False, True])
+def test_mirror_pads_interval_equals_the_general_survival_interval(tol_z, with_holds):
+    """The placement's closed form against the general solve of the same two pads.
+
+    :func:`~visco_gym.tasks.common.mirror_pads_interval` writes out K^-1 and the contact
+    forces of :func:`~visco_gym.tasks.common.two_finger_contacts`; the general
+    :func:`~visco_gym.tasks.common.survival_interval` solves the 3x3 system: the two must
+    agree to rounding, on arrays and on floats, over grasps whose intervals are feasible,
+    empty, bounded and half-open.
+    """
+    from visco_gym.model.backend import NUMPY, SCALAR
+    from visco_gym.model.grasp import planar_entries
+    from visco_gym.tasks import common
+
+    rng = np.random.default_rng(7)
+    n = 400
+    k_n = 10.0 ** rng.uniform(3, 4.5, n)
+    k_t = k_n * rng.uniform(0.2, 1.0, n)
+    k_m = 10.0 ** rng.uniform(-5, -3, n)
+    force, mu, a = rng.uniform(0.5, 15.0, n), rng.uniform(0.3, 1.2, n), rng.uniform(1e-3, 8e-3, n)
+    w, x = rng.uniform(0.01, 0.05, n), rng.uniform(-0.02, 0.02, n)
+    weight = rng.uniform(0.5, 5.0, n)
+    psi = rng.uniform(-math.pi, math.pi, n)
+    planned = -0.5 * weight / k_t * rng.uniform(0.95, 1.05, n)  # a correction near the sag
+    tol_t, tol_r = 2e-4, 0.05
+
+    def general(i, xp):
+        pick = (lambda v: v) if i is None else (lambda v: float(v[i]))
+        contacts = common.two_finger_contacts(
+            pick(w), pick(x), pick(k_n), pick(k_t), pick(k_m), pick(force), pick(mu), pick(a)
+        )
+        entries = planar_entries((c[:7] for c in contacts), xp)
+        c, s = (np.cos(psi), np.sin(psi)) if i is None else (math.cos(psi[i]), math.sin(psi[i]))
+        return common.survival_interval(
+            entries,
+            contacts,
+            (0.0, -pick(weight), 0.0),
+            (c, s, 0.0),
+            tol_t,
+            tol_r,
+            xp,
+            total=True,
+            planned_z=pick(planned),
+            tol_z=tol_z,
+            with_holds=with_holds,
+        )
+
+    def closed(i, xp):
+        pick = (lambda v: v) if i is None else (lambda v: float(v[i]))
+        pad = tuple(pick(v) for v in (k_n, k_t, k_m, force, mu, a))
+        c, s = (np.cos(psi), np.sin(psi)) if i is None else (math.cos(psi[i]), math.sin(psi[i]))
+        return common.mirror_pads_interval(
+            pad,
+            pick(w),
+            pick(x),
+            pick(weight),
+            (c, s),
+            tol_t,
+            tol_r,
+            xp,
+            planned_z=pick(planned),
+            tol_z=tol_z,
+            with_holds=with_holds,
+        )
+
+    def same(u, v):  # equal infinities, finite values equal to rounding
+        u, v = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(v, dtype=float))
+        assert np.array_equal(np.isposinf(u), np.isposinf(v))
+        assert np.array_equal(np.isneginf(u), np.isneginf(v))
+        finite = np.isfinite(u)
+        assert np.allclose(u[finite], v[finite], rtol=1e-9, atol=1e-15)
+
+    want, got = general(None, NUMPY), closed(None, NUMPY)
+    assert len(want) == len(got)
+    low, high = want[0], want[1]
+    # the draws cover every kind of interval
+    feasible = low <= high
+    assert 0.1 < feasible.mean() < 0.95
+    assert np.isfinite(high[feasible]).any() and (low[feasible] > 0).any()
+    for u, v in zip(want[:2], got[:2], strict=True):
+        same(u, v)
+    for axis in range(3):
+        same(want[2][axis] + 0 * k_n, got[2][axis] + 0 * k_n)  # d_g
+        same(want[3][axis], got[3][axis])  # d_1
+    if with_holds:
+        assert np.array_equal(want[4], got[4]) and 0 < want[4].mean() < 1
+    for i in range(0, n, 40):  # one grasp at a time, on floats
+        one, other = general(i, SCALAR), closed(i, SCALAR)
+        for u, v in zip(one[:2], other[:2], strict=True):
+            same(u, v)
+        same(one[3], other[3])
+        same(np.asarray(got[0])[i], other[0])  # the batch's bound is the one grasp's

@@ -304,6 +304,79 @@ def survival_interval(
     return low, high, d_g, d_1
 
 
+def mirror_pads_interval(
+    pad,
+    half_width,
+    offset,
+    weight,
+    direction,
+    tol_translation,
+    tol_rotation,
+    xp=NUMPY,
+    planned_z=0.0,
+    tol_z=None,
+    with_holds=False,
+):
+    """:func:`survival_interval` with ``total=True`` of two equal pads, in closed form.
+
+    The grasp of :func:`two_finger_contacts`: pads ``pad = (K_n, K_t, K_m, F_n, mu, a)`` on the
+    sides ``x = +-w`` (``half_width``) at height ``X`` (``offset``), the object's weight
+    ``weight`` (N) down and a perturbation ``P (cos psi, sin psi, 0)`` (``direction`` the pair
+    ``(cos psi, sin psi)``). Its stiffness ``K = 2 [[K_n, 0, K_n X], [0, K_t, 0], [K_n X, 0,
+    K_n X^2 + K_t w^2 + K_m]]`` decouples (Eqs. 21, 26), so the displacements are
+
+    - under the weight ``d_g = (0, -W / (2 K_t), 0)``: a pure sag;
+    - per newton of the perturbation ``d_theta = -X cos psi / (2 (K_t w^2 + K_m))``,
+      ``d_z = sin psi / (2 K_t)``, ``d_x = cos psi / (2 K_n) - X d_theta``,
+
+    and the pads' forces are linear in ``P``: normal ``F_n +- (P cos psi) / 2`` (the pad at
+    ``+w`` first), tangential ``+-W / 2 + P (-+sin psi / 2 + K_t w d_theta)``, torsional
+    ``P K_m d_theta``. The same conditions as :func:`survival_interval` on these closed forms
+    (the same numbers up to rounding: the general solve is ~3x the operations; this is the
+    Preload tasks' hot path). Returns ``(low, high, d_g, d_1)``, and ``holds`` with
+    ``with_holds``.
+    """
+    k_n, k_t, k_m, f_n, mu, a = pad
+    cos, sin = direction
+    x_arm = offset
+    d_theta = -0.5 * x_arm * cos / (k_t * half_width * half_width + k_m)
+    d_z = 0.5 * sin / k_t
+    d_x = 0.5 * cos / k_n - x_arm * d_theta
+    sag = -0.5 * weight / k_t
+    d_g, d_1 = (0.0 * sag, sag, 0.0 * sag), (d_x, d_z, d_theta)
+    tol_z = tol_translation if tol_z is None else tol_z
+    constraints = [(tol_translation + 0.0 * d_x, -d_x), (tol_translation + 0.0 * d_x, d_x)]
+    if tol_z != math.inf:
+        sag_z = sag - planned_z
+        constraints += [(tol_z - sag_z, -d_z), (tol_z + sag_z, d_z)]
+    if tol_rotation != math.inf:
+        constraints += [(tol_rotation + 0.0 * d_x, -d_theta), (tol_rotation + 0.0 * d_x, d_theta)]
+    normal_b = 0.5 * cos  # the pad at +w; the other's is its negative
+    twist_arm = (k_t * half_width) * d_theta
+    half_sin = 0.5 * sin
+    shear_b = (twist_arm - half_sin, twist_arm + half_sin)  # per newton, the pad at +w first
+    shear_g = 0.5 * weight  # the pad at +w carries +W/2, the other -W/2
+    friction, twist_friction = mu * f_n, TORSION_FRICTION_FACTOR * mu * a * f_n
+    mu_m = TORSION_FRICTION_FACTOR * mu * a
+    torque_b = k_m * d_theta
+    zero = 0.0 * d_x
+    for sign, shear_1 in ((1.0, shear_b[0]), (-1.0, shear_b[1])):
+        n_b = sign * normal_b
+        slip_b, twist_b = mu * n_b, mu_m * n_b
+        constraints += [
+            (f_n + zero, n_b),
+            (friction - sign * shear_g, slip_b - shear_1),
+            (twist_friction + zero, twist_b - torque_b),
+            (friction + sign * shear_g, slip_b + shear_1),
+            (twist_friction + zero, twist_b + torque_b),
+        ]
+    low, high = xp.feasible_interval(constraints)
+    if with_holds:
+        margin = _grip_slack(f_n, friction, shear_g, twist_friction, 0.0 * sag, xp)
+        return low, high, d_g, d_1, 1.0 * (margin >= 0)
+    return low, high, d_g, d_1
+
+
 def perturbation_test(entries, contacts, params: dict, tolerance: dict, xp=NUMPY, direction=None):
     """:func:`survival_interval` of an episode's test: its weight, its (or a given) direction.
 

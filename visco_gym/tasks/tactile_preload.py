@@ -161,6 +161,8 @@ HIDDEN = (
 # observed, hidden, then the realized load fraction and the sensor-noise stream's key
 RANDOM_SLOTS = len(OBSERVED) + len(HIDDEN) + 2
 ACTIONS = ("command", "transport_time", "correction", "offset", "force")
+# what a placement reads of an episode, its pads given (TactilePreloadTask.placement)
+PLACEMENT_PARAMS = ("half_width", "mass", "friction", "direction", "distance", "load_fraction")
 
 
 class TactilePreloadParams(TypedDict):
@@ -418,23 +420,31 @@ class TactilePreloadTask(Task):
         ``{"placement_low", "placement_high", "holds", "sag", "correction"}``: the loads (N)
         whose placement succeeds, 1.0 where the grasp carries the weight without slip or
         separation, the sag under the weight (m, downward positive) and the correction used.
-        ``grasp``: the :meth:`grasp` at these ages if already known.
+        ``grasp``: the :meth:`grasp` at these ages if already known, or its pads' ``(K_n,
+        K_t, K_m, a)`` alone (the placement needs no more: :func:`~visco_gym.tasks.common.
+        mirror_pads_interval`).
         """
-        entries, contacts = grasp or self.grasp(params, offset, force, t_n, t_t, xp)
+        if grasp is None:
+            a, k_n, k_t, k_m = self.pad(params, force, t_n, t_t, xp)
+        elif len(grasp) == 2:  # (entries, contacts)
+            k_n, k_t, k_m, _, _, a = grasp[1][0][4:10]
+        else:
+            k_n, k_t, k_m, a = grasp
         psi = params["direction"]
-        weight = (0.0, -params["mass"] * GRAVITY, 0.0)
+        pad = (k_n, k_t, k_m, force, params["friction"], a)
+        weight = params["mass"] * GRAVITY
         tol = self.config["placement"]
 
         def interval(planned_z, tol_z=None, with_holds=False):
-            return common.survival_interval(
-                entries,
-                contacts,
+            return common.mirror_pads_interval(
+                pad,
+                params["half_width"],
+                offset,
                 weight,
-                (xp.cos(psi), xp.sin(psi), 0.0),
+                (xp.cos(psi), xp.sin(psi)),
                 tol["translation"],
                 tol["rotation"],
                 xp,
-                total=True,
                 planned_z=planned_z,
                 tol_z=tol_z,
                 with_holds=with_holds,
@@ -494,18 +504,18 @@ class TactilePreloadTask(Task):
         success = self.config["reward"]["success"]
 
         def play(pick):
-            p = pick(params)
+            p = {key: pick(params[key]) for key in PLACEMENT_PARAMS}
             transport = pick(decision["transport_time"])
             test = self.placement(
                 p,
                 pick(offset),
                 pick(force),
-                pick(t),
-                pick(t_t),
+                None,  # the ages are the reading's: its pads are the placement's
+                None,
                 transport,
                 pick(decision["correction"]),
                 xp,
-                (pick(entries), pick(contacts)),  # the reading's grasp is the placement's
+                (pick(k_n), pick(k_t), pick(contacts[0][6]), pick(a)),
             )
             peak = self.peak_load(p, transport)
             load = p["load_fraction"] * peak

@@ -341,7 +341,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             obs[:, i] = column  # in [-1, 1] up to float64 rounding, absorbed by the cast
         return obs
 
-    def _observation(self, index: np.ndarray | None = None, state: dict | None = None) -> np.ndarray:
+    def _observation(self, index: np.ndarray | None = None, state: dict | None = None):
         """Progress entries (computed) and episode entries (cached at each episode's start).
 
         A progress entry is a column (one value per environment) or a block of columns (a

@@ -191,6 +191,8 @@ def planar_pivots(entries: PlanarEntries, xp=NUMPY):
         s11 = k11 - k01 * l10
         s12 = k12 - k01 * l20
     s22 = k22 - k02 * l20
+    if is_zero(s12):  # no coupling of the vertical force and the moment: the same numbers
+        return k00, s11, s22
     return k00, s11, s22 - s12 * xp.safe_divide(s12, s11)
 
 

@@ -70,6 +70,22 @@ def two_finger_contacts(half_width, offset, k_n, k_t, k_m, force, mu, a) -> tupl
     )
 
 
+def mirror_pads_entries(half_width, offset, k_n, k_t, k_m) -> tuple:
+    """Return the planar entries of :func:`two_finger_contacts`' grasp stiffness, written out.
+
+    ``K = 2 [[K_n, 0, K_n X], [0, K_t, 0], [K_n X, 0, K_n X^2 + K_t w^2 + K_m]]`` (Eqs. 21,
+    26; ``w`` the half width, ``X`` the offset): :func:`~visco_gym.model.grasp.planar_entries`
+    of the two contacts to the last bit (each pad's terms are equal or opposite: their sums
+    are exact doublings or zeros, the moment entry summed in the same order), with the zeros
+    as plain floats so that the solves and the metrics skip them.
+    """
+    k_n_x = k_n * offset
+    normal, tangential = k_n_x * offset, k_t * half_width * half_width
+    one_pad = normal + tangential + k_m
+    # the second pad's terms added one by one, as planar_entries sums them
+    return (2.0 * k_n, 0.0, 2.0 * k_n_x, 2.0 * k_t, 0.0, one_pad + normal + tangential + k_m)
+
+
 def fingertip_columns(first, rest, forces) -> tuple:
     """Join fingertip 1's stiffnesses and the others' along the last axis (the fingertip).
 

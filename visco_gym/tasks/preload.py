@@ -29,7 +29,7 @@ from gymnasium import spaces
 from ..model.backend import NUMPY, SCALAR
 from ..model.cases import two_finger
 from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
-from ..model.grasp import planar_entries, planar_metrics
+from ..model.grasp import planar_metrics
 from . import common
 from .base import StepResult, Task, TaskSpec
 from .config import Param
@@ -245,7 +245,7 @@ class PreloadTask(Task):
         k_n, k_t, k_m, a = self.pad_stiffness(params, force, t_n, hold, xp)
         w, mu = params["half_width"], params["friction"]
         contacts = common.two_finger_contacts(w, offset, k_n, k_t, k_m, force, mu, a)
-        entries = planar_entries((c[:7] for c in contacts), xp)
+        entries = common.mirror_pads_entries(w, offset, k_n, k_t, k_m)
         g1, g2, g3 = planar_metrics(entries, xp=xp)
         test = common.perturbation_test(entries, contacts, params, cfg["tolerance"], xp, direction)
         # A grasp that cannot carry the weight (P = 0 outside the survived interval) drops the

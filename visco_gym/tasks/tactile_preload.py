@@ -50,7 +50,7 @@ from gymnasium import spaces
 
 from ..constants import GRAVITY
 from ..model.backend import NUMPY, SCALAR
-from ..model.grasp import planar_entries, planar_metrics
+from ..model.grasp import planar_metrics
 from . import common, tactile
 from .base import StepResult, Task, TaskSpec
 from .config import Param
@@ -395,7 +395,7 @@ class TactilePreloadTask(Task):
         a, k_n, k_t, k_m = self.pad(params, force, t_n, t_t, xp)
         w, mu = params["half_width"], params["friction"]
         contacts = common.two_finger_contacts(w, offset, k_n, k_t, k_m, force, mu, a)
-        return planar_entries((c[:7] for c in contacts), xp), contacts
+        return common.mirror_pads_entries(w, offset, k_n, k_t, k_m), contacts
 
     def peak_load(self, params: dict, transport_time):
         """Return the planned peak inertial load of the transport, ``m 5.77 D / T^2`` (N)."""

@@ -83,6 +83,29 @@ def test_parallel_jaws_solve_and_metrics_match_linear_algebra(seed):
         assert np.allclose(metrics, grasp.grasp_metrics(matrix), rtol=1e-12)
 
 
+@given(st.integers(0, 2**32 - 1))
+def test_decoupled_solve_and_metrics_match_linear_algebra(seed):
+    """The shortcuts for structural k01 = k02 = 0 (the x force decoupled: a fingertip opposite
+    a mirror pair, radial normals) against numpy's solve and the eigenvalue metrics."""
+    rng = np.random.default_rng(seed)
+    for batch in (None, 5):
+        size = () if batch is None else (batch,)
+        k00, k11, k22 = (rng.uniform(0.5, 5.0, size) for _ in range(3))
+        k12 = rng.uniform(-0.9, 0.9, size) * np.sqrt(k11 * k22)  # positive definite
+        entries = (k00, 0.0, 0.0, k11, k12, k22)
+        if batch is None:
+            entries = tuple(float(v) for v in entries)
+        matrix = grasp.planar_matrix(entries)
+        wrenches = ((0.0, -2.0, 0.0), tuple(rng.normal(size=3)))
+        xp = SCALAR if batch is None else NUMPY
+        for w, d in zip(wrenches, grasp.planar_solve(entries, *wrenches, xp=xp), strict=True):
+            rhs = np.broadcast_to(w, (*matrix.shape[:-2], 3))[..., None]
+            expected = np.linalg.solve(matrix, rhs)[..., 0]
+            assert np.allclose(np.moveaxis(np.array(np.broadcast_arrays(*d)), 0, -1), expected)
+        metrics = grasp.planar_metrics(entries, xp=xp)
+        assert np.allclose(metrics, grasp.grasp_metrics(matrix), rtol=1e-12)
+
+
 def _check_bounds(a, b, low, high) -> None:
     """The interval's ends satisfy every constraint ``a_i + b_i s >= 0`` (up to rounding), and a
     step beyond a finite end breaks one: the bounds are the tightest, independently of how they

@@ -360,3 +360,27 @@ def test_contact_law_is_the_grasps_stiffness():
     got = law(forces[None, :], 2.5, 1.0)
     for mine, expected in zip(got, (k_n, k_t, k_m), strict=True):
         assert mine[0] == pytest.approx(expected, rel=1e-9)
+
+
+@pytest.mark.parametrize("fraction", [1.0, 0.6])
+def test_radial_entries_equal_the_contacts_general_entries(fraction):
+    """The grasp's written-out stiffness (tactile_regrasp.radial_entries) against
+    planar_entries of its three contacts, over the whole grid of angles and a range of ages;
+    its two structural zeros are the general sums' rounding."""
+    from visco_gym.model.grasp import planar_entries
+
+    params = _params(4)
+    index = np.arange(len(TASK.thetas), dtype=float)[:, None]
+    t_n = np.linspace(0.0, 12.0, 7)[None, :]
+    t_t = 0.5 * t_n
+    entries, contacts = TASK.grasp(params, index, fraction, t_n, t_t, NUMPY)
+    general = planar_entries((c[:7] for c in contacts), NUMPY)
+    scale = np.maximum(np.abs(general[0]), np.abs(general[3]))  # N/m
+    for i, (got, want) in enumerate(zip(entries, general, strict=True)):
+        got, want = np.broadcast_arrays(got, want)
+        if i in (1, 2):  # K_xz and K_x theta: exactly zero in closed form
+            assert np.all(got == 0.0)
+            moment = 1.0 if i == 1 else params["radius"]
+            assert np.all(np.abs(want) <= 1e-12 * scale * moment)
+        else:
+            assert np.allclose(got, want, rtol=1e-12, atol=0.0)

@@ -182,15 +182,18 @@ def planar_pivots(entries: PlanarEntries, xp=NUMPY):
     of a PSD matrix comes with a zero row, hence the safe division.
     """
     k00, k01, k02, k11, k12, k22 = entries
-    l20 = xp.safe_divide(k02, k00)
-    # parallel jaws (arrays): no coupling of the two forces, the same numbers
-    if xp is not SCALAR and is_zero(k01):
-        s11, s12 = k11, k12
+    if xp is not SCALAR and is_zero(k01) and is_zero(k02):  # the x force decoupled
+        s11, s12, s22 = k11, k12, k22
     else:
-        l10 = xp.safe_divide(k01, k00)
-        s11 = k11 - k01 * l10
-        s12 = k12 - k01 * l20
-    s22 = k22 - k02 * l20
+        l20 = xp.safe_divide(k02, k00)
+        # parallel jaws (arrays): no coupling of the two forces, the same numbers
+        if xp is not SCALAR and is_zero(k01):
+            s11, s12 = k11, k12
+        else:
+            l10 = xp.safe_divide(k01, k00)
+            s11 = k11 - k01 * l10
+            s12 = k12 - k01 * l20
+        s22 = k22 - k02 * l20
     if is_zero(s12):  # no coupling of the vertical force and the moment: the same numbers
         return k00, s11, s22
     return k00, s11, s22 - s12 * xp.safe_divide(s12, s11)
@@ -228,15 +231,22 @@ def planar_solve(entries: PlanarEntries, *wrenches, xp=NUMPY):
     """
     k00, k01, k02, k11, k12, k22 = entries
     c00 = k11 * k22 - k12 * k12
-    c11 = k00 * k22 - k02 * k02
+    if xp is not SCALAR and is_zero(k01) and is_zero(k02):  # the x force decoupled
+        c11 = k00 * k22
+        c01 = c02 = 0.0
+        c12 = -(k00 * k12)
+        c22 = k00 * k11
+        inv_det = 1.0 / (k00 * c00)
     # parallel jaws (arrays): the products with k01 vanish, the same numbers
-    if xp is not SCALAR and is_zero(k01):
+    elif xp is not SCALAR and is_zero(k01):
+        c11 = k00 * k22 - k02 * k02
         c01 = k02 * k12
         c02 = -(k02 * k11)
         c12 = -(k00 * k12)
         c22 = k00 * k11
         inv_det = 1.0 / (k00 * c00 + k02 * c02)
     else:
+        c11 = k00 * k22 - k02 * k02
         c01 = k02 * k12 - k01 * k22
         c02 = k01 * k12 - k02 * k11
         c12 = k01 * k02 - k00 * k12

@@ -57,7 +57,7 @@ from ..constants import GRAVITY
 from ..model import Material
 from ..model.backend import NUMPY, SCALAR
 from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
-from ..model.grasp import planar_entries, planar_metrics, planar_solve
+from ..model.grasp import planar_metrics, planar_solve
 from . import common, regrasp, tactile
 from .base import StepResult, Task, TaskSpec
 from .config import Param
@@ -223,6 +223,31 @@ class TactileInsertion(TypedDict):
     b_z: float  # m per unit press fraction, z
 
 
+def radial_entries(radius, cos, sin, first, others) -> tuple:
+    """Return the planar entries of K of fingertip 1 opposite a mirror pair, written out.
+
+    Fingertip 1 at ``(r, 0)`` pressing along ``-x``, fingertips 2-3 at ``(-r cos, -+r sin)``
+    pressing toward the centre (``r`` the object's radius); ``first`` and ``others`` their
+    ``(K_n, K_t, K_m)``. Every normal passes through the centre and the pair is symmetric, so
+    (Eqs. 21, 26) ``K_xz = K_x theta = 0`` (plain floats: the solves and metrics skip them),
+    ``K_xx = K_n1 + 2 (K_n2 cos^2 + K_t2 sin^2)``, ``K_zz = K_t1 + 2 (K_n2 sin^2 + K_t2 cos^2)``,
+    ``K_z theta = r (2 K_t2 cos - K_t1)``, ``K_theta theta = r^2 (K_t1 + 2 K_t2) + K_m1 + 2 K_m2``:
+    :func:`~visco_gym.model.grasp.planar_entries` of the three contacts up to rounding (which
+    leaves ~1e-16 relative in the two zeros).
+    """
+    k_n1, k_t1, k_m1 = first
+    k_n2, k_t2, k_m2 = others
+    cos_2, sin_2 = cos * cos, sin * sin
+    return (
+        k_n1 + 2.0 * (k_n2 * cos_2 + k_t2 * sin_2),
+        0.0,
+        0.0,
+        k_t1 + 2.0 * (k_n2 * sin_2 + k_t2 * cos_2),
+        radius * (2.0 * k_t2 * cos - k_t1),
+        radius * radius * (k_t1 + 2.0 * k_t2) + k_m1 + 2.0 * k_m2,
+    )
+
+
 class TactileRegraspTask(Task):
     """Definition of the Tactile Regrasp task (hidden fingertip 1, touch, regrasp, insertion)."""
 
@@ -264,6 +289,10 @@ class TactileRegraspTask(Task):
             )
         self.first_indices = (int(reachable[0]), int(reachable[-1]))
         self._cos_grid, self._sin_grid = np.cos(self.thetas), np.sin(self.thetas)
+        # a fingertip sliding during a move presses with 1 + excess of the force: its a ~ F^(1/3)
+        # scale from the one cube root (numpy's, as the arrays would take it)
+        self._hold_excess = cfg["regrasp"]["hold_fraction"] - 1.0
+        self._hold_cbrt_excess = float(np.cbrt(np.full(4, 1.0 + self._hold_excess))[0]) - 1.0
         self._cos_list, self._sin_list = self._cos_grid.tolist(), self._sin_grid.tolist()
         self.observed = common.resolve_observed(cfg, OBSERVED)
         self.hidden = common.resolve_observed(cfg, HIDDEN)
@@ -492,11 +521,15 @@ class TactileRegraspTask(Task):
         )
         return (a, *stiffness_from_contact_radius(self.others, self.creep, a, 1.0, 1.0, 1.0))
 
-    def grasp(self, params: dict, index, fraction, t_n, t_t, xp=NUMPY, cos_sin=None):
+    def grasp(
+        self, params: dict, index, fraction, t_n, t_t, xp=NUMPY, cos_sin=None, cbrt_fraction=None
+    ):
         """Return the planar entries and contacts of the grasp at grid angle ``index``.
 
         Fingertips 2-3 press with ``fraction`` of the grasp force (1 but during a move),
-        fingertip 1 balances them. Contacts are ``(x, z, n_x, n_z, K_n, K_t, K_m, F_n, mu, a)``.
+        fingertip 1 balances them. Contacts are ``(x, z, n_x, n_z, K_n, K_t, K_m, F_n, mu, a)``;
+        the entries are :func:`radial_entries`. ``cbrt_fraction``: the fraction's cube root,
+        if known.
         """
         r, mu = params["radius"], params["friction"]
         cos, sin = self._trig(index, xp) if cos_sin is None else cos_sin
@@ -510,14 +543,14 @@ class TactileRegraspTask(Task):
             params["elastic_k_m"],
         )
         if not (isinstance(fraction, float) and fraction == 1.0):  # a ~ F^(1/3), K_m ~ a^3
-            scale = xp.cbrt(fraction)
+            scale = xp.cbrt(fraction) if cbrt_fraction is None else cbrt_fraction
             a_2, k_n2, k_t2, k_m2 = a_2 * scale, k_n2 * scale, k_t2 * scale, k_m2 * fraction
         contacts = (
             (r, 0.0, -1.0, 0.0, k_n1, k_t1, k_m1, force_1, mu, a_1),
             (-r * cos, -r * sin, cos, sin, k_n2, k_t2, k_m2, force, mu, a_2),
             (-r * cos, r * sin, cos, -sin, k_n2, k_t2, k_m2, force, mu, a_2),
         )
-        return planar_entries((c[:7] for c in contacts), xp), contacts
+        return radial_entries(r, cos, sin, (k_n1, k_t1, k_m1), (k_n2, k_t2, k_m2)), contacts
 
     def drift(self, params: dict, contacts):
         """Return the object's drift toward fingertip 1 since the close (m): ``dF/K_n`` growth."""
@@ -732,8 +765,12 @@ class TactileRegraspTask(Task):
         lifted = state["lifted"]
         t_t = lifted * state["held"] + insert * params["transport"]
         t = state["preload"] + t_t  # since the close
-        fraction = 1.0 + (1.0 - arrived) * (self.config["regrasp"]["hold_fraction"] - 1.0)
-        entries, contacts = self.grasp(params, state["theta_index"], fraction, t, t_t, xp)
+        sliding = 1.0 - arrived
+        fraction = 1.0 + sliding * self._hold_excess
+        cbrt_fraction = None if xp is SCALAR else 1.0 + sliding * self._hold_cbrt_excess
+        entries, contacts = self.grasp(
+            params, state["theta_index"], fraction, t, t_t, xp, cbrt_fraction=cbrt_fraction
+        )
         pad_1 = contacts[0]
         a, k_n, k_t, force_1 = pad_1[9], pad_1[4], pad_1[5], pad_1[7]
         g1, g2, g3 = planar_metrics(entries, xp=xp)

@@ -16,6 +16,7 @@ from visco_gym.constants import GRAVITY
 from visco_gym.model import Material, grasp_metrics, planar_grasp_stiffness
 from visco_gym.model.backend import NUMPY
 from visco_gym.model.contact import contact_stiffness, hertz_radius
+from visco_gym.model.grasp import planar_entries
 from visco_gym.tasks.regrasp import KEEP, LIFT, REGRASP
 from visco_gym.tasks.rng import uniforms_scalar
 from visco_gym.tasks.tactile import QUANTITIES, ideal_sensor
@@ -367,8 +368,6 @@ def test_radial_entries_equal_the_contacts_general_entries(fraction):
     """The grasp's written-out stiffness (tactile_regrasp.radial_entries) against
     planar_entries of its three contacts, over the whole grid of angles and a range of ages;
     its two structural zeros are the general sums' rounding."""
-    from visco_gym.model.grasp import planar_entries
-
     params = _params(4)
     index = np.arange(len(TASK.thetas), dtype=float)[:, None]
     t_n = np.linspace(0.0, 12.0, 7)[None, :]
@@ -384,3 +383,65 @@ def test_radial_entries_equal_the_contacts_general_entries(fraction):
             assert np.all(np.abs(want) <= 1e-12 * scale * moment)
         else:
             assert np.allclose(got, want, rtol=1e-12, atol=0.0)
+
+
+def test_radial_interval_equals_the_general_survival_interval():
+    """The insertion's closed form (tactile_regrasp.radial_interval) against the general
+    survival_interval of the same three contacts: arrays over every grid angle, ages and
+    press directions, and floats, over bounded, half-open and empty intervals."""
+    from visco_gym.model.backend import SCALAR
+    from visco_gym.tasks import common
+    from visco_gym.tasks.tactile_regrasp import radial_interval
+
+    params = dict(_params(2))
+    rng = np.random.default_rng(3)
+    n = 600
+    index = rng.integers(0, len(TASK.thetas), n).astype(float)
+    t_t = rng.uniform(0.0, 4.0, n)
+    t_n = t_t + rng.uniform(0.0, 10.0, n)
+    psi = rng.uniform(-math.pi, math.pi, n)
+    params["friction"] = rng.uniform(0.05, 1.0, n)  # slippery ones drop it: empty intervals
+    tol = TASK.config["placement"]["rotation"]
+    weight = params["mass"] * GRAVITY
+    entries, contacts = TASK.grasp(params, index, 1.0, t_n, t_t, NUMPY)
+    general_entries = planar_entries((c[:7] for c in contacts), NUMPY)
+    radial = (contacts[0][0], contacts[1][2], contacts[1][3], contacts[0][4:], contacts[1][4:])
+
+    def general(i):
+        pick = (lambda v: v) if i is None else (lambda v: v if np.ndim(v) == 0 else float(v[i]))
+        c = tuple(tuple(pick(v) for v in contact) for contact in contacts)
+        e = tuple(pick(v) for v in general_entries)
+        xp = NUMPY if i is None else SCALAR
+        return common.survival_interval(
+            e, c, (0.0, -weight, 0.0), (xp.cos(pick(psi)), xp.sin(pick(psi)), 0.0),
+            math.inf, tol, xp, total=True, with_holds=True,
+        )  # fmt: skip
+
+    def closed(i):
+        pick = (lambda v: v) if i is None else (lambda v: v if np.ndim(v) == 0 else float(v[i]))
+        r = tuple(pick(v) if not isinstance(v, tuple) else tuple(map(pick, v)) for v in radial)
+        xp = NUMPY if i is None else SCALAR
+        direction = (xp.cos(pick(psi)), xp.sin(pick(psi)))
+        return radial_interval(tuple(map(pick, entries)), r, weight, direction, tol, xp)
+
+    def same(u, v):  # equal infinities, finite values equal to rounding
+        u, v = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(v, dtype=float))
+        assert np.array_equal(np.isposinf(u), np.isposinf(v))
+        assert np.array_equal(np.isneginf(u), np.isneginf(v))
+        finite = np.isfinite(u)
+        assert np.allclose(u[finite], v[finite], rtol=1e-9, atol=1e-15)
+
+    want, got = general(None), closed(None)
+    low, high = want[0], want[1]
+    feasible = low <= high
+    assert 0.05 < feasible.mean() < 0.99 and np.isfinite(high[feasible]).any()
+    assert (low[feasible] > 0).any() and 0 < want[4].mean() <= 1
+    for k in (0, 1, 4):
+        same(want[k], got[k])
+    for axis in range(3):
+        same(want[2][axis], got[2][axis])  # under the weight
+        same(want[3][axis], got[3][axis])  # per newton
+    for i in range(0, n, 60):
+        one, other = general(i), closed(i)
+        for k in (0, 1, 4):
+            same(one[k], other[k])

@@ -211,6 +211,10 @@ class TactileRegraspParams(TypedDict):
     elastic_k_m: float  # N m/rad
 
 
+# what an insertion reads of an episode, its grasp given (TactileRegraspTask._insertion)
+INSERTION_PARAMS = ("mass", "axis", "press", "press_fraction")
+
+
 class TactileInsertion(TypedDict):
     """The insertion's terms of a grasp (:meth:`TactileRegraspTask.insertion_terms`)."""
 
@@ -246,6 +250,68 @@ def radial_entries(radius, cos, sin, first, others) -> tuple:
         radius * (2.0 * k_t2 * cos - k_t1),
         radius * radius * (k_t1 + 2.0 * k_t2) + k_m1 + 2.0 * k_m2,
     )
+
+
+def radial_interval(entries, radial, weight, direction, tol_rotation, xp=NUMPY) -> tuple:
+    """Return the insertion's survival interval of :func:`radial_entries`' grasp, in closed form.
+
+    :func:`~visco_gym.tasks.common.survival_interval` with ``total=True`` and
+    ``with_holds=True``, the translations unbounded (the insertion's clearance windows are
+    taken in the press fraction instead, :meth:`TactileRegraspTask.admitted_fractions`).
+    ``radial = (r, cos, sin, first, others)``: the object's radius, the grasp angle's cosine
+    and sine, and ``(K_n, K_t, K_m, F_n, mu, a)`` of fingertip 1 and of each of fingertips
+    2-3; ``weight`` (N) down, the press along ``direction = (cos psi, sin psi)``.
+
+    K has ``K_xz = K_x theta = 0``, so ``d_x = w_x / K_xx`` and ``(d_z, d_theta)`` solve the
+    2x2 block. Every normal passes through the centre, so the rotation deforms the fingertips
+    only tangentially: fingertip 1 (normal ``-x``) ``e_n = -d_x``, ``e_t = r d_theta - d_z``;
+    fingertips 2-3 (normals ``(cos, +-sin)``) ``e_n = cos d_x +- sin d_z``,
+    ``e_t = cos d_z -+ sin d_x + r d_theta``; ``e_m = d_theta`` for all. The conditions are
+    :func:`survival_interval`'s on these deformations. Returns ``(low, high, d_g, d_1, holds)``.
+    """
+    k_xx, _, _, k_zz, k_zt, k_tt = entries
+    radius, cos, sin, first, others = radial
+    c_psi, s_psi = direction
+    inv_det = 1.0 / (k_zz * k_tt - k_zt * k_zt)
+    dz_g = -weight * k_tt * inv_det  # under the weight (0, -W, 0): no x displacement
+    dt_g = weight * k_zt * inv_det
+    dx_1 = c_psi / k_xx  # per newton of the press
+    dz_1 = s_psi * k_tt * inv_det
+    dt_1 = -s_psi * k_zt * inv_det
+    constraints = [(tol_rotation - dt_g, -dt_1), (tol_rotation + dt_g, dt_1)]
+    margin = None
+    rt_g, rt_1 = radius * dt_g, radius * dt_1
+    sdz_g, cdz_g, cdx_1, sdx_1 = sin * dz_g, cos * dz_g, cos * dx_1, sin * dx_1
+    sdz_1, cdz_1 = sin * dz_1, cos * dz_1
+    shear_2 = cdz_1 + rt_1  # fingertips 2-3's tangential deformation, but for -+ sin d_x
+    k_n1, k_t1, k_m1, f_1, mu, a_1 = first
+    k_n2, k_t2, k_m2, f_2, _, a_2 = others
+    # per fingertip: K_t, K_m, a, the normal force (under the weight, per newton), e_t (alike)
+    n_g, n_2, n_3 = k_n2 * sdz_g, -k_n2 * (cdx_1 + sdz_1), -k_n2 * (cdx_1 - sdz_1)
+    pads = (
+        (k_t1, k_m1, a_1, (f_1 + 0.0 * dz_g, k_n1 * dx_1), (rt_g - dz_g, rt_1 - dz_1)),
+        (k_t2, k_m2, a_2, (f_2 - n_g, n_2), (cdz_g + rt_g, shear_2 - sdx_1)),
+        (k_t2, k_m2, a_2, (f_2 + n_g, n_3), (cdz_g + rt_g, shear_2 + sdx_1)),
+    )
+    for k_t, k_m, a, (normal_a, normal_b), (e_t_g, e_t_1) in pads:
+        mu_m = common.TORSION_FRICTION_FACTOR * mu * a
+        slip_a, slip_b = mu * normal_a, mu * normal_b
+        shear_g, shear_1 = k_t * e_t_g, k_t * e_t_1
+        twist_a, twist_b = mu_m * normal_a, mu_m * normal_b
+        torque_g, torque_1 = k_m * dt_g, k_m * dt_1
+        constraints.extend(
+            (
+                (normal_a, normal_b),
+                (slip_a - shear_g, slip_b - shear_1),
+                (twist_a - torque_g, twist_b - torque_1),
+                (slip_a + shear_g, slip_b + shear_1),
+                (twist_a + torque_g, twist_b + torque_1),
+            )
+        )
+        slack = common._grip_slack(normal_a, slip_a, shear_g, twist_a, torque_g, xp)
+        margin = slack if margin is None else xp.minimum(margin, slack)
+    low, high = xp.feasible_interval(constraints)
+    return low, high, (0.0 * dz_g, dz_g, dt_g), (dx_1, dz_1, dt_1), 1.0 * (margin >= 0)
 
 
 class TactileRegraspTask(Task):
@@ -601,17 +667,31 @@ class TactileRegraspTask(Task):
         floats (with its ``grasp``).
         """
         entries, contacts = grasp or self.grasp(params, index, 1.0, t_n, t_t, xp)
+        radial = (contacts[0][0], contacts[1][2], contacts[1][3], contacts[0][4:], contacts[1][4:])
+        return self._insertion(params, entries, radial, self.drift(params, contacts), xp)
+
+    def _insertion(self, params: dict, entries, radial, drift, xp) -> TactileInsertion:
+        """Return :meth:`insertion_terms` of a grasp's entries, fingertips and drift.
+
+        ``radial``: the fingertips as :func:`radial_interval` takes them; what an insertion
+        reads of a grasp, so that a batch picks no more.
+        """
         # the contact conditions and the rotation; the translations are windows in the press
-        unbounded = {"translation": math.inf, "rotation": self.config["placement"]["rotation"]}
-        low, high, d_g, d_1, holds = self._interval(
-            params, entries, contacts, xp, (0.0, 0.0), unbounded
+        psi = params["axis"]
+        low, high, d_g, d_1, holds = radial_interval(
+            entries,
+            radial,
+            params["mass"] * GRAVITY,
+            (xp.cos(psi), xp.sin(psi)),
+            self.config["placement"]["rotation"],
+            xp,
         )
         press, spread = params["press"], self.config["insertion"]["spread"]
         return {
             "holds": holds,
             "f_low": xp.maximum(low / press, 1.0 - spread),
             "f_high": xp.minimum(high / press, 1.0),
-            "x_0": self.drift(params, contacts) + d_g[0],
+            "x_0": drift + d_g[0],
             "z_0": d_g[1],
             "b_x": press * d_1[0],
             "b_z": press * d_1[1],
@@ -783,9 +863,9 @@ class TactileRegraspTask(Task):
         drift = self.drift(params, contacts)
 
         def play(pick):
-            p = pick(params)
-            grasp = (pick(entries), pick(contacts))
-            terms = self.insertion_terms(p, None, None, None, grasp, xp)
+            p = {key: pick(params[key]) for key in INSERTION_PARAMS}
+            radial = (pad_1[0], contacts[1][2], contacts[1][3], pad_1[4:], contacts[1][4:])
+            terms = self._insertion(p, pick(entries), pick(radial), pick(drift), xp)
             c_x, c_z = pick(decision["correction_x"]), pick(decision["correction_z"])
             low, high = self.admitted_fractions(terms, c_x, c_z)
             f = p["press_fraction"]

@@ -314,7 +314,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         u = uniforms_columns(
             self._keys[index], self._episodes[index], self.task.random_slots, self._hashed[index]
         )
-        params = self.task.sample(tuple(u))
+        params = self.task.sample(u)  # a block, a row per slot (a batch draws rows at once)
         return params, self.task.initial_state(params, NUMPY)
 
     def _restart(self, index: np.ndarray) -> dict:
@@ -323,15 +323,28 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         Returns their initial state (the rows ``index`` of the new state).
         """
         params, state = self._sample(index)
-        for store, new in ((self._params, params), (self._state, state)):
-            for key, value in new.items():
-                # a new array, not a write into the old: the ``info`` already returned (or about
-                # to be, in SameStep) holds the old ones and must keep its episode's values
-                column = store[key].copy()
-                column[index] = value
-                store[key] = column
+        # new arrays, not writes into the old: the ``info`` already returned (or about to be,
+        # in SameStep) holds the old ones and must keep its episode's values. The parameters
+        # are the rows of one block: one copy and one write for all of them.
+        block = self._param_block.copy()
+        values = [params[key] for key in self._param_keys]
+        if all(type(v) is np.ndarray and v.shape == index.shape for v in values):
+            block[:, index] = values
+        else:  # floats among them: row by row
+            for row, value in zip(block, values, strict=True):
+                row[index] = value
+        self._set_params(block)
+        for key, value in state.items():
+            column = self._state[key].copy()
+            column[index] = value
+            self._state[key] = column
         self._episode_obs[index] = self._episode_observation(params)
         return state
+
+    def _set_params(self, block: np.ndarray) -> None:
+        """Keep the episodes' parameters: ``block`` has a row per key of :attr:`_param_keys`."""
+        self._param_block = block
+        self._params = dict(zip(self._param_keys, block, strict=True))
 
     def _episode_observation(self, params: dict) -> np.ndarray:
         columns = self.task.observe_episode(params, NUMPY)
@@ -384,9 +397,11 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._episodes = np.zeros(self.num_envs, dtype=np.uint64)
         self._hashed = seed_bases(self._keys)  # each restart draws from its env's hashed seed
         params, state = self._sample(np.arange(self.num_envs))
-        self._params = {
-            k: np.broadcast_to(v, (self.num_envs,)).astype(float) for k, v in params.items()
-        }
+        self._param_keys = tuple(params)
+        block = np.empty((len(params), self.num_envs))
+        for row, value in zip(block, params.values(), strict=True):
+            row[...] = value
+        self._set_params(block)
         self._state = {k: _batched(v, self.num_envs) for k, v in state.items()}
         self._episode_obs = self._episode_observation(self._params)
         self._autoreset[:] = False

@@ -7,6 +7,7 @@ the analytic optimum (numpy arrays).
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -163,9 +164,70 @@ def reward_schema(**extra) -> dict:
 # --- observed episode quantities ---------------------------------------------------------------
 
 
-def resolve_observed(config: dict, observed) -> list:
+class ObservedQuantities(list):
+    """:func:`resolve_observed`'s ``[(name, bounds, log)]``, with a batch's constant columns.
+
+    A list as before (iterated, indexed); a batch of episodes draws and normalizes all its
+    quantities in a few whole-block operations with the columns (the same operations on the
+    same numbers as :func:`draw` and :func:`to_unit` one quantity at a time).
+    """
+
+    @functools.cached_property
+    def _columns(self):
+        """``(all linear, all log, low, span or ratio, unit offset, unit span)`` columns."""
+        if not self:
+            return None
+        lows = np.array([bounds[0] for _, bounds, _ in self], dtype=float)[:, None]
+        highs = np.array([bounds[1] for _, bounds, _ in self], dtype=float)[:, None]
+        logs = [log for _, _, log in self]
+        fixed = bool((highs == lows).any())
+        if not any(logs):  # low + u (high - low); to_unit: 2 (v - low) / (high - low) - 1
+            return ("linear", lows, highs - lows, lows, None if fixed else highs - lows)
+        if all(logs):  # low (high / low)^u (a fixed one: ratio 1, the same low)
+            unit = None if fixed else _math_logs(self)
+            return ("log", lows, highs / lows, _math_logs(self, 0), unit)
+        return None
+
+    def draw_rows(self, u) -> dict | None:
+        """Return :func:`draw_observed` of a batch block ``u`` (rows of uniforms), or None."""
+        columns = self._columns
+        if columns is None or type(u) is not np.ndarray or u.ndim != 2:
+            return None
+        kind, lows, scale = columns[:3]
+        rows = u[: len(self)]
+        values = lows + rows * scale if kind == "linear" else lows * scale**rows
+        return {name: values[i] for i, (name, _, _) in enumerate(self)}
+
+    def unit_rows(self, params: dict) -> list | None:
+        """Return :func:`observe_quantities` of a batch as rows of one block, or None."""
+        columns = self._columns
+        if columns is None or columns[4] is None:
+            return None
+        values = [params[name] for name, _, _ in self]
+        if not all(type(v) is np.ndarray and v.ndim == 1 for v in values):
+            return None
+        block = np.array(values)
+        kind, offset, span = columns[0], columns[3], columns[4]
+        if kind == "log":
+            np.log(block, out=block)
+        return list(2.0 * (block - offset) / span - 1.0)
+
+
+def _math_logs(observed, end: int | None = None) -> np.ndarray:
+    """Column of ``math.log`` of the lower (``end=0``) or of the ``log(high) - log(low)`` spans.
+
+    :func:`to_unit` takes the logs of the bounds with the math module: the same constants.
+    """
+    if end == 0:
+        return np.array([math.log(bounds[0]) for _, bounds, _ in observed])[:, None]
+    return np.array([math.log(bounds[1]) - math.log(bounds[0]) for _, bounds, _ in observed])[
+        :, None
+    ]
+
+
+def resolve_observed(config: dict, observed) -> ObservedQuantities:
     """``[(name, bounds, log)]`` of ``(name, config path, log)`` declarations."""
-    out = []
+    out = ObservedQuantities()
     for name, path, log in observed:
         value = config
         for key in path:
@@ -175,7 +237,14 @@ def resolve_observed(config: dict, observed) -> list:
 
 
 def draw_observed(observed: list, u) -> dict:
-    """Return the observed quantities of an episode from the first uniforms of ``u``."""
+    """Return the observed quantities of an episode from the first uniforms of ``u``.
+
+    ``u``: floats (one episode), or rows of uniforms (a batch; a 2-D block draws at once).
+    """
+    if isinstance(observed, ObservedQuantities):
+        rows = observed.draw_rows(u)
+        if rows is not None:
+            return rows
     return {name: draw(u[i], bounds, log) for i, (name, bounds, log) in enumerate(observed)}
 
 
@@ -189,6 +258,10 @@ def draw_perturbation(u_direction, u_magnitude, max_force, config: dict):
 
 def observe_quantities(observed: list, params: dict, xp=NUMPY) -> list:
     """Return normalized observation entries (each in [-1, 1]) of the observed quantities."""
+    if xp is not SCALAR and isinstance(observed, ObservedQuantities):
+        rows = observed.unit_rows(params)
+        if rows is not None:
+            return rows
     return [to_unit(params[name], bounds, log, xp) for name, bounds, log in observed]
 
 

@@ -314,9 +314,11 @@ class Material:
     def _compliance(self, t, xp=NUMPY):
         # J(t) = 1/E_g + sum c_k (1 - exp(-lambda_k t)): exact at t = 0, a sum of non-decreasing
         # terms (so J is monotone to the last bit) and free of cancellation at small t.
-        out = (1.0 / self.e_glassy) * xp.ones_like(t)
+        out = (1.0 / self.e_glassy) * xp.ones_like(t) if not self._spectrum_floats else None
         for lam_k, c_k in self._spectrum_floats:
-            out = out - c_k * xp.expm1(-lam_k * t)
+            term = c_k * xp.expm1(-lam_k * t)
+            # the first term from the constant itself: the same numbers as 1/E_g * ones - term
+            out = (1.0 / self.e_glassy) - term if out is None else out - term
         return out
 
     @cached_property

@@ -117,7 +117,8 @@ def normals_scalar(key: int, start: int, count: int) -> list[float]:
         radius = sqrt(-2.0 * log(1.0 - (x >> 32) * _TO_UNIT_32))
         u2 = (x & _LOW_32) * _TO_UNIT_32
         cos = cos_of(_TWO_PI * u2)
-        sin = sqrt(max(1.0 - cos * cos, 0.0))  # one transcendental: the sign from u2
+        # one transcendental: the sign from u2 (|cos| <= 1 rounds to a square <= 1: no max)
+        sin = sqrt(1.0 - cos * cos)
         out.append(radius * cos)
         out.append(radius * (sin if u2 < 0.5 else -sin))
     return out
@@ -153,8 +154,7 @@ def normals_columns(keys: np.ndarray, start, count: int) -> np.ndarray:
     cos = u2 * _TWO_PI
     np.cos(cos, out=cos)
     sin = cos * cos
-    np.subtract(1.0, sin, out=sin)
-    np.maximum(sin, 0.0, out=sin)
+    np.subtract(1.0, sin, out=sin)  # >= 0 exactly: |cos| <= 1 rounds to a square <= 1
     np.sqrt(sin, out=sin)
     # u2 >= 0.5: the lower half of the circle, sine negative (0.5 - u2 carries that sign; at
     # u2 = 0.5 the sine is zero either way)

@@ -186,10 +186,16 @@ class Sensor:
                     value = quantum * round(value / quantum)
                 out.append(value)
             return out
-        shape = max((np.shape(value) for value in true), key=len)  # rows broadcast to it
-        values = np.empty((len(true), *shape))  # one block, a row each
-        for row, value in zip(values, true, strict=True):
-            row[...] = value
+        first = true[0]
+        if type(first) is np.ndarray and all(
+            type(v) is np.ndarray and v.shape == first.shape for v in true
+        ):
+            values = np.array(true, dtype=float)  # one block, a row each, in one call
+        else:
+            shape = max((np.shape(value) for value in true), key=len)  # rows broadcast to it
+            values = np.empty((len(true), *shape))
+            for row, value in zip(values, true, strict=True):
+                row[...] = value
         noise, quantum = self._noise_columns
         if self._noisy:
             values += noise * deviates(params, tick, xp, count)[: len(true)]

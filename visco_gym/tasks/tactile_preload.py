@@ -567,6 +567,8 @@ class TactilePreloadTask(Task):
         reward = success - decision["time_cost"] - decision["crush_cost"]
         t_p, t_h = decision["preload"], decision["held"]
         t_tr = carry * decision["transport_time"]
+        t_n = t_p + t_h + t_tr
+        t_t = state["lifted"] * (t_h + t_tr)
         info.update(
             {
                 "success": success,
@@ -576,10 +578,10 @@ class TactilePreloadTask(Task):
                 "survived": placed,
                 "dropped": carry * measured["dropped"],
                 "lifted": state["lifted"],
-                "t_n": t_p + t_h + t_tr,
-                "t_t": state["lifted"] * (t_h + t_tr),
-                "t_m": state["lifted"] * (t_h + t_tr),
-                "time_used": t_p + t_h + t_tr,
+                "t_n": t_n,
+                "t_t": t_t,
+                "t_m": t_t,  # the torsion ages with the tangential load
+                "time_used": t_n,
                 "preload": t_p,
                 "held": t_h,
                 "transport_time": t_tr,

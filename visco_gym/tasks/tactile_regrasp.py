@@ -792,7 +792,8 @@ class TactileRegraspTask(Task):
         preloading = 1.0 - lifted
         # half an interval short of the limit: the sums of intervals carry rounding
         forced = free * (preload >= (self.max_preload_steps - 0.5) * self.dt)
-        lift = preloading * free * xp.maximum(1.0 * (command == LIFT), forced)
+        go = 1.0 * (command == LIFT)
+        lift = preloading * free * xp.maximum(go, forced)
         regrasp = (
             preloading
             * free
@@ -802,9 +803,7 @@ class TactileRegraspTask(Task):
             * (self.move_steps > 0)
         )
         wait = preloading - lift
-        insert = lifted * xp.maximum(
-            1.0 * (command == LIFT), 1.0 * (held >= (self.max_hold_steps - 0.5) * self.dt)
-        )
+        insert = lifted * xp.maximum(go, 1.0 * (held >= (self.max_hold_steps - 0.5) * self.dt))
         hold = lifted - insert
         move_next = xp.where(regrasp > 0, 1.0 * self.move_steps, move_left)
         move_next = xp.maximum(move_next - wait, 0.0)
@@ -918,6 +917,7 @@ class TactileRegraspTask(Task):
         success = self.config["reward"]["success"] * inserted
         reward = success - decision["time_cost"] - decision["regrasp_cost"]
         t_t = state["lifted"] * state["held"] + insert * params["transport"]
+        t_n = state["preload"] + t_t
         low, high = self.config["theta"]["range"]
         info.update(
             {
@@ -930,10 +930,10 @@ class TactileRegraspTask(Task):
                 "lifted": state["lifted"],
                 "regrasped": decision["regrasp"],
                 "theta": low + state["theta_index"] * (high - low) / (len(self.thetas) - 1),
-                "t_n": state["preload"] + t_t,
+                "t_n": t_n,
                 "t_t": t_t,
                 "t_m": t_t,
-                "time_used": state["preload"] + t_t,
+                "time_used": t_n,
                 "preload": state["preload"],
                 "held": state["held"],
                 "correction_x": insert * decision["correction_x"],

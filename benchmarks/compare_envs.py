@@ -14,7 +14,8 @@ time of the process is far less sensitive than the wall clock to what else the m
 ``--instructions`` counts instructions instead (valgrind's callgrind, ``PYTHONHASHSEED=0``): each
 workload (2000 single steps, 40 steps of 1024 vector environments, 3 or 2 seeded PyBullet
 episodes) minus the same process without the work. Counts do not depend on the machine's load;
-what is left varies by about 1 % (memory layout).
+what is left varies by about 1 % (memory layout). Both trees' modules are compiled to
+bytecode first (a changed module's compilation would count otherwise).
 
 Run:  git worktree add /tmp/previous HEAD~1
       python benchmarks/compare_envs.py --against /tmp/previous [--rounds 3] [--json out.json]
@@ -129,7 +130,19 @@ def _instructions(tree: Path, kind: str, env_id: str, n: int) -> int:
     return int(re.search(r"Collected : (\d+)", done.stderr).group(1))
 
 
+def _precompile(tree: Path) -> None:
+    """Write every module's bytecode first: else the first run of a changed tree compiles it,
+    and a workload's count minus the empty run's would include the compilation."""
+    subprocess.run(
+        [sys.executable, "-m", "compileall", "-q", str(tree / "visco_gym")],
+        check=True,
+        capture_output=True,
+    )
+
+
 def _count_all(other: Path) -> dict:
+    for tree in (HERE, other):
+        _precompile(tree)
     out = {}
     print(f"{'workload':58s} {'here':>14s} {'other':>14s} {'ratio':>7s}")
     for kind, env_id, n in WORKLOADS:

@@ -150,15 +150,15 @@ def normals_columns(keys: np.ndarray, start, count: int) -> np.ndarray:
     radius *= -2.0
     np.sqrt(radius, out=radius)
     u2 = low.astype(np.float64)
-    u2 *= _TO_UNIT_32
-    cos = u2 * _TWO_PI
+    # 2 pi u2 in one product: scaling by 2**-32 is exact, so (low 2**-32) 2 pi = low (2 pi 2**-32)
+    cos = u2 * (_TWO_PI * _TO_UNIT_32)
     np.cos(cos, out=cos)
     sin = cos * cos
     np.subtract(1.0, sin, out=sin)  # >= 0 exactly: |cos| <= 1 rounds to a square <= 1
     np.sqrt(sin, out=sin)
-    # u2 >= 0.5: the lower half of the circle, sine negative (0.5 - u2 carries that sign; at
-    # u2 = 0.5 the sine is zero either way)
-    np.subtract(0.5, u2, out=u2)
+    # u2 >= 0.5: the lower half of the circle, sine negative (0.5 - u2 carries that sign, as
+    # 2**31 - low does; at u2 = 0.5 the sine is zero either way)
+    np.subtract(2.0**31, u2, out=u2)
     np.copysign(sin, u2, out=sin)
     out = np.empty((count, *first.shape))
     np.multiply(radius, cos, out=out[0::2])

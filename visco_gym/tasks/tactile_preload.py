@@ -338,18 +338,19 @@ class TactilePreloadTask(Task):
         hold = lifted - carry
         transport_time = common.from_unit(unit_action[1], bounds["transport_time"])
         correction = common.from_unit(unit_action[2], bounds["correction"])
+        dt = self.dt
+        preload, held = preload + wait * dt, held + hold * dt  # after the decision
         new_state = dict(state)
         new_state.update(
             {
                 "step": k + 1.0,
                 "lifted": lifted + lift,
-                "preload": preload + wait * self.dt,
-                "held": held + hold * self.dt,
+                "preload": preload,
+                "held": held,
                 "offset": offset,
                 "force": force,
             }
         )
-        dt = self.dt
         return {
             "state": new_state,
             "close": close,
@@ -357,8 +358,8 @@ class TactilePreloadTask(Task):
             "lift": lift,
             "hold": hold,
             "carry": carry,
-            "preload": preload + wait * dt,
-            "held": held + hold * dt,
+            "preload": preload,
+            "held": held,
             "transport_time": transport_time,
             "correction": correction,
             "offset": offset,

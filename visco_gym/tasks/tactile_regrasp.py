@@ -211,6 +211,8 @@ class TactileRegraspParams(TypedDict):
     elastic_k_m: float  # N m/rad
 
 
+# the progress entries of the observation, in order (TactileRegraspTask.observe_state)
+PROGRESS = ("step", "lifted", "theta_index", "move_left", "target_index")
 # what an insertion reads of an episode, its grasp given (TactileRegraspTask._insertion)
 INSERTION_PARAMS = ("mass", "axis", "press", "press_fraction")
 
@@ -365,6 +367,9 @@ class TactileRegraspTask(Task):
         self.correction_bounds = cfg["action"]["correction"]
         # the preload (a move under way at the limit finishes), the lift, the holds, the insert
         self.horizon = self.max_preload_steps + self.move_steps + self.max_hold_steps + 2
+        n_theta = len(self.thetas) - 1  # each PROGRESS entry's full scale (lifted: 1)
+        scale = [self.horizon, 1.0, n_theta, max(self.move_steps, 1), n_theta]
+        self._progress_scale = np.array(scale, dtype=float)[:, None]
         self.history = cfg["sensor"]["history"]
         t_high = cfg["insertion"]["transport"][1]
         preload_longest = (self.max_preload_steps + self.move_steps) * self.dt
@@ -484,6 +489,11 @@ class TactileRegraspTask(Task):
     def observe_state(self, state: dict, xp=NUMPY) -> list:
         """Return the progress entries, then the reading history."""
         n_theta = len(self.thetas) - 1
+        progress = [state[key] for key in PROGRESS]
+        if xp is not SCALAR and all(type(v) is np.ndarray and v.ndim == 1 for v in progress):
+            # a batch: the five entries as one block of columns, the same operations
+            block = 2.0 * np.array(progress) / self._progress_scale - 1.0
+            return [block.T, *self.sensor.observe(state, xp)]
         return [
             2.0 * state["step"] / self.horizon - 1.0,
             2.0 * state["lifted"] - 1.0,

@@ -14,8 +14,9 @@ time of the process is far less sensitive than the wall clock to what else the m
 ``--instructions`` counts instructions instead (valgrind's callgrind, ``PYTHONHASHSEED=0``): each
 workload (2000 single steps, 40 steps of 1024 vector environments, 3 or 2 seeded PyBullet
 episodes) minus the same process without the work. Counts do not depend on the machine's load;
-what is left varies by about 1 % (memory layout). Both trees' modules are compiled to
-bytecode first (a changed module's compilation would count otherwise).
+what is left varies by about 2 % (memory layout; three runs of one tree's 40 vector steps of
+Tactile Preload: 341.1 to 346.9 million). Both trees' modules are compiled to bytecode first
+(a changed module's compilation would count otherwise: ~10 % of that workload).
 
 Run:  git worktree add /tmp/previous HEAD~1
       python benchmarks/compare_envs.py --against /tmp/previous [--rounds 3] [--json out.json]

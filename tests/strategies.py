@@ -1,4 +1,4 @@
-"""Hypothesis strategies over the model's valid input space."""
+"""Hypothesis strategies over the model's valid input space, and a check shared by tests."""
 
 from __future__ import annotations
 
@@ -39,3 +39,13 @@ def scaled_material(material: Material, scale: float) -> Material:
         material.tau,
         material.nu,
     )
+
+
+def assert_equal_to_rounding(u, v, rtol: float = 1e-9) -> None:
+    """Assert two arrays (or numbers) equal up to rounding: the same infinities, finite values
+    within ``rtol`` (and 1e-15 absolute: a structural zero against a rounded one)."""
+    u, v = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(v, dtype=float))
+    assert np.array_equal(np.isposinf(u), np.isposinf(v))
+    assert np.array_equal(np.isneginf(u), np.isneginf(v))
+    finite = np.isfinite(u)
+    assert np.allclose(u[finite], v[finite], rtol=rtol, atol=1e-15)

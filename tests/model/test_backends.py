@@ -64,6 +64,19 @@ def _parallel_jaws(rng, batch=None):
     return [(w, offset, -1.0, 0.0, k_n, k_t, k_m), (-w, offset, 1.0, 0.0, k_n, k_t, k_m)]
 
 
+def _check_solve_and_metrics(entries, rng, xp) -> None:
+    """planar_solve (the weight and a random wrench) and planar_metrics of ``entries`` against
+    numpy's solve of the assembled matrix and the eigenvalue metrics (grasp_metrics)."""
+    matrix = grasp.planar_matrix(entries)
+    wrenches = ((0.0, -2.0, 0.0), tuple(rng.normal(size=3)))
+    for w, d in zip(wrenches, grasp.planar_solve(entries, *wrenches, xp=xp), strict=True):
+        rhs = np.broadcast_to(w, (*matrix.shape[:-2], 3))[..., None]
+        expected = np.linalg.solve(matrix, rhs)[..., 0]
+        assert np.allclose(np.moveaxis(np.array(np.broadcast_arrays(*d)), 0, -1), expected)
+    metrics = grasp.planar_metrics(entries, xp=xp)
+    assert np.allclose(metrics, grasp.grasp_metrics(matrix), rtol=1e-12)
+
+
 @given(st.integers(0, 2**32 - 1))
 def test_parallel_jaws_solve_and_metrics_match_linear_algebra(seed):
     """The shortcuts for a structural k01 = 0 against numpy's solve and the eigenvalue metrics,
@@ -72,15 +85,7 @@ def test_parallel_jaws_solve_and_metrics_match_linear_algebra(seed):
     for batch in (None, 5):
         entries = grasp.planar_entries(_parallel_jaws(rng, batch), NUMPY)
         assert grasp.is_zero(entries[1])  # the case under test
-        matrix = grasp.planar_matrix(entries)
-        wrenches = ((0.0, -2.0, 0.0), tuple(rng.normal(size=3)))
-        xp = SCALAR if batch is None else NUMPY
-        for w, d in zip(wrenches, grasp.planar_solve(entries, *wrenches, xp=xp), strict=True):
-            rhs = np.broadcast_to(w, (*matrix.shape[:-2], 3))[..., None]
-            expected = np.linalg.solve(matrix, rhs)[..., 0]
-            assert np.allclose(np.moveaxis(np.array(np.broadcast_arrays(*d)), 0, -1), expected)
-        metrics = grasp.planar_metrics(entries, xp=xp)
-        assert np.allclose(metrics, grasp.grasp_metrics(matrix), rtol=1e-12)
+        _check_solve_and_metrics(entries, rng, SCALAR if batch is None else NUMPY)
 
 
 @given(st.integers(0, 2**32 - 1))
@@ -95,15 +100,7 @@ def test_decoupled_solve_and_metrics_match_linear_algebra(seed):
         entries = (k00, 0.0, 0.0, k11, k12, k22)
         if batch is None:
             entries = tuple(float(v) for v in entries)
-        matrix = grasp.planar_matrix(entries)
-        wrenches = ((0.0, -2.0, 0.0), tuple(rng.normal(size=3)))
-        xp = SCALAR if batch is None else NUMPY
-        for w, d in zip(wrenches, grasp.planar_solve(entries, *wrenches, xp=xp), strict=True):
-            rhs = np.broadcast_to(w, (*matrix.shape[:-2], 3))[..., None]
-            expected = np.linalg.solve(matrix, rhs)[..., 0]
-            assert np.allclose(np.moveaxis(np.array(np.broadcast_arrays(*d)), 0, -1), expected)
-        metrics = grasp.planar_metrics(entries, xp=xp)
-        assert np.allclose(metrics, grasp.grasp_metrics(matrix), rtol=1e-12)
+        _check_solve_and_metrics(entries, rng, SCALAR if batch is None else NUMPY)
 
 
 def _check_bounds(a, b, low, high) -> None:

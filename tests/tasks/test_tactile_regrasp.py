@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import visco_gym  # noqa: F401  (registers the ids)
-from tests.strategies import scaled_material
+from tests.strategies import assert_equal_to_rounding, scaled_material
 from visco_gym.constants import GRAVITY
 from visco_gym.model import Material, grasp_metrics, planar_grasp_stiffness
 from visco_gym.model.backend import NUMPY
@@ -424,12 +424,7 @@ def test_radial_interval_equals_the_general_survival_interval():
         direction = (xp.cos(pick(psi)), xp.sin(pick(psi)))
         return radial_interval(tuple(map(pick, entries)), r, weight, direction, tol, xp)
 
-    def same(u, v):  # equal infinities, finite values equal to rounding
-        u, v = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(v, dtype=float))
-        assert np.array_equal(np.isposinf(u), np.isposinf(v))
-        assert np.array_equal(np.isneginf(u), np.isneginf(v))
-        finite = np.isfinite(u)
-        assert np.allclose(u[finite], v[finite], rtol=1e-9, atol=1e-15)
+    same = assert_equal_to_rounding
 
     want, got = general(None), closed(None)
     low, high = want[0], want[1]

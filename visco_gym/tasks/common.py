@@ -367,25 +367,16 @@ def survival_interval(
     for x, z, nx, nz, k_n, k_t, k_m, f_n, mu, a in contacts:
         en_g, et_g, em_g = _deformation(x, z, nx, nz, d_g)
         en_1, et_1, em_1 = _deformation(x, z, nx, nz, d_1)
-        normal_a, normal_b = f_n - k_n * en_g, -k_n * en_1
-        mu_m = TORSION_FRICTION_FACTOR * mu * a
-        # each product once: the two signs of a slip are a difference and a sum (exactly the
-        # same numbers as subtracting -1 times the product)
-        slip_a, slip_b = mu * normal_a, mu * normal_b
-        shear_g, shear_1 = k_t * et_g, k_t * et_1
-        twist_a, twist_b = mu_m * normal_a, mu_m * normal_b
-        torque_g, torque_1 = k_m * em_g, k_m * em_1
-        constraints.extend(
-            (
-                (normal_a, normal_b),
-                (slip_a - shear_g, slip_b - shear_1),
-                (twist_a - torque_g, twist_b - torque_1),
-                (slip_a + shear_g, slip_b + shear_1),
-                (twist_a + torque_g, twist_b + torque_1),
-            )
+        conditions, at_rest = contact_conditions(
+            (f_n - k_n * en_g, -k_n * en_1),
+            (k_t * et_g, k_t * et_1),
+            (k_m * em_g, k_m * em_1),
+            mu,
+            a,
         )
+        constraints.extend(conditions)
         if with_holds:
-            slack = _grip_slack(normal_a, slip_a, shear_g, twist_a, torque_g, xp)
+            slack = _grip_slack(*at_rest, xp)
             margin = slack if margin is None else xp.minimum(margin, slack)
     low, high = xp.feasible_interval(constraints)
     if with_holds:
@@ -506,6 +497,34 @@ def holds_load(entries, contacts, wrench, xp=NUMPY):
         slack = _grip_slack(normal, mu * normal, k_t * e_t, mu_m * normal, k_m * e_m, xp)
         margin = slack if margin is None else xp.minimum(margin, slack)
     return 1.0 * (margin >= 0)
+
+
+def contact_conditions(normal, shear, torque, mu, a) -> tuple:
+    """Return one contact's five conditions ``(a, b)``, each ``a + b P >= 0``, and its rest.
+
+    ``normal``, ``shear``, ``torque``: the contact's normal force ``N``, tangential load
+    ``K_t e_t`` and torque ``K_m e_m`` as ``(under the weight, per newton of P)``; ``mu`` the
+    friction coefficient, ``a`` the contact radius (m). The conditions of
+    :func:`survival_interval`: ``N >= 0``, ``|K_t e_t| <= mu N``, ``|K_m e_m| <= mu_m N``
+    (``mu_m = (3 pi / 16) mu a``), each sign apart. Also returns the loads at ``P = 0``,
+    ``(N, mu N, K_t e_t, mu_m N, K_m e_m)``, for :func:`_grip_slack`.
+    """
+    normal_a, normal_b = normal
+    shear_g, shear_1 = shear
+    torque_g, torque_1 = torque
+    mu_m = TORSION_FRICTION_FACTOR * mu * a
+    # each product once: the two signs of a slip are a difference and a sum (exactly the
+    # same numbers as subtracting -1 times the product)
+    slip_a, slip_b = mu * normal_a, mu * normal_b
+    twist_a, twist_b = mu_m * normal_a, mu_m * normal_b
+    conditions = (
+        (normal_a, normal_b),
+        (slip_a - shear_g, slip_b - shear_1),
+        (twist_a - torque_g, twist_b - torque_1),
+        (slip_a + shear_g, slip_b + shear_1),
+        (twist_a + torque_g, twist_b + torque_1),
+    )
+    return conditions, (normal_a, slip_a, shear_g, twist_a, torque_g)
 
 
 def _grip_slack(normal, friction, shear, twist_friction, torque, xp):

@@ -295,22 +295,12 @@ def radial_interval(entries, radial, weight, direction, tol_rotation, xp=NUMPY) 
         (k_t2, k_m2, a_2, (f_2 - n_g, n_2), (cdz_g + rt_g, shear_2 - sdx_1)),
         (k_t2, k_m2, a_2, (f_2 + n_g, n_3), (cdz_g + rt_g, shear_2 + sdx_1)),
     )
-    for k_t, k_m, a, (normal_a, normal_b), (e_t_g, e_t_1) in pads:
-        mu_m = common.TORSION_FRICTION_FACTOR * mu * a
-        slip_a, slip_b = mu * normal_a, mu * normal_b
-        shear_g, shear_1 = k_t * e_t_g, k_t * e_t_1
-        twist_a, twist_b = mu_m * normal_a, mu_m * normal_b
-        torque_g, torque_1 = k_m * dt_g, k_m * dt_1
-        constraints.extend(
-            (
-                (normal_a, normal_b),
-                (slip_a - shear_g, slip_b - shear_1),
-                (twist_a - torque_g, twist_b - torque_1),
-                (slip_a + shear_g, slip_b + shear_1),
-                (twist_a + torque_g, twist_b + torque_1),
-            )
+    for k_t, k_m, a, normal, (e_t_g, e_t_1) in pads:
+        conditions, at_rest = common.contact_conditions(
+            normal, (k_t * e_t_g, k_t * e_t_1), (k_m * dt_g, k_m * dt_1), mu, a
         )
-        slack = common._grip_slack(normal_a, slip_a, shear_g, twist_a, torque_g, xp)
+        constraints.extend(conditions)
+        slack = common._grip_slack(*at_rest, xp)
         margin = slack if margin is None else xp.minimum(margin, slack)
     low, high = xp.feasible_interval(constraints)
     return low, high, (0.0 * dz_g, dz_g, dt_g), (dx_1, dz_1, dt_1), 1.0 * (margin >= 0)

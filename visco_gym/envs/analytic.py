@@ -364,6 +364,8 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         if index is None:
             state, episode_obs = self._state, self._episode_obs
         else:
+            if state is None:
+                state = {key: value[index] for key, value in self._state.items()}
             episode_obs = self._episode_obs[index]
         progress = self.task.observe_state(state, NUMPY)
         widths = [np.shape(entry)[1] if np.ndim(entry) == 2 else 1 for entry in progress]

@@ -167,14 +167,16 @@ def reward_schema(**extra) -> dict:
 class ObservedQuantities(list):
     """:func:`resolve_observed`'s ``[(name, bounds, log)]``, with a batch's constant columns.
 
-    A list as before (iterated, indexed); a batch of episodes draws and normalizes all its
-    quantities in a few whole-block operations with the columns (the same operations on the
-    same numbers as :func:`draw` and :func:`to_unit` one quantity at a time).
+    A list as before (iterated, indexed; complete when built: the columns are cached on first
+    use); a batch of episodes draws and normalizes all its quantities in a few whole-block
+    operations with the columns (the same operations on the same numbers as :func:`draw` and
+    :func:`to_unit` one quantity at a time). A mix of linear and log-scaled quantities, and a
+    fixed one's normalization, take the one-by-one path.
     """
 
     @functools.cached_property
     def _columns(self):
-        """``(all linear, all log, low, span or ratio, unit offset, unit span)`` columns."""
+        """``(kind, low, span or ratio, unit offset, unit span)``, columns; None: one by one."""
         if not self:
             return None
         lows = np.array([bounds[0] for _, bounds, _ in self], dtype=float)[:, None]

@@ -421,9 +421,9 @@ class TactilePreloadTask(Task):
         ``{"placement_low", "placement_high", "holds", "sag", "correction"}``: the loads (N)
         whose placement succeeds, 1.0 where the grasp carries the weight without slip or
         separation, the sag under the weight (m, downward positive) and the correction used.
-        ``grasp``: the :meth:`grasp` at these ages if already known, or its pads' ``(K_n,
-        K_t, K_m, a)`` alone (the placement needs no more: :func:`~visco_gym.tasks.common.
-        mirror_pads_interval`).
+        ``grasp``: the :meth:`grasp` at these ages if already known, or its pads'
+        ``(K_n, K_t, K_m, a)`` alone (all the placement reads of the grasp, see
+        :func:`~visco_gym.tasks.common.mirror_pads_interval`).
         """
         if grasp is None:
             a, k_n, k_t, k_m = self.pad(params, force, t_n, t_t, xp)

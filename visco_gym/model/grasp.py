@@ -231,22 +231,21 @@ def planar_solve(entries: PlanarEntries, *wrenches, xp=NUMPY):
     """
     k00, k01, k02, k11, k12, k22 = entries
     c00 = k11 * k22 - k12 * k12
-    if xp is not SCALAR and is_zero(k01) and is_zero(k02):  # the x force decoupled
-        c11 = k00 * k22
+    decoupled = xp is not SCALAR and is_zero(k01) and is_zero(k02)  # the x force alone
+    c11 = k00 * k22 if decoupled else k00 * k22 - k02 * k02
+    if decoupled:
         c01 = c02 = 0.0
         c12 = -(k00 * k12)
         c22 = k00 * k11
         inv_det = 1.0 / (k00 * c00)
     # parallel jaws (arrays): the products with k01 vanish, the same numbers
     elif xp is not SCALAR and is_zero(k01):
-        c11 = k00 * k22 - k02 * k02
         c01 = k02 * k12
         c02 = -(k02 * k11)
         c12 = -(k00 * k12)
         c22 = k00 * k11
         inv_det = 1.0 / (k00 * c00 + k02 * c02)
     else:
-        c11 = k00 * k22 - k02 * k02
         c01 = k02 * k12 - k01 * k22
         c02 = k01 * k12 - k02 * k11
         c12 = k01 * k02 - k00 * k12

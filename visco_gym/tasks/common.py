@@ -186,8 +186,12 @@ class ObservedQuantities(list):
         if not any(logs):  # low + u (high - low); to_unit: 2 (v - low) / (high - low) - 1
             return ("linear", lows, highs - lows, lows, None if fixed else highs - lows)
         if all(logs):  # low (high / low)^u (a fixed one: ratio 1, the same low)
-            unit = None if fixed else _math_logs(self)
-            return ("log", lows, highs / lows, _math_logs(self, 0), unit)
+            # to_unit takes the bounds' logs with the math module: the same constants
+            log_lows = [math.log(bounds[0]) for _, bounds, _ in self]
+            log_highs = [math.log(bounds[1]) for _, bounds, _ in self]
+            spans = [high - low for high, low in zip(log_highs, log_lows, strict=True)]
+            unit = None if fixed else np.array(spans)[:, None]
+            return ("log", lows, highs / lows, np.array(log_lows)[:, None], unit)
         return None
 
     def draw_rows(self, u) -> dict | None:
@@ -213,18 +217,6 @@ class ObservedQuantities(list):
         if kind == "log":
             np.log(block, out=block)
         return list(2.0 * (block - offset) / span - 1.0)
-
-
-def _math_logs(observed, end: int | None = None) -> np.ndarray:
-    """Column of ``math.log`` of the lower (``end=0``) or of the ``log(high) - log(low)`` spans.
-
-    :func:`to_unit` takes the logs of the bounds with the math module: the same constants.
-    """
-    if end == 0:
-        return np.array([math.log(bounds[0]) for _, bounds, _ in observed])[:, None]
-    return np.array([math.log(bounds[1]) - math.log(bounds[0]) for _, bounds, _ in observed])[
-        :, None
-    ]
 
 
 def resolve_observed(config: dict, observed) -> ObservedQuantities:
@@ -420,41 +412,44 @@ def mirror_pads_interval(
     """
     k_n, k_t, k_m, f_n, mu, a = pad
     cos, sin = direction
-    x_arm = offset
-    d_theta = -0.5 * x_arm * cos / (k_t * half_width * half_width + k_m)
+    d_theta = -0.5 * offset * cos / (k_t * half_width * half_width + k_m)
     d_z = 0.5 * sin / k_t
-    d_x = 0.5 * cos / k_n - x_arm * d_theta
+    d_x = 0.5 * cos / k_n - offset * d_theta
     sag = -0.5 * weight / k_t
-    d_g, d_1 = (0.0 * sag, sag, 0.0 * sag), (d_x, d_z, d_theta)
+    # constant terms as full arrays once: a batch stacks its constraints (feasible_interval)
+    zero = 0.0 * d_x
+    d_g, d_1 = (zero, sag, zero), (d_x, d_z, d_theta)
     tol_z = tol_translation if tol_z is None else tol_z
-    constraints = [(tol_translation + 0.0 * d_x, -d_x), (tol_translation + 0.0 * d_x, d_x)]
+    tol_x = tol_translation + zero
+    constraints = [(tol_x, -d_x), (tol_x, d_x)]
     if tol_z != math.inf:
         sag_z = sag - planned_z
         constraints += [(tol_z - sag_z, -d_z), (tol_z + sag_z, d_z)]
     if tol_rotation != math.inf:
-        constraints += [(tol_rotation + 0.0 * d_x, -d_theta), (tol_rotation + 0.0 * d_x, d_theta)]
+        tol_theta = tol_rotation + zero
+        constraints += [(tol_theta, -d_theta), (tol_theta, d_theta)]
     normal_b = 0.5 * cos  # the pad at +w; the other's is its negative
     twist_arm = (k_t * half_width) * d_theta
     half_sin = 0.5 * sin
     shear_b = (twist_arm - half_sin, twist_arm + half_sin)  # per newton, the pad at +w first
     shear_g = 0.5 * weight  # the pad at +w carries +W/2, the other -W/2
-    friction, twist_friction = mu * f_n, TORSION_FRICTION_FACTOR * mu * a * f_n
     mu_m = TORSION_FRICTION_FACTOR * mu * a
+    friction, twist_friction = mu * f_n, mu_m * f_n  # no torque under the weight alone
+    normal_a, twist_a = f_n + zero, twist_friction + zero
     torque_b = k_m * d_theta
-    zero = 0.0 * d_x
     for sign, shear_1 in ((1.0, shear_b[0]), (-1.0, shear_b[1])):
         n_b = sign * normal_b
         slip_b, twist_b = mu * n_b, mu_m * n_b
         constraints += [
-            (f_n + zero, n_b),
+            (normal_a, n_b),
             (friction - sign * shear_g, slip_b - shear_1),
-            (twist_friction + zero, twist_b - torque_b),
+            (twist_a, twist_b - torque_b),
             (friction + sign * shear_g, slip_b + shear_1),
-            (twist_friction + zero, twist_b + torque_b),
+            (twist_a, twist_b + torque_b),
         ]
     low, high = xp.feasible_interval(constraints)
     if with_holds:
-        margin = _grip_slack(f_n, friction, shear_g, twist_friction, 0.0 * sag, xp)
+        margin = _grip_slack(f_n, friction, shear_g, twist_friction, zero, xp)
         return low, high, d_g, d_1, 1.0 * (margin >= 0)
     return low, high, d_g, d_1
 

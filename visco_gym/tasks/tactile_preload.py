@@ -494,7 +494,7 @@ class TactilePreloadTask(Task):
         t = t_p + t_t  # since the close
         force, offset = decision["force"], decision["offset"]
         entries, contacts = self.grasp(params, offset, force, t, t_t, xp)
-        a, k_n, k_t = contacts[0][9], contacts[0][4], contacts[0][5]
+        k_n, k_t, k_m, _, _, a = contacts[0][4:10]
         g1, g2, g3 = planar_metrics(entries, xp=xp)
         indentation = force / k_n
         shear = lifted * params["mass"] * GRAVITY / (2.0 * k_t)
@@ -516,7 +516,7 @@ class TactilePreloadTask(Task):
                 transport,
                 pick(decision["correction"]),
                 xp,
-                (pick(k_n), pick(k_t), pick(contacts[0][6]), pick(a)),
+                (pick(k_n), pick(k_t), pick(k_m), pick(a)),
             )
             peak = self.peak_load(p, transport)
             load = p["load_fraction"] * peak

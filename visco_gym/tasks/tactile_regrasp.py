@@ -348,9 +348,9 @@ class TactileRegraspTask(Task):
         self.first_indices = (int(reachable[0]), int(reachable[-1]))
         self._cos_grid, self._sin_grid = np.cos(self.thetas), np.sin(self.thetas)
         # a fingertip sliding during a move presses with 1 + excess of the force: its a ~ F^(1/3)
-        # scale from the one cube root (numpy's, as the arrays would take it)
+        # scale from the one cube root (numpy's, as an array of the fraction would take it)
         self._hold_excess = cfg["regrasp"]["hold_fraction"] - 1.0
-        self._hold_cbrt_excess = float(np.cbrt(np.full(4, 1.0 + self._hold_excess))[0]) - 1.0
+        self._hold_cbrt = float(np.cbrt(np.full(4, 1.0 + self._hold_excess))[0])
         self._cos_list, self._sin_list = self._cos_grid.tolist(), self._sin_grid.tolist()
         self.observed = common.resolve_observed(cfg, OBSERVED)
         self.hidden = common.resolve_observed(cfg, HIDDEN)
@@ -846,7 +846,7 @@ class TactileRegraspTask(Task):
         t = state["preload"] + t_t  # since the close
         sliding = 1.0 - arrived
         fraction = 1.0 + sliding * self._hold_excess
-        cbrt_fraction = None if xp is SCALAR else 1.0 + sliding * self._hold_cbrt_excess
+        cbrt_fraction = None if xp is SCALAR else np.where(sliding > 0, self._hold_cbrt, 1.0)
         entries, contacts = self.grasp(
             params, state["theta_index"], fraction, t, t_t, xp, cbrt_fraction=cbrt_fraction
         )

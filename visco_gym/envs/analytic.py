@@ -66,7 +66,11 @@ def check_action_columns(actions, space: gym.spaces.Box, batch: int, bounds=None
     converts, clips and flags its actions in a handful of whole-array operations.
     ``bounds``: the space's :func:`column_bounds`, if kept.
     """
-    a = _as_action(actions, (batch, *space.shape))
+    shape = (batch, *space.shape)
+    if type(actions) is np.ndarray and actions.dtype.kind == "f" and actions.shape == shape:
+        a = actions  # float32 or float64: converted exactly, once, by the copy below
+    else:
+        a = _as_action(actions, shape)
     columns = np.array(a.reshape(batch, -1).T, dtype=np.float64, order="C")
     # one sum finds a NaN or an inf (a huge finite sum that overflows is checked element-wise)
     if not math.isfinite(columns.sum()) and not np.isfinite(columns).all():
@@ -247,13 +251,21 @@ def _batched(value, num_envs: int) -> np.ndarray:
     return np.broadcast_to(value, shape).copy()
 
 
+def _over_envs(value, dtype, num_envs: int) -> np.ndarray:
+    """Return a step's reward or flag as an array over envs (a view when it is one already)."""
+    if type(value) is np.ndarray and value.shape == (num_envs,) and value.dtype == dtype:
+        return value
+    return np.broadcast_to(np.asarray(value, dtype=dtype), (num_envs,))
+
+
 def _stack_info(info: dict, num_envs: int, mask: np.ndarray) -> dict:
     """Gymnasium's vector-info layout: each key an array over envs plus a ``_key`` mask."""
     out = {}
     for key, value in info.items():
-        arr = np.asarray(value)
-        out[key] = np.full(num_envs, arr) if arr.ndim == 0 else arr
-        out[f"_{key}"] = mask
+        if type(value) is not np.ndarray:  # a float, or a list of them: an array over envs
+            value = np.asarray(value)
+        out[key] = np.full(num_envs, value) if value.ndim == 0 else value
+        out["_" + key] = mask
     return out
 
 
@@ -300,6 +312,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self.single_observation_space = self.task.observation_space
         self.single_action_space = self.task.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._obs_size = int(np.prod(self.single_observation_space.shape))
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._action_bounds = column_bounds(self.single_action_space)
         self._keys = np.zeros(self.num_envs, dtype=np.uint64)
@@ -368,17 +381,17 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
                 state = {key: value[index] for key, value in self._state.items()}
             episode_obs = self._episode_obs[index]
         progress = self.task.observe_state(state, NUMPY)
-        widths = [np.shape(entry)[1] if np.ndim(entry) == 2 else 1 for entry in progress]
-        n_state = sum(widths)
-        obs = np.empty((len(episode_obs), n_state + episode_obs.shape[1]), dtype=np.float32)
+        obs = np.empty((len(episode_obs), self._obs_size), dtype=np.float32)
         i = 0
-        for entry, width in zip(progress, widths, strict=True):
-            if np.ndim(entry) == 2:
+        for entry in progress:
+            if type(entry) is np.ndarray and entry.ndim == 2:
+                width = entry.shape[1]
                 obs[:, i : i + width] = entry
+                i += width
             else:
                 obs[:, i] = entry
-            i += width
-        obs[:, n_state:] = episode_obs
+                i += 1
+        obs[:, i:] = episode_obs  # a layout that does not add up fails here
         return obs
 
     def reset(self, *, seed=None, options: dict | None = None):
@@ -425,9 +438,11 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         state, reward, terminated, truncated, info = self.task.transition(
             self._params, self._state, tuple(unit), NUMPY
         )
-        reward = np.broadcast_to(reward, (n,))
-        terminated = np.broadcast_to(np.asarray(terminated, dtype=bool), (n,))
-        truncated = np.broadcast_to(np.asarray(truncated, dtype=bool), (n,))
+        reward, terminated, truncated = (
+            _over_envs(reward, float, n),
+            _over_envs(terminated, bool, n),
+            _over_envs(truncated, bool, n),
+        )
         if resetting.any():  # their step was a reset: no reward, state as restarted
             reward = np.where(resetting, 0.0, reward)
             terminated, truncated = terminated & ~resetting, truncated & ~resetting

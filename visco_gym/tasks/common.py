@@ -568,7 +568,9 @@ def where_needed(mask, compute, fill: dict, xp) -> dict:
     if index.size == np.size(mask):  # every environment: no picking
         shape = np.shape(mask)
         return {key: np.full(shape, v, dtype=float) for key, v in compute(lambda v: v).items()}
-    out = {key: np.full(np.shape(mask), value, dtype=float) for key, value in fill.items()}
+    block = np.empty((len(fill), np.size(mask)))  # the outcomes' rows, filled in one write
+    block[...] = np.array(list(fill.values()), dtype=float)[:, None]
+    out = dict(zip(fill, block.reshape(len(fill), *np.shape(mask)), strict=True))
     if index.size:
 
         def pick(value):

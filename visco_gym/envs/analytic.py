@@ -363,9 +363,12 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         columns = self.task.observe_episode(params, NUMPY)
         n = len(next(iter(params.values())))
         obs = np.empty((n, len(columns)), dtype=np.float32)
-        for i, column in enumerate(columns):
-            obs[:, i] = column  # in [-1, 1] up to float64 rounding, absorbed by the cast
-        return obs
+        if all(type(c) is np.ndarray and c.shape == (n,) for c in columns):
+            obs[...] = np.array(columns).T  # one cast for the block (columns of floats below)
+        else:
+            for i, column in enumerate(columns):
+                obs[:, i] = column
+        return obs  # in [-1, 1] up to float64 rounding, absorbed by the cast
 
     def _observation(self, index: np.ndarray | None = None, state: dict | None = None):
         """Progress entries (computed) and episode entries (cached at each episode's start).

@@ -197,8 +197,9 @@ class Sensor:
             for row, value in zip(values, true, strict=True):
                 row[...] = value
         noise, quantum = self._noise_columns
-        if self._noisy:
-            values += noise * deviates(params, tick, xp, count)[: len(true)]
+        if self._noisy:  # value + noise * deviate, the product written over the deviates
+            z = deviates(params, tick, xp, count)[: len(true)]
+            values += np.multiply(z, noise, out=z)
         if self._quantized_all:  # the same operations as the scalar path, in place
             values /= quantum
             np.round(values, out=values)

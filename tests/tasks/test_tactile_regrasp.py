@@ -186,6 +186,47 @@ def test_drift_is_the_growth_of_fingertip_1s_indentation(seed):
     )
 
 
+def _insertion_agrees_with_direct_checks(task, seed, index, preload, held, miss, fraction):
+    """Whether a press lies in the task's insertion interval exactly when every condition
+    holds, checked one by one with a full linear solve of the hand-assembled grasp stiffness;
+    returns the direct checks' verdicts ``(clearance, contacts)``."""
+    params = _params(seed, task)
+    t_t = held + params["transport"]
+    t_n = preload + t_t
+    terms = task.insertion_terms(params, index, t_n, t_t)
+    c_x, c_z = task.best_correction(terms)
+    c_x, c_z = float(c_x) + miss[0], float(c_z) + miss[1]
+    entries, contacts = task.grasp(params, index, 1.0, t_n, t_t, NUMPY)
+    drift = float(task.drift(params, contacts))
+    low, high, *_ = task.clearance_interval(params, entries, contacts, (c_x - drift, c_z))
+    press = fraction * params["press"]
+    inside = float(low) <= press <= float(high)
+    theta = float(task.thetas[index])
+    k, pos, nrm, (k_n, k_t, k_m), forces, a = _grasp_by_hand(params, theta, 1.0, t_n, t_t)
+    psi = params["axis"]
+    wrench = np.array([0.0, -params["mass"] * GRAVITY, 0.0])
+    wrench += press * np.array([math.cos(psi), math.sin(psi), 0.0])
+    d = np.linalg.solve(k, wrench)
+    clearance = task.config["placement"]
+    fits = abs(drift + d[0] - c_x) <= clearance["translation"]
+    fits &= abs(d[1] - c_z) <= clearance["translation"]
+    fits &= abs(d[2]) <= clearance["rotation"]
+    mu = params["friction"]
+    holds = True
+    for j in range(3):
+        (x, z), (nx, nz) = pos[j], nrm[j]
+        ux, uz = d[0] + d[2] * z, d[1] - d[2] * x
+        e_n, e_t = nx * ux + nz * uz, nx * uz - nz * ux
+        normal = forces[j] - k_n[j] * e_n
+        holds &= normal >= 0
+        holds &= abs(k_t[j] * e_t) <= mu * normal
+        holds &= abs(k_m[j] * d[2]) <= (3 * math.pi / 16) * mu * a[j] * normal
+    margin = 1e-9 * max(1.0, press)
+    if abs(press - float(low)) > margin and abs(press - float(high)) > margin:
+        assert inside == bool(fits and holds)
+    return bool(fits), bool(holds)
+
+
 @given(
     seed=st.integers(0, 10_000),
     index=st.integers(0, 14),
@@ -203,39 +244,38 @@ def test_insertion_interval_equals_direct_checks(
     by one with a full linear solve of the hand-assembled grasp stiffness (an independent
     path): no separation, no slip, no twist slip, the displacement minus the correction within
     the clearance per axis, the rotation within its tolerance."""
-    params = _params(seed)
-    t_t = held + params["transport"]
-    t_n = preload + t_t
-    terms = TASK.insertion_terms(params, index, t_n, t_t)
-    c_x, c_z = TASK.best_correction(terms)
-    c_x, c_z = float(c_x) + miss_x, float(c_z) + miss_z
-    entries, contacts = TASK.grasp(params, index, 1.0, t_n, t_t, NUMPY)
-    drift = float(TASK.drift(params, contacts))
-    low, high, *_ = TASK.clearance_interval(params, entries, contacts, (c_x - drift, c_z))
-    press = fraction * params["press"]
-    inside = float(low) <= press <= float(high)
-    theta = float(TASK.thetas[index])
-    k, pos, nrm, (k_n, k_t, k_m), forces, a = _grasp_by_hand(params, theta, 1.0, t_n, t_t)
-    psi = params["axis"]
-    wrench = np.array([0.0, -params["mass"] * GRAVITY, 0.0])
-    wrench += press * np.array([math.cos(psi), math.sin(psi), 0.0])
-    d = np.linalg.solve(k, wrench)
-    clearance = TASK.config["placement"]
-    ok = abs(drift + d[0] - c_x) <= clearance["translation"]
-    ok &= abs(d[1] - c_z) <= clearance["translation"]
-    ok &= abs(d[2]) <= clearance["rotation"]
-    mu = params["friction"]
-    for j in range(3):
-        (x, z), (nx, nz) = pos[j], nrm[j]
-        ux, uz = d[0] + d[2] * z, d[1] - d[2] * x
-        e_n, e_t = nx * ux + nz * uz, nx * uz - nz * ux
-        normal = forces[j] - k_n[j] * e_n
-        ok &= normal >= 0
-        ok &= abs(k_t[j] * e_t) <= mu * normal
-        ok &= abs(k_m[j] * d[2]) <= (3 * math.pi / 16) * mu * a[j] * normal
-    margin = 1e-9 * max(1.0, press)
-    if abs(press - float(low)) > margin and abs(press - float(high)) > margin:
-        assert inside == bool(ok)
+    _insertion_agrees_with_direct_checks(
+        TASK, seed, index, preload, held, (miss_x, miss_z), fraction
+    )
+
+
+# Clearances too wide to bind and slippery objects: the contacts decide the insertion (at the
+# default clearances they rarely do, so a wrong sign in a slip condition would pass above).
+SLIPPERY = TactileRegraspTask(
+    placement={"translation": 1.0, "rotation": 3.0}, object={"friction": [0.02, 0.2]}
+)
+
+
+def test_insertion_bounded_by_the_contacts_equals_direct_checks():
+    """As above where the contacts alone bound the insertion: for 40 tasks and presses from
+    none to twice the planned one, the interval admits exactly the presses under which every
+    contact holds (no separation, no slip, no twist slip); most tasks hold under some presses
+    and break under others, so each bound of the interval is a contact's condition."""
+    mixed = 0
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        index = int(rng.integers(0, 15))
+        preload, held = rng.uniform(0.0, 5.0), rng.uniform(0.0, 2.0)
+        verdicts = [
+            _insertion_agrees_with_direct_checks(
+                SLIPPERY, seed, index, preload, held, (0.0, 0.0), fraction
+            )
+            for fraction in np.linspace(0.0, 2.0, 41)
+        ]
+        assert all(fits for fits, _ in verdicts)  # the clearance never binds here
+        holds = [h for _, h in verdicts]
+        mixed += any(holds) and not all(holds)
+    assert mixed >= 30  # 35 of the 40 when written
 
 
 @pytest.mark.parametrize("seed", range(6))

@@ -14,6 +14,7 @@ import visco_gym  # noqa: F401  (registers the ids)
 from tests.strategies import assert_equal_to_rounding, scaled_material
 from visco_gym.constants import GRAVITY
 from visco_gym.model import Material, planar_grasp_stiffness
+from visco_gym.model.backend import NUMPY, SCALAR
 from visco_gym.model.contact import contact_stiffness, hertz_radius
 from visco_gym.tasks.rng import uniforms_scalar
 from visco_gym.tasks.tactile import QUANTITIES, ideal_sensor
@@ -378,3 +379,25 @@ def test_mirror_pads_interval_equals_the_general_survival_interval(tol_z, with_h
             same(u, v)
         same(one[3], other[3])
         same(np.asarray(got[0])[i], other[0])  # the batch's bound is the one grasp's
+
+
+def test_readings_map_onto_the_sensor_range_and_saturate_beyond_it():
+    """A reading maps ``[0, full scale] -> [-1, 1]`` linearly, its time ``[-interval,
+    time_span] -> [-1, 1]``; beyond the range it saturates at -1 or 1 (a sensor's clipping),
+    for one episode (floats) and for a batch (arrays), the two bitwise alike."""
+    sensor = TASK.sensor
+    fields = sensor.fields[:-1]
+    full = np.array([sensor.scales[field.rsplit("_", 1)[0]] for field in fields])
+    fractions = np.array([-0.5, 0.0, 0.1, 0.5, 0.9, 1.0, 1.5, 3.0])
+    span = sensor.time_span + sensor.interval
+    times = -sensor.interval + span * fractions
+    expected = np.clip(2.0 * fractions - 1.0, -1.0, 1.0)
+    rows = []
+    for fraction, t, want in zip(fractions, times, expected, strict=True):
+        got = sensor.normalized(list(fraction * full), float(t), SCALAR)
+        assert len(got) == len(sensor.fields)
+        assert got == pytest.approx([want] * len(got), abs=1e-12)
+        assert all(-1.0 <= entry <= 1.0 for entry in got)
+        rows.append(got)
+    batch = sensor.normalized(fractions[None, :] * full[:, None], times, NUMPY)
+    assert np.array_equal(batch, np.array(rows))

@@ -213,11 +213,13 @@ class Sensor:
 
         A list of floats for one episode; for a batch an array, a row per environment.
         """
-        if xp is SCALAR:
-            out = [
-                min(max(v * g - 1.0, -1.0), 1.0) for v, g in zip(reading, self._gain, strict=True)
-            ]
-            out.append(min(max((t + self.interval) * self._time_gain - 1.0, -1.0), 1.0))
+        if xp is SCALAR:  # saturated by comparisons (the builtins min and max cost more)
+            out = []
+            for v, g in zip(reading, self._gain, strict=True):
+                x = v * g - 1.0
+                out.append(x if -1.0 <= x <= 1.0 else (-1.0 if x < -1.0 else 1.0))
+            x = (t + self.interval) * self._time_gain - 1.0
+            out.append(x if -1.0 <= x <= 1.0 else (-1.0 if x < -1.0 else 1.0))
             return out
         # a batch: one block (environments x fields), the push copies it whole
         rows = len(self.fields)

@@ -205,6 +205,26 @@ MUTATIONS = (
         ),
     ),
     Mutation(
+        "a slip condition's load per newton with the wrong sign (Tactile Regrasp's insertion)",
+        "visco_gym/tasks/common.py",
+        "(slip_a - shear_g, slip_b - shear_1),",
+        "(slip_a - shear_g, slip_b + shear_1),",
+        (
+            "tests/tasks/test_tactile_regrasp.py::"
+            "test_insertion_bounded_by_the_contacts_equals_direct_checks",
+        ),
+    ),
+    Mutation(
+        "a single environment's readings saturate at 0.9 instead of 1",
+        "visco_gym/tasks/tactile.py",
+        "                out.append(x if -1.0 <= x <= 1.0 else (-1.0 if x < -1.0 else 1.0))",
+        "                out.append(x if -1.0 <= x <= 1.0 else (-1.0 if x < -1.0 else 0.9))",
+        (
+            "tests/tasks/test_tactile_preload.py::"
+            "test_readings_map_onto_the_sensor_range_and_saturate_beyond_it",
+        ),
+    ),
+    Mutation(
         "Ray workers' results kept in the order they finish",
         "visco_gym/parallel.py",
         "        index = pending.pop(done[0])\n",

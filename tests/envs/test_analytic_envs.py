@@ -248,3 +248,23 @@ def test_config_file_reaches_the_environment(tmp_path):
     env = gym.make("visco_gym/PreloadAnalytic-v0", config=str(path), hold_time=1.5)
     _, info = env.reset(seed=0)
     assert info["task"]["mass"] == 2.0 and info["task"]["hold_time"] == 1.5
+
+
+@pytest.mark.parametrize("extra", [1, -1])
+def test_vector_observation_layout_that_does_not_add_up_is_an_error(extra):
+    """A task whose observation entries do not add up to its observation space is refused
+    with both counts, rather than returning a shifted or padded observation."""
+    env = gym.make_vec(
+        "visco_gym/TactilePreloadAnalytic-v0", num_envs=3, vectorization_mode="vector_entry_point"
+    )
+    task = env.unwrapped.task
+    observe = task.observe_state
+
+    def skewed(state, xp):
+        entries = observe(state, xp)
+        return [*entries, entries[0]] if extra > 0 else entries[1:]
+
+    task.observe_state = skewed
+    size = task.observation_space.shape[0]
+    with pytest.raises(ValueError, match=f"add up to {size + extra}, .* has {size}"):
+        env.reset(seed=0)

@@ -394,7 +394,12 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             else:
                 obs[:, i] = entry
                 i += 1
-        obs[:, i:] = episode_obs  # a layout that does not add up fails here
+        if i + episode_obs.shape[1] != self._obs_size:
+            raise ValueError(
+                f"{type(self.task).__name__}: its observation entries add up to "
+                f"{i + episode_obs.shape[1]}, its observation space has {self._obs_size}"
+            )
+        obs[:, i:] = episode_obs
         return obs
 
     def reset(self, *, seed=None, options: dict | None = None):

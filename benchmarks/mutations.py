@@ -49,8 +49,8 @@ MUTATIONS = (
     Mutation(
         "a sign flipped in the survival test's normal force",
         "visco_gym/tasks/common.py",
-        "normal_a, normal_b = f_n - k_n * en_g, -k_n * en_1",
-        "normal_a, normal_b = f_n + k_n * en_g, -k_n * en_1",
+        "(f_n - k_n * en_g, -k_n * en_1),",
+        "(f_n + k_n * en_g, -k_n * en_1),",
         # (a no-op for Preload: a vertical weight between vertical pads deforms no normal)
         ("tests/tasks/test_preload.py", "tests/tasks/test_regrasp.py"),
     ),

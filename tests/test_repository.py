@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import re
 import subprocess
 import sys
@@ -65,3 +66,23 @@ def test_the_readme_gifs_exist_load_and_are_small():
             image.convert("RGB")  # every frame decodes
         command = f"--out {gif}"
         assert command in readme, f"no demo command in the README writes {gif}"
+
+
+def test_every_deliberate_bug_of_the_mutation_check_still_applies(monkeypatch):
+    """Each mutation of ``benchmarks/mutations.py`` replaces code that occurs exactly once in
+    its file, and the tests it names exist: a refactor that moves the code makes the
+    mutation stale, and the check would then stop at it (as it did once, unnoticed)."""
+    spec = importlib.util.spec_from_file_location("mutations", ROOT / "benchmarks/mutations.py")
+    mutations = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "mutations", mutations)  # its dataclass looks itself up
+    spec.loader.exec_module(mutations)
+    assert len(mutations.MUTATIONS) >= 20
+    for mutation in mutations.MUTATIONS:
+        text = (ROOT / mutation.path).read_text()
+        assert text.count(mutation.old) == 1, mutation.name
+        assert mutation.old != mutation.new, mutation.name
+        for test in mutation.tests:
+            path, _, name = test.partition("::")
+            assert (ROOT / path).is_file(), (mutation.name, test)
+            if name:
+                assert f"def {name}(" in (ROOT / path).read_text(), (mutation.name, test)

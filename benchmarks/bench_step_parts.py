@@ -16,6 +16,12 @@ the differences are measured under the same load:
 A stub changes the episodes (a zero noise reads other values, a skipped test never drops), so
 the differences are what each part costs in these runs, not an exact decomposition.
 
+Then the shares of the unchanged step, timed in place (a clock around each part; nested parts
+are shares of the whole step too): the restarts of the finished episodes
+(``AnalyticVectorEnv._restart``), the task's decision, measurement (with, inside it, the
+placement or insertion test and the noise) and score, the observation, the actions' check and
+the ``info`` layout; the rest is the environment's own glue.
+
 Run:  python benchmarks/bench_step_parts.py [--num-envs 1024] [--steps 200] [--rounds 7]
       [--json out.json]
 """
@@ -36,6 +42,7 @@ import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
 import visco_gym  # noqa: E402, F401  (registers the ids)
+from visco_gym.envs import analytic  # noqa: E402
 from visco_gym.tasks import common, tactile, tactile_preload, tactile_regrasp  # noqa: E402
 
 IDS = ("visco_gym/TactilePreloadAnalytic-v0", "visco_gym/TactileRegraspAnalytic-v0")
@@ -96,6 +103,67 @@ def step_time(env_id: str, num_envs: int, steps: int, part: str | None) -> float
         return (time.perf_counter() - start) / steps
 
 
+# part -> (owner, attribute): a module function, an environment method ("env") or a task
+# method ("task"); indented names are nested in the part above them
+SHARES = {
+    "restarts": ("env", "_restart"),
+    "decide": ("task", "decide"),
+    "measure": ("task", "measure"),
+    "  test": (common, "where_needed"),
+    "  noise": (tactile, "deviates"),
+    "score": ("task", "score"),
+    "observation": ("env", "_observation"),
+    "action check": (analytic, "check_action_columns"),
+    "info layout": (analytic, "_stack_info"),
+}
+
+
+def step_shares(env_id: str, num_envs: int, steps: int) -> dict:
+    """Seconds per vector step spent in each part of :data:`SHARES`, and ``"whole"``."""
+    env = gym.make_vec(
+        env_id,
+        num_envs=num_envs,
+        vectorization_mode="vector_entry_point",
+        autoreset_mode="SameStep",
+    )
+    inner = env.unwrapped
+    spent = dict.fromkeys(SHARES, 0.0)
+    saved = []
+
+    def timed(part, function):
+        def wrapper(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                spent[part] += time.perf_counter() - start
+
+        return wrapper
+
+    for part, (owner, name) in SHARES.items():
+        if owner == "env" or owner == "task":  # on the instance: its class stays as it is
+            target = inner if owner == "env" else inner.task
+            setattr(target, name, timed(part, getattr(target, name)))
+        else:
+            saved.append((owner, name, getattr(owner, name)))
+            setattr(owner, name, timed(part, getattr(owner, name)))
+    try:
+        shape = env.action_space.shape
+        actions = np.random.default_rng(0).uniform(-1, 1, (steps, *shape)).astype(np.float32)
+        env.reset(seed=0)
+        for action in actions[:10]:  # warm-up
+            env.step(action)
+        spent.update(dict.fromkeys(spent, 0.0))
+        start = time.perf_counter()
+        for action in actions:
+            env.step(action)
+        whole = time.perf_counter() - start
+    finally:
+        for owner, name, original in saved:
+            setattr(owner, name, original)
+    return {"whole": whole / steps, **{part: t / steps for part, t in spent.items()}}
+
+
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--num-envs", type=int, default=1024)
@@ -124,6 +192,13 @@ def main(argv=None) -> dict:
             saved = whole - medians[part]
             left_out = medians[part] * 1e6
             print(f"  {part:<8} left out  {left_out:8.0f} us  (the part ~{saved * 1e6:.0f} us)")
+        shares = [step_shares(env_id, args.num_envs, args.steps) for _ in range(args.rounds)]
+        timed = {key: float(np.median([s[key] for s in shares])) for key in shares[0]}
+        results[env_id]["shares"] = timed
+        print(f"  shares of the step, timed in place (median of {args.rounds}):")
+        for part in SHARES:
+            share = timed[part] / timed["whole"]
+            print(f"    {part:<14} {timed[part] * 1e6:8.0f} us  {100 * share:5.1f} %")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)

@@ -225,6 +225,13 @@ MUTATIONS = (
         ),
     ),
     Mutation(
+        "a batch's sensor-noise deviates with half the variance (-log u instead of -2 log u)",
+        "visco_gym/tasks/rng.py",
+        "    radius *= -2.0\n",
+        "    radius *= -1.0\n",
+        ("tests/tasks/test_rng.py",),
+    ),
+    Mutation(
         "Ray workers' results kept in the order they finish",
         "visco_gym/parallel.py",
         "        index = pending.pop(done[0])\n",

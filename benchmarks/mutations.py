@@ -232,6 +232,13 @@ MUTATIONS = (
         ("tests/tasks/test_rng.py",),
     ),
     Mutation(
+        "a partly quantized batch reading rounds its unquantized quantities too",
+        "visco_gym/tasks/tactile.py",
+        "values = np.where(quantum > 0, quantum * np.round(values / self._safe_quantum), values)",
+        "values = np.where(quantum >= 0, quantum * np.round(values / self._safe_quantum), values)",
+        ("tests/envs/test_analytic_envs.py::test_native_vector_env_equals_single_envs",),
+    ),
+    Mutation(
         "Ray workers' results kept in the order they finish",
         "visco_gym/parallel.py",
         "        index = pending.pop(done[0])\n",

@@ -170,19 +170,38 @@ def _step_infos(info: dict, final: bool) -> dict:
     return out
 
 
-@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+# a sensor whose radius is not quantized and whose force is noiseless: the vector paths of a
+# partly quantized, partly noisy reading (the defaults quantize and perturb every quantity)
+MIXED_SENSOR = {"sensor.radius.resolution": 0.0, "sensor.force.noise": 0.0}
+VECTOR_CASES = [
+    *(pytest.param(env_id, {}, id=env_id) for env_id in ANALYTIC_IDS),
+    *(
+        pytest.param(env_id, MIXED_SENSOR, id=f"{env_id}-mixed-sensor")
+        for env_id in ANALYTIC_IDS
+        if "Tactile" in env_id
+    ),
+]
+
+
+@pytest.mark.parametrize(("env_id", "overrides"), VECTOR_CASES)
 @pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
-def test_native_vector_env_equals_single_envs(env_id, mode):
+def test_native_vector_env_equals_single_envs(env_id, overrides, mode):
     """Observations, rewards, flags and every numeric step ``info`` value of the native vector
     environment as a SyncVectorEnv of single ones, within 1e-12 (numpy's SIMD ``exp`` and
     ``cbrt`` differ from the C library's by an ulp on some CPUs, tests/envs/test_golden.py);
-    and an ``info`` once returned does not change when later steps restart episodes."""
+    and an ``info`` once returned does not change when later steps restart episodes. Default
+    configs, and the tactile ids with a sensor partly noiseless and partly unquantized."""
     n, steps = 5, 40
     vec = gym.make_vec(
-        env_id, num_envs=n, vectorization_mode="vector_entry_point", autoreset_mode=mode
+        env_id,
+        num_envs=n,
+        vectorization_mode="vector_entry_point",
+        autoreset_mode=mode,
+        **overrides,
     )
     sync = gym.vector.SyncVectorEnv(
-        [lambda: gym.make(env_id) for _ in range(n)], autoreset_mode=gym.vector.AutoresetMode(mode)
+        [lambda: gym.make(env_id, **overrides) for _ in range(n)],
+        autoreset_mode=gym.vector.AutoresetMode(mode),
     )
     rng = np.random.default_rng(1)
     obs_v, _ = vec.reset(seed=40)

@@ -153,6 +153,7 @@ class Sensor:
         self._gain = [2.0 / self.scales[q] for q in QUANTITIES for _ in range(pads)]
         self._gain_column = np.array(self._gain)[:, None]
         self._time_gain = 2.0 / (time_span + interval)
+        self._gains = (*self._gain, self._time_gain)  # the time's too, after the readings'
 
     def empty(self, like) -> dict:
         """Return the state entry of no reading: every entry -1."""
@@ -215,11 +216,9 @@ class Sensor:
         """
         if xp is SCALAR:  # saturated by comparisons (the builtins min and max cost more)
             out = []
-            for v, g in zip(reading, self._gain, strict=True):
+            for v, g in zip((*reading, t + self.interval), self._gains, strict=True):
                 x = v * g - 1.0
                 out.append(x if -1.0 <= x <= 1.0 else (-1.0 if x < -1.0 else 1.0))
-            x = (t + self.interval) * self._time_gain - 1.0
-            out.append(x if -1.0 <= x <= 1.0 else (-1.0 if x < -1.0 else 1.0))
             return out
         # a batch: one block (environments x fields), the push copies it whole
         rows = len(self.fields)

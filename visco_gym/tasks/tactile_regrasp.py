@@ -360,6 +360,7 @@ class TactileRegraspTask(Task):
         n_theta = len(self.thetas) - 1  # each PROGRESS entry's full scale (lifted: 1)
         scale = [self.horizon, 1.0, n_theta, max(self.move_steps, 1), n_theta]
         self._progress_scale = np.array(scale, dtype=float)[:, None]
+        self._progress_scale_list = [float(s) for s in scale]
         self.history = cfg["sensor"]["history"]
         t_high = cfg["insertion"]["transport"][1]
         preload_longest = (self.max_preload_steps + self.move_steps) * self.dt
@@ -478,18 +479,14 @@ class TactileRegraspTask(Task):
 
     def observe_state(self, state: dict, xp=NUMPY) -> list:
         """Return the progress entries, then the reading history."""
-        n_theta = len(self.thetas) - 1
         progress = [state[key] for key in PROGRESS]
         if xp is not SCALAR and all(type(v) is np.ndarray and v.ndim == 1 for v in progress):
             # a batch: the five entries as one block of columns, the same operations
             block = 2.0 * np.array(progress) / self._progress_scale - 1.0
             return [block.T, *self.sensor.observe(state, xp)]
+        scales = self._progress_scale_list
         return [
-            2.0 * state["step"] / self.horizon - 1.0,
-            2.0 * state["lifted"] - 1.0,
-            2.0 * state["theta_index"] / n_theta - 1.0,
-            2.0 * state["move_left"] / max(self.move_steps, 1) - 1.0,
-            2.0 * state["target_index"] / n_theta - 1.0,
+            *(2.0 * value / scale - 1.0 for value, scale in zip(progress, scales, strict=True)),
             *self.sensor.observe(state, xp),
         ]
 

@@ -245,6 +245,15 @@ MUTATIONS = (
         "        pending.pop(done[0])\n        index = results.index(None)\n",
         ("tests/test_parallel.py",),
     ),
+    Mutation(
+        "embedded Ray joins a cluster running on this machine",
+        "visco_gym/parallel.py",
+        'ray.init(address="local", num_cpus=os.cpu_count(), **options)',
+        "ray.init(address=None, num_cpus=os.cpu_count(), **options)",
+        (
+            "tests/test_parallel.py::test_embedded_ray_starts_its_own_instance_beside_a_cluster_on_this_machine",
+        ),
+    ),
 )
 
 

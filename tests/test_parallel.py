@@ -63,3 +63,43 @@ def test_without_ray_a_sweep_and_an_address_name_the_scale_extra(monkeypatch, tm
         main(["sweep", "--config", str(config)])
     assert exit_info.value.code == 2
     assert 'visco-gym sweep needs Ray: pip install -e ".[scale]"' in capsys.readouterr().err
+
+
+_EMBEDDED = """
+import json, os, ray
+from visco_gym import parallel
+results = parallel.map_jobs(json.dumps, [1, 2, 3], 2)  # a function importable by workers
+print(json.dumps({"results": results, "cpus": ray.cluster_resources().get("CPU"),
+                  "gcs": ray.get_runtime_context().gcs_address}))
+"""
+
+
+def test_embedded_ray_starts_its_own_instance_beside_a_cluster_on_this_machine():
+    """Without an address Ray would join the cluster started last on this machine (here a
+    one-CPU test cluster) and refuse the embedded instance's num_cpus; the jobs run on an
+    instance of the process's own, with the machine's cores."""
+    import json
+    import subprocess
+    import sys
+
+    from ray.cluster_utils import Cluster
+
+    cluster = Cluster(
+        initialize_head=True, head_node_args={"num_cpus": 1, "include_dashboard": False}
+    )
+    try:
+        env = {k: v for k, v in os.environ.items() if k != "RAY_ADDRESS"}
+        done = subprocess.run(
+            [sys.executable, "-c", _EMBEDDED],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=120,
+        )
+    finally:
+        cluster.shutdown()
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    assert out["results"] == ["1", "2", "3"]
+    assert out["cpus"] == os.cpu_count()
+    assert out["gcs"] != cluster.address

@@ -45,9 +45,11 @@ def init_ray(address: str | None = None):
 
     ``address`` (or the ``RAY_ADDRESS`` environment variable): a running cluster's, e.g.
     ``"192.168.0.10:6379"`` or ``"auto"``; None starts Ray embedded in this process with the
-    machine's cores. Quiet: no dashboard, no usage-stats notice, the workers' output kept in
-    Ray's log files rather than this process's console (a library does not print). An
-    unreachable address is a RuntimeError naming it.
+    machine's cores, a new instance even where a cluster runs on this machine (a cluster of
+    ``ray start`` is not joined unasked; ``"auto"`` joins it). Quiet: no dashboard, no
+    usage-stats notice, the workers' output kept in Ray's log files rather than this
+    process's console (a library does not print). An unreachable address is a RuntimeError
+    naming it.
     """
     ray = require_ray("--address" if address else "Ray workers")
     if ray.is_initialized():
@@ -63,7 +65,14 @@ def init_ray(address: str | None = None):
         "configure_logging": True,
     }
     if target is None:
-        options["num_cpus"] = os.cpu_count()
+        # "local": a new instance of this process's own, even where a cluster runs on this
+        # machine (ray start, a test cluster): without an address Ray would join the cluster
+        # it started last and refuse num_cpus
+        try:
+            ray.init(address="local", num_cpus=os.cpu_count(), **options)
+        except (ConnectionError, ValueError, RuntimeError) as exc:
+            raise RuntimeError(f"Ray could not start embedded in this process: {exc}") from None
+        return ray
     try:
         ray.init(address=target, **options)
     except (ConnectionError, ValueError, RuntimeError) as exc:

@@ -7,3 +7,19 @@ settings.register_profile(
 )
 settings.register_profile("thorough", max_examples=1000, deadline=None)
 settings.load_profile("default")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Run the longest work units first (``pytest.mark.heavy(seconds)``), the rest in order.
+
+    The README's command distributes work units (a module, or a class) over two workers
+    (``--dist loadscope --no-loadscope-reorder``); started last, a unit of several minutes
+    would leave one worker idle meanwhile. The seconds are measured durations (setup and
+    calls under ``-n 2``), only an order: no test reads them.
+    """
+
+    def seconds(item):
+        marker = item.get_closest_marker("heavy")
+        return marker.args[0] if marker else 0.0
+
+    items.sort(key=lambda item: -seconds(item))  # stable: a unit's tests stay together

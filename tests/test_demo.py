@@ -13,6 +13,8 @@ from PIL import Image
 
 from visco_gym import cli
 
+pytestmark = pytest.mark.heavy(100)  # seconds under -n 2: run first (tests/conftest.py)
+
 
 @pytest.mark.parametrize(
     "env_id, action",

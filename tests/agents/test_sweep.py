@@ -18,6 +18,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+pytestmark = pytest.mark.heavy(280)  # seconds under -n 2: run first (tests/conftest.py)
+
 ROOT = Path(__file__).resolve().parents[2]
 AGENT = ROOT / "configs" / "agents" / "ppo_preload.yaml"
 SHORT = {  # a few thousand steps of PPO, an evaluation every 512 (8 tasks)

@@ -16,6 +16,8 @@ from agents.evaluate import evaluate
 from agents.train import MODEL, NORMALIZATION, check, latest_checkpoint, load_run, train
 from visco_gym import cli
 
+pytestmark = pytest.mark.heavy(255)  # seconds under -n 2: run first (tests/conftest.py)
+
 SMOKE = {
     "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "gamma": 0.0},
     "sac": {"learning_starts": 200, "batch_size": 64, "gamma": 0.0},

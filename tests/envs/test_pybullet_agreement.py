@@ -54,73 +54,93 @@ EDGE = 0.1
 DROP_RATE_GAP, SURVIVAL_RATE_GAP = 0.08, 0.05
 
 
-@pytest.fixture(scope="module", params=list(TWINS))
-def outcomes(request):
-    family = request.param
-    envs = {
-        "stepped": gym.make(f"visco_gym/{family}", timing={"fast_forward": False}),
-        "fast": gym.make(f"visco_gym/{family}"),
-        "twin": gym.make(f"visco_gym/{TWINS[family]}"),
-    }
-    rows = [{name: play_episode(env, seed) for name, env in envs.items()} for seed in range(TASKS)]
-    for env in envs.values():
-        env.close()
-    return family, rows
+class _Agreement:
+    """The agreement tests of one family (a class each: ``--dist loadscope`` runs the families'
+    episodes on different workers; one module-scoped fixture kept all four on one)."""
 
+    family: str
 
-@pytest.mark.parametrize("mode", ["fast", "stepped"])
-def test_agrees_with_its_analytic_twin(outcomes, mode):
-    family, rows = outcomes
-    agree = np.mean([same_outcome(row[mode], row["twin"]) for row in rows])
-    assert agree >= 0.90, f"{family}: {agree:.3f}"
-    # where both reach the test (a drop in both would count as agreement above)
-    tested = [r for r in rows if reached_test(r[mode]) and reached_test(r["twin"])]
-    assert len(tested) >= MIN_TESTED[family] * TASKS, f"{family}: {len(tested)} tested"
-    agree_tested = np.mean([same_outcome(r[mode], r["twin"]) for r in tested])
-    assert agree_tested >= 0.90, f"{family}: {agree_tested:.3f} of the tested"
-    # the survival and drop rates themselves
-    for key, gap in (("survived", SURVIVAL_RATE_GAP), ("dropped", DROP_RATE_GAP)):
-        sim_rate = np.mean([bool(r[mode][key]) for r in rows])
-        twin_rate = np.mean([bool(r["twin"][key]) for r in rows])
-        assert abs(sim_rate - twin_rate) <= gap, f"{family} {key}: {sim_rate} vs {twin_rate}"
-
-
-@pytest.mark.parametrize("family", list(TWINS))
-def test_firm_grasps_agree_on_every_seed(family):
-    """The optimum's actions hold the object firmly: on every seed the simulation and the twin
-    reach the test with G1-G3 within 10 % and the same survival (the check before commit
-    5316fa4 weakened it; measured: G within 6.0 % (Preload), 3.8 % (Regrasp) and 0.2 %
-    (Tactile Preload), 10 of 10). A placement test (Tactile Preload) is a window of admitted
-    loads: where the twin's realized load lies within ``EDGE`` of its edges (seed 0: 1.3 %) the
-    survival is not compared, and at least 8 of the 10 seeds lie inside."""
-    sim, twin = gym.make(f"visco_gym/{family}"), gym.make(f"visco_gym/{TWINS[family]}")
-    same_survival = compared = 0
-    for seed in FIRM_SEEDS:
-        a, b = play_policy(sim, OptimalPolicy(), seed), play_policy(twin, OptimalPolicy(), seed)
-        assert reached_test(a) and reached_test(b), f"{family} seed {seed}"
-        for key in ("G1", "G2", "G3"):
-            assert a[key] == pytest.approx(b[key], rel=0.10), f"{family} seed {seed} {key}"
-        if "placement_low" in b and placement_edge(b) < EDGE:
-            continue
-        compared += 1
-        same_survival += bool(a["survived"]) == bool(b["survived"])
-    assert compared >= 8 and same_survival == compared, f"{family}: {same_survival}/{compared}"
-    sim.close()
-
-
-def test_fast_forward_agrees_with_full_stepping(outcomes):
-    family, rows = outcomes
-    same_survival = np.mean([r["fast"]["survived"] == r["stepped"]["survived"] for r in rows])
-    assert same_survival >= 0.95, f"{family}: {same_survival:.3f}"
-    both_tested = [r for r in rows if reached_test(r["fast"]) and reached_test(r["stepped"])]
-    assert len(both_tested) >= 0.8 * TASKS
-    sag = np.mean(
-        [
-            abs(r["fast"]["sag"] - r["stepped"]["sag"]) <= 0.05 * r["stepped"]["sag"]
-            for r in both_tested
+    @pytest.fixture(scope="class")
+    @classmethod
+    def outcomes(cls):
+        family = cls.family
+        envs = {
+            "stepped": gym.make(f"visco_gym/{family}", timing={"fast_forward": False}),
+            "fast": gym.make(f"visco_gym/{family}"),
+            "twin": gym.make(f"visco_gym/{TWINS[family]}"),
+        }
+        rows = [
+            {name: play_episode(env, seed) for name, env in envs.items()} for seed in range(TASKS)
         ]
-    )
-    assert sag >= 0.95, f"{family}: {sag:.3f}"
-    steps = np.median([r["fast"]["physics_steps"] / r["stepped"]["physics_steps"] for r in rows])
-    # and it is what makes the episodes fast (the bounds before commit b0998be loosened both)
-    assert steps < STEP_RATIO[family], f"{family}: {steps:.2f}"
+        for env in envs.values():
+            env.close()
+        return family, rows
+
+    @pytest.mark.parametrize("mode", ["fast", "stepped"])
+    def test_agrees_with_its_analytic_twin(self, outcomes, mode):
+        family, rows = outcomes
+        agree = np.mean([same_outcome(row[mode], row["twin"]) for row in rows])
+        assert agree >= 0.90, f"{family}: {agree:.3f}"
+        # where both reach the test (a drop in both would count as agreement above)
+        tested = [r for r in rows if reached_test(r[mode]) and reached_test(r["twin"])]
+        assert len(tested) >= MIN_TESTED[family] * TASKS, f"{family}: {len(tested)} tested"
+        agree_tested = np.mean([same_outcome(r[mode], r["twin"]) for r in tested])
+        assert agree_tested >= 0.90, f"{family}: {agree_tested:.3f} of the tested"
+        # the survival and drop rates themselves
+        for key, gap in (("survived", SURVIVAL_RATE_GAP), ("dropped", DROP_RATE_GAP)):
+            sim_rate = np.mean([bool(r[mode][key]) for r in rows])
+            twin_rate = np.mean([bool(r["twin"][key]) for r in rows])
+            assert abs(sim_rate - twin_rate) <= gap, f"{family} {key}: {sim_rate} vs {twin_rate}"
+
+    def test_firm_grasps_agree_on_every_seed(self):
+        """The optimum's actions hold the object firmly: on every seed the simulation and the
+        twin reach the test with G1-G3 within 10 % and the same survival (the check before
+        commit 5316fa4 weakened it; measured: G within 6.0 % (Preload), 3.8 % (Regrasp) and
+        0.2 % (Tactile Preload), 10 of 10). A placement test (Tactile Preload) is a window of
+        admitted loads: where the twin's realized load lies within ``EDGE`` of its edges (seed
+        0: 1.3 %) the survival is not compared, and at least 8 of the 10 seeds lie inside."""
+        family = self.family
+        sim, twin = gym.make(f"visco_gym/{family}"), gym.make(f"visco_gym/{TWINS[family]}")
+        same_survival = compared = 0
+        for seed in FIRM_SEEDS:
+            a = play_policy(sim, OptimalPolicy(), seed)
+            b = play_policy(twin, OptimalPolicy(), seed)
+            assert reached_test(a) and reached_test(b), f"{family} seed {seed}"
+            for key in ("G1", "G2", "G3"):
+                assert a[key] == pytest.approx(b[key], rel=0.10), f"{family} seed {seed} {key}"
+            if "placement_low" in b and placement_edge(b) < EDGE:
+                continue
+            compared += 1
+            same_survival += bool(a["survived"]) == bool(b["survived"])
+        assert compared >= 8 and same_survival == compared, f"{family}: {same_survival}/{compared}"
+        sim.close()
+
+    def test_fast_forward_agrees_with_full_stepping(self, outcomes):
+        family, rows = outcomes
+        same_survival = np.mean([r["fast"]["survived"] == r["stepped"]["survived"] for r in rows])
+        assert same_survival >= 0.95, f"{family}: {same_survival:.3f}"
+        both_tested = [r for r in rows if reached_test(r["fast"]) and reached_test(r["stepped"])]
+        assert len(both_tested) >= 0.8 * TASKS
+        sag = np.mean(
+            [
+                abs(r["fast"]["sag"] - r["stepped"]["sag"]) <= 0.05 * r["stepped"]["sag"]
+                for r in both_tested
+            ]
+        )
+        assert sag >= 0.95, f"{family}: {sag:.3f}"
+        steps = np.median(
+            [r["fast"]["physics_steps"] / r["stepped"]["physics_steps"] for r in rows]
+        )
+        # and it is what makes the episodes fast (the bounds before commit b0998be loosened both)
+        assert steps < STEP_RATIO[family], f"{family}: {steps:.2f}"
+
+
+# Seconds a family's class takes under ``-n 2`` (measured; the order the units start in,
+# tests/conftest.py)
+SECONDS = {"Preload-v0": 170, "Regrasp-v0": 160, "TactilePreload-v0": 60, "TactileRegrasp-v0": 230}
+
+# one class per family (pytest collects the classes whose names start with "Test")
+for _family in TWINS:
+    _name = "Test" + _family.replace("-", "_").replace(".", "_")
+    _mark = pytest.mark.heavy(SECONDS.get(_family, 60))
+    globals()[_name] = type(_name, (_Agreement,), {"family": _family, "pytestmark": [_mark]})

@@ -20,6 +20,8 @@ from .contract import (
     check_runs_in_worker_processes,
 )
 
+pytestmark = pytest.mark.heavy(195)  # seconds under -n 2: run first (tests/conftest.py)
+
 SIMULATED_IDS = [f"visco_gym/{name}" for name in visco_gym.SIMULATED]
 
 

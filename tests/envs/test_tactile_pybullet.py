@@ -23,6 +23,8 @@ from visco_gym.envs.agreement import (
     zero_noise_episodes,
 )
 
+pytestmark = pytest.mark.heavy(55)  # seconds under -n 2: run first (tests/conftest.py)
+
 TASKS = 200
 TWIN = gym.make("visco_gym/TactilePreloadAnalytic-v0").unwrapped.task
 FIELDS = TWIN.sensor.fields[:-1]

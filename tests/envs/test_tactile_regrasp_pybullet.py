@@ -26,6 +26,8 @@ from visco_gym.envs.agreement import (
 )
 from visco_gym.policies import OptimalPolicy
 
+pytestmark = pytest.mark.heavy(100)  # seconds under -n 2: run first (tests/conftest.py)
+
 TASKS = 200
 TWIN = gym.make("visco_gym/TactileRegraspAnalytic-v0").unwrapped.task
 FIELDS = TWIN.sensor.fields[:-1]

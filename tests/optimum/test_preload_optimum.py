@@ -9,6 +9,8 @@ from visco_gym.optimum import optimal_preload
 from visco_gym.tasks.preload import RANDOM_SLOTS, PreloadTask
 from visco_gym.tasks.rng import uniforms_scalar
 
+pytestmark = pytest.mark.heavy(65)  # seconds under -n 2: run first (tests/conftest.py)
+
 TASK = PreloadTask()
 
 

@@ -14,6 +14,8 @@ from visco_gym.optimum import OptimalRegraspPolicy, solve_regrasp
 from visco_gym.tasks.regrasp import REGRASP, RegraspTask
 from visco_gym.tasks.rng import uniforms_scalar
 
+pytestmark = pytest.mark.heavy(75)  # seconds under -n 2: run first (tests/conftest.py)
+
 SMALL = {
     "theta": {"range": [0.8, 1.2], "grid": 3, "initial": 1.0},
     "timing": {"max_preload": 0.5},

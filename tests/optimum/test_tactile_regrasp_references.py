@@ -23,6 +23,8 @@ from visco_gym.tasks.rng import uniforms_scalar
 from visco_gym.tasks.tactile import ideal_sensor
 from visco_gym.tasks.tactile_regrasp import RANDOM_SLOTS, TactileRegraspTask
 
+pytestmark = pytest.mark.heavy(120)  # seconds under -n 2: run first (tests/conftest.py)
+
 ENV_ID = "visco_gym/TactileRegraspAnalytic-v0"
 TASK = TactileRegraspTask()
 # a short task whose every action sequence can be enumerated

@@ -22,8 +22,14 @@ are shares of the whole step too): the restarts of the finished episodes
 placement or insertion test and the noise) and score, the observation, the actions' check and
 the ``info`` layout; the rest is the environment's own glue.
 
+With ``--scaling`` instead: the step's time at 256 to 4096 environments (alternated round by
+round, medians) and its least-squares line ``t = fixed + per_env n``: the fixed part is what a
+step costs whatever the batch (numpy calls, the interpreter, the restarts' and tests' calls on
+a few rows), the slope what each environment adds (the arithmetic itself); the goal of
+1e6 env-steps/s at ``--num-envs`` needs ``fixed + per_env n <= n / 1e6``.
+
 Run:  python benchmarks/bench_step_parts.py [--num-envs 1024] [--steps 200] [--rounds 7]
-      [--json out.json]
+      [--json out.json] [--scaling]
 """
 
 from __future__ import annotations
@@ -170,12 +176,19 @@ def main(argv=None) -> dict:
     parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--json", help="write the medians (s per step) here")
+    parser.add_argument(
+        "--scaling",
+        action="store_true",
+        help="instead: the step's time over batch sizes, its fixed part and slope",
+    )
     args = parser.parse_args(argv)
     if args.num_envs < 1 or args.steps < 1 or args.rounds < 1:
         parser.error(
             f"--num-envs, --steps and --rounds must be positive, got {args.num_envs}, "
             f"{args.steps}, {args.rounds}"
         )
+    if args.scaling:
+        return _report(scaling(args.num_envs, args.steps, args.rounds), args.json)
     parts = [None, *STUBS]
     results = {}
     for env_id in IDS:
@@ -199,9 +212,47 @@ def main(argv=None) -> dict:
         for part in SHARES:
             share = timed[part] / timed["whole"]
             print(f"    {part:<14} {timed[part] * 1e6:8.0f} us  {100 * share:5.1f} %")
-    if args.json:
-        with open(args.json, "w") as f:
+    return _report(results, args.json)
+
+
+def _report(results: dict, path: str | None) -> dict:
+    if path:
+        with open(path, "w") as f:
             json.dump(results, f, indent=2)
+    return results
+
+
+SIZES = (256, 512, 1024, 2048, 4096)
+GOAL = 1e6  # env-steps/s
+
+
+def scaling(num_envs: int, steps: int, rounds: int) -> dict:
+    """Per tactile id: seconds per step at each of :data:`SIZES` and their straight line."""
+    results = {}
+    for env_id in IDS:
+        times = {n: [] for n in SIZES}
+        for _ in range(rounds):  # alternated: each round measures every size once
+            for n in SIZES:
+                times[n].append(step_time(env_id, n, steps, None))
+        medians = {n: float(np.median(t)) for n, t in times.items()}
+        per_env, fixed = np.polyfit(list(medians), list(medians.values()), 1)
+        at = fixed + per_env * num_envs
+        results[env_id] = {
+            "seconds_per_step": {str(n): t for n, t in medians.items()},
+            "fixed_s": float(fixed),
+            "per_env_s": float(per_env),
+        }
+        print(f"{env_id}  SameStep, median of {rounds} per size")
+        for n, t in medians.items():
+            print(f"  x{n:<5} {t * 1e6:8.0f} us per step  {n / t:12,.0f} env-steps/s")
+        print(
+            f"  line: {fixed * 1e6:.0f} us per step + {per_env * 1e9:.0f} ns per environment; "
+            f"at x{num_envs} the fixed part is {100 * fixed / at:.0f} % of the step"
+        )
+        print(
+            f"  the goal at x{num_envs} needs a step <= {num_envs / GOAL * 1e6:.0f} us; the "
+            f"slope alone allows {1 / per_env:,.0f} env-steps/s"
+        )
     return results
 
 

@@ -248,8 +248,8 @@ MUTATIONS = (
     Mutation(
         "embedded Ray joins a cluster running on this machine",
         "visco_gym/parallel.py",
-        'ray.init(address="local", num_cpus=os.cpu_count(), **options)',
-        "ray.init(address=None, num_cpus=os.cpu_count(), **options)",
+        'ray.init(address=target or "local", **options)',
+        "ray.init(address=target, **options)",
         (
             "tests/test_parallel.py::test_embedded_ray_starts_its_own_instance_beside_a_cluster_on_this_machine",
         ),

@@ -66,7 +66,7 @@ def test_without_ray_a_sweep_and_an_address_name_the_scale_extra(monkeypatch, tm
 
 
 _EMBEDDED = """
-import json, os, ray
+import json, ray
 from visco_gym import parallel
 results = parallel.map_jobs(json.dumps, [1, 2, 3], 2)  # a function importable by workers
 print(json.dumps({"results": results, "cpus": ray.cluster_resources().get("CPU"),

@@ -65,18 +65,17 @@ def init_ray(address: str | None = None):
         "configure_logging": True,
     }
     if target is None:
+        options["num_cpus"] = os.cpu_count()
+        failure = "Ray could not start embedded in this process"
+    else:
+        failure = f"--address: no Ray cluster reachable at {target!r}"
+    try:
         # "local": a new instance of this process's own, even where a cluster runs on this
         # machine (ray start, a test cluster): without an address Ray would join the cluster
         # it started last and refuse num_cpus
-        try:
-            ray.init(address="local", num_cpus=os.cpu_count(), **options)
-        except (ConnectionError, ValueError, RuntimeError) as exc:
-            raise RuntimeError(f"Ray could not start embedded in this process: {exc}") from None
-        return ray
-    try:
-        ray.init(address=target, **options)
+        ray.init(address=target or "local", **options)
     except (ConnectionError, ValueError, RuntimeError) as exc:
-        raise RuntimeError(f"--address: no Ray cluster reachable at {target!r}: {exc}") from None
+        raise RuntimeError(f"{failure}: {exc}") from None
     return ray
 
 

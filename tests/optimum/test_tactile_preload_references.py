@@ -17,7 +17,7 @@ from visco_gym.tasks.rng import uniforms_scalar
 from visco_gym.tasks.tactile import ideal_sensor
 from visco_gym.tasks.tactile_preload import RANDOM_SLOTS, TactilePreloadTask
 
-pytestmark = pytest.mark.heavy(185)  # seconds under -n 2: run first (tests/conftest.py)
+pytestmark = pytest.mark.heavy(120)  # seconds under -n 2: run first (tests/conftest.py)
 
 ENV_ID = "visco_gym/TactilePreloadAnalytic-v0"
 TASK = TactilePreloadTask()
@@ -124,9 +124,13 @@ def test_the_fit_recovers_the_time_scale_within_1_percent_from_the_first_reading
 
 @pytest.fixture(scope="module")
 def figures():
-    """The references over the same 24 seeded tasks, at the default and at zero noise."""
-    default = compare_references(ENV_ID, 24, seed=5000, workers=2)
-    ideal = compare_references(ENV_ID, 24, seed=5000, config=ideal_sensor(), workers=2)
+    """The references over the same 24 seeded tasks, at the default and at zero noise.
+
+    In this process: the two share each task's prior analysis (its cache leaves the sensor
+    out), which workers of their own would compute twice (the workers' path:
+    :func:`test_references_command_prints_one_json_object`)."""
+    default = compare_references(ENV_ID, 24, seed=5000)
+    ideal = compare_references(ENV_ID, 24, seed=5000, config=ideal_sensor())
     return default, ideal
 
 
@@ -160,12 +164,15 @@ def test_touch_is_worthless_when_the_material_is_known():
 
 
 def test_references_command_prints_one_json_object(capsys):
-    """The issue's contract: clairvoyant, blind, estimate_then_act, value_of_touch, heuristics."""
+    """The issue's contract: clairvoyant, blind, estimate_then_act, value_of_touch, heuristics.
+
+    Played by two workers (Ray's), it prints what this process computes serially."""
     import json
 
     from visco_gym.cli import main
 
-    code = main(["references", "--env", ENV_ID, "--episodes", "3", "--seed", "11", "--json"])
+    argv = ["references", "--env", ENV_ID, "--episodes", "3", "--seed", "11", "--json"]
+    code = main([*argv, "--workers", "2"])
     assert code == 0
     out = json.loads(capsys.readouterr().out)
     for key in ("clairvoyant", "blind", "estimate_then_act", "value_of_touch", "heuristics"):
@@ -181,6 +188,8 @@ def test_references_command_prints_one_json_object(capsys):
     assert out["value_of_touch"] == pytest.approx(
         (direct["clairvoyant"] - direct["blind"]) / direct["clairvoyant"]
     )
+    direct.pop("episodes_detail")  # what the command leaves out
+    assert out == json.loads(json.dumps(direct))  # the workers' figures are the serial ones
 
 
 def test_references_command_refuses_a_task_without_hidden_quantities(capsys):

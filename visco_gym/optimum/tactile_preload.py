@@ -101,15 +101,31 @@ def grid_values(
         return np.reshape(values, (1,) * lead + tuple(shape))
 
     args = {n: shaped(axes[n], i + 1) for i, n in enumerate(names)}
-    values = task.plan_value(
-        params,
-        args["offset"],
-        args["force"],
-        shaped(steps * task.dt, 0),
-        args["transport_time"],
-        args.get("correction"),
-    )
-    return values, axes
+
+    def plan_values(part: dict) -> np.ndarray:
+        return task.plan_value(
+            part,
+            args["offset"],
+            args["force"],
+            shaped(steps * task.dt, 0),
+            args["transport_time"],
+            args.get("correction"),
+        )
+
+    if lead != 1:
+        return plan_values(params), axes
+    # One candidate material at a time: a grid over the prior is millions of plans, whose
+    # temporaries, evaluated whole, are fresh memory each and spill the caches (measured: the
+    # adaptive grid 2.1x and the blind one 1.2x faster so); the values are the same, element
+    # by element (blocks smaller than a material were slower: numpy's passes over short rows).
+    count = max(len(v) for v in params.values() if np.ndim(v) > 0)
+    parts = [
+        plan_values(
+            {k: v[m : m + 1] if np.ndim(v) and len(v) == count else v for k, v in params.items()}
+        )
+        for m in range(count)
+    ]
+    return np.concatenate(parts), axes
 
 
 def _refine(task, params, axes, values, weights=None, starts=3) -> TactilePreloadPlan:

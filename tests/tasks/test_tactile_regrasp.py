@@ -302,6 +302,42 @@ def test_success_probability_is_the_share_of_presses_that_succeed(seed):
         assert probability == pytest.approx(share, abs=1e-3)
 
 
+def test_admitted_fractions_of_a_batch_are_each_episodes():
+    """The array path (windows of every episode at once) against the scalar one, episode by
+    episode, with presses that move an axis either way and ones that do not move it (b = 0:
+    every fraction or none, as the displacement lies inside the clearance or not)."""
+    tol = TASK.config["placement"]["translation"]
+    rng = np.random.default_rng(3)
+    n = 400
+    b_x = rng.choice([-1.0, 0.0, 1.0], n) * rng.uniform(0.5, 2.0, n) * tol
+    b_z = rng.choice([-1.0, 0.0, 1.0], n) * rng.uniform(0.5, 2.0, n) * tol
+    terms = {
+        "holds": np.ones(n),
+        "f_low": rng.uniform(0.7, 0.9, n),
+        "f_high": rng.uniform(0.85, 1.0, n),
+        "x_0": rng.uniform(-2.0, 2.0, n) * tol,
+        "z_0": rng.uniform(-2.0, 2.0, n) * tol,
+        "b_x": b_x,
+        "b_z": b_z,
+    }
+    c_x, c_z = rng.uniform(-0.5, 0.5, n) * tol, rng.uniform(-0.5, 0.5, n) * tol
+    # on the clearance's edge exactly, unmoved: (tol - a) / b is 0 / 0 there
+    edge = slice(0, 20)
+    terms["x_0"][edge], terms["b_x"][edge], c_x[edge] = tol * rng.choice([-1.0, 1.0], 20), 0.0, 0.0
+    low, high = TASK.admitted_fractions(terms, c_x, c_z)
+    assert not (np.isnan(low).any() or np.isnan(high).any())
+    kinds = set()
+    for i in range(n):
+        one = {key: float(value[i]) for key, value in terms.items()}
+        l_i, h_i = TASK.admitted_fractions(one, float(c_x[i]), float(c_z[i]))
+        empty = l_i > h_i
+        assert (low[i] > high[i]) == empty, i
+        if not empty:
+            assert (low[i], high[i]) == pytest.approx((l_i, h_i), rel=1e-12, abs=1e-15), i
+        kinds.add((np.sign(b_x[i]), empty))
+    assert len(kinds) == 6  # each sign of b, with and without an admitted fraction
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_best_correction_is_the_brute_force_best(seed):
     """The closed-form correction is as good as the best of 201 x 201 corrections."""

@@ -141,7 +141,7 @@ def blind_plan(task: TactileRegraspTask, params: dict, nodes=PRIOR_NODES) -> Tac
     own_best = task.success_probability(terms, own_x, own_z)
     bound = own_best @ weights - cost  # no single correction does better than each its own
     low, high = task.correction_bounds
-    candidates = []  # (value, plan, c_x, c_z) of the plans searched
+    candidates = []  # (value, plan, c_x, c_z) of the best plans searched
     for p in np.argsort(-bound):
         if len(candidates) >= REFINED and bound[p] <= candidates[REFINED - 1][0]:
             break  # no later plan can beat the ones kept
@@ -159,7 +159,9 @@ def blind_plan(task: TactileRegraspTask, params: dict, nodes=PRIOR_NODES) -> Tac
         averaged = weights @ task.success_probability(one, c_x[None, :], c_z[None, :])
         m = int(np.argmax(averaged))
         candidates.append((float(averaged[m] - cost[p]), int(p), float(c_x[m]), float(c_z[m])))
+        # the best REFINED so far, ties in the order searched (a stable sort of the kept few)
         candidates.sort(key=lambda c: -c[0])
+        del candidates[REFINED:]
     best = None
     for value, p, cx0, cz0 in candidates[:REFINED]:
         one = {key: v[p : p + 1] for key, v in terms.items()}

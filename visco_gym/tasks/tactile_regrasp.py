@@ -716,9 +716,12 @@ class TactileRegraspTask(Task):
         def window(a, b):  # the press fractions f with |a + b f| <= tol
             with np.errstate(divide="ignore", invalid="ignore"):
                 f_1, f_2 = (-tol - a) / b, (tol - a) / b
-            inside = np.abs(a) <= tol
-            low = np.where(b > 0, f_1, np.where(b < 0, f_2, np.where(inside, -np.inf, np.inf)))
-            high = np.where(b > 0, f_2, np.where(b < 0, f_1, np.where(inside, np.inf, -np.inf)))
+            # b > 0: [f_1, f_2]; b < 0: [f_2, f_1] (-tol - a <= tol - a): the ordered pair
+            low, high = np.minimum(f_1, f_2), np.maximum(f_1, f_2)
+            if (b == 0).any():  # no press moves the displacement: all fractions, or none
+                inside = np.abs(a) <= tol
+                low = np.where(b == 0, np.where(inside, -np.inf, np.inf), low)
+                high = np.where(b == 0, np.where(inside, np.inf, -np.inf), high)
             return low, high
 
         lx, hx = window(terms["x_0"] - c_x, terms["b_x"])

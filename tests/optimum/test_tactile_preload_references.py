@@ -17,7 +17,7 @@ from visco_gym.tasks.rng import uniforms_scalar
 from visco_gym.tasks.tactile import ideal_sensor
 from visco_gym.tasks.tactile_preload import RANDOM_SLOTS, TactilePreloadTask
 
-pytestmark = pytest.mark.heavy(120)  # seconds under -n 2: run first (tests/conftest.py)
+pytestmark = pytest.mark.heavy(100)  # seconds under -n 2: run first (tests/conftest.py)
 
 ENV_ID = "visco_gym/TactilePreloadAnalytic-v0"
 TASK = TactilePreloadTask()

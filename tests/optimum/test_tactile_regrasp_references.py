@@ -23,7 +23,7 @@ from visco_gym.tasks.rng import uniforms_scalar
 from visco_gym.tasks.tactile import ideal_sensor
 from visco_gym.tasks.tactile_regrasp import RANDOM_SLOTS, TactileRegraspTask
 
-pytestmark = pytest.mark.heavy(120)  # seconds under -n 2: run first (tests/conftest.py)
+pytestmark = pytest.mark.heavy(70)  # seconds under -n 2: run first (tests/conftest.py)
 
 ENV_ID = "visco_gym/TactileRegraspAnalytic-v0"
 TASK = TactileRegraspTask()
@@ -160,6 +160,37 @@ def test_blind_plan_is_the_brute_force_optimum_over_the_prior(seed):
     mine = averaged(plan.index, plan.lift_step, plan.hold_steps, *plan.correction).item()
     assert mine >= brute - 0.01
     assert mine == pytest.approx(plan.value, abs=0.01)  # its own quadrature vs the finer one
+
+
+def test_the_blind_plan_is_cached_across_sensors_and_not_across_configs():
+    """The policies' cache: an entry per config and observed quantities, the sensor left out
+    (it does not enter the blind plan); an entry is the plan computed afresh."""
+    params = _params(4)  # hidden entries too: the key takes the observed ones only
+    plan = optimum.cached_blind_plan(TASK, params)
+    assert plan == optimum.blind_plan(TASK, optimum.observed_part(params))
+    ideal = TactileRegraspTask(ideal_sensor())
+    assert optimum.cached_blind_plan(ideal, {**params, "time_scale": 3.0}) is plan
+    dearer = TactileRegraspTask({"reward.regrasp_cost": 0.5})
+    other = optimum.cached_blind_plan(dearer, params)
+    assert other is not plan and other == optimum.blind_plan(dearer, optimum.observed_part(params))
+    assert optimum.cached_blind_plan(TASK, _params(5)) is not plan  # another episode
+
+
+def test_prior_cache_keeps_its_newest_entries():
+    from visco_gym.tasks import tactile
+
+    cache, calls = {}, []
+
+    def compute(i):
+        calls.append(i)
+        return i
+
+    for i in range(tactile.PRIOR_CACHE_SIZE + 1):
+        tactile.prior_cached(cache, TASK, {"x": float(i)}, (7, 5), lambda i=i: compute(i))
+    assert len(cache) == tactile.PRIOR_CACHE_SIZE and len(calls) == tactile.PRIOR_CACHE_SIZE + 1
+    assert tactile.prior_cached(cache, TASK, {"x": 1.0}, (7, 5), lambda: compute(-1)) == 1
+    assert tactile.prior_cached(cache, TASK, {"x": 0.0}, (7, 5), lambda: compute(-2)) == -2
+    assert tactile.prior_cached(cache, TASK, {"x": 1.0}, (5, 5), lambda: compute(-3)) == -3
 
 
 @pytest.mark.parametrize("seed", range(10))

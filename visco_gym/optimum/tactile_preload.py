@@ -27,7 +27,6 @@ Gauss-Legendre quadrature in the logs of the stiffness and time scales.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 
@@ -35,7 +34,13 @@ import numpy as np
 from scipy.optimize import least_squares, minimize
 
 from ..constants import GRAVITY
-from ..tasks.tactile import PRIOR_NODES, prior_nodes, reading_sigma, time_identified
+from ..tasks.tactile import (
+    PRIOR_NODES,
+    prior_cached,
+    prior_nodes,
+    reading_sigma,
+    time_identified,
+)
 from ..tasks.tactile_preload import OBSERVED, TactilePreloadTask
 
 GRID = {"offset": 5, "force": 15, "transport_time": 16}
@@ -259,19 +264,12 @@ def cached_prior_analysis(task: TactilePreloadTask, params: dict, nodes=PRIOR_NO
     """:func:`prior_analysis`, cached per config and observed quantities (policies share it).
 
     The sensor does not enter the prior analysis, so tasks that differ only in their sensor
-    (a noise sweep) share the entries.
+    (a noise sweep) share the entries (:func:`~visco_gym.tasks.tactile.prior_cached`).
     """
-    config = {k: v for k, v in task.config.items() if k != "sensor"}
-    key = (
-        json.dumps(config, sort_keys=True, default=str),
-        tuple(sorted(observed_part(params).items())),
-        tuple(nodes),
+    observed = observed_part(params)
+    return prior_cached(
+        _PRIOR_CACHE, task, observed, nodes, lambda: prior_analysis(task, params, nodes)
     )
-    if key not in _PRIOR_CACHE:
-        if len(_PRIOR_CACHE) >= 4096:
-            _PRIOR_CACHE.pop(next(iter(_PRIOR_CACHE)))
-        _PRIOR_CACHE[key] = prior_analysis(task, params, nodes)
-    return _PRIOR_CACHE[key]
 
 
 @dataclass(frozen=True)

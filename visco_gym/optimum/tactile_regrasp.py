@@ -38,7 +38,13 @@ import numpy as np
 from scipy.optimize import least_squares, minimize
 
 from ..tasks.regrasp import KEEP, LIFT, REGRASP
-from ..tasks.tactile import PRIOR_NODES, prior_nodes, reading_sigma, time_identified
+from ..tasks.tactile import (
+    PRIOR_NODES,
+    prior_cached,
+    prior_nodes,
+    reading_sigma,
+    time_identified,
+)
 from ..tasks.tactile_regrasp import OBSERVED, TactileRegraspTask
 
 BLIND_GRID = (31, 21)  # corrections c_x, c_z searched per plan
@@ -183,6 +189,23 @@ def blind_plan(task: TactileRegraspTask, params: dict, nodes=PRIOR_NODES) -> Tac
         if best is None or value > best.value:
             best = TactileRegraspPlan(int(jj[p]), int(kk[p]), int(hh[p]), correction, value)
     return best
+
+
+_BLIND_CACHE: dict = {}
+
+
+def cached_blind_plan(
+    task: TactileRegraspTask, params: dict, nodes=PRIOR_NODES
+) -> TactileRegraspPlan:
+    """:func:`blind_plan` of an episode's observed quantities, cached per config and those.
+
+    The sensor does not enter the blind plan, so tasks that differ only in their sensor (a
+    noise sweep) share the entries (:func:`~visco_gym.tasks.tactile.prior_cached`).
+    """
+    observed = observed_part(params)
+    return prior_cached(
+        _BLIND_CACHE, task, observed, nodes, lambda: blind_plan(task, observed, nodes)
+    )
 
 
 def _simplex(x: float, z: float, step: float) -> np.ndarray:

@@ -65,7 +65,7 @@ class Blind(PlanPolicy):
 
     def plan(self, env, info):
         """Return the blind plan."""
-        return optimum.blind_plan(self.task, optimum.observed_part(info["task"]))
+        return optimum.cached_blind_plan(self.task, info["task"])
 
 
 class NominalModel(PlanPolicy):

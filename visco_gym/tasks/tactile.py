@@ -22,6 +22,7 @@ readings (layout: :func:`reading_fields`).
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -359,6 +360,29 @@ def prior_nodes(task, nodes=PRIOR_NODES) -> tuple:
     g_nodes, g_w = log_uniform_nodes(hidden["time_scale"], nodes[1])
     s, g = np.meshgrid(s_nodes, g_nodes, indexing="ij")
     return s.ravel(), g.ravel(), np.outer(s_w, g_w).ravel()
+
+
+PRIOR_CACHE_SIZE = 4096  # entries kept per cache (the oldest go first)
+
+
+def prior_cached(cache: dict, task, observed: dict, nodes, compute):
+    """Return ``compute()`` cached per task config, observed quantities and prior nodes.
+
+    What the prior alone decides for an episode (a blind plan) depends on these only: the
+    sensor is left out of the key, so tasks that differ in their sensor (a noise sweep, the
+    default and the ideal sensor) share the entries. ``cache`` is the caller's dict.
+    """
+    config = {k: v for k, v in task.config.items() if k != "sensor"}
+    key = (
+        json.dumps(config, sort_keys=True, default=str),
+        tuple(sorted(observed.items())),
+        tuple(nodes),
+    )
+    if key not in cache:
+        if len(cache) >= PRIOR_CACHE_SIZE:
+            cache.pop(next(iter(cache)))
+        cache[key] = compute()
+    return cache[key]
 
 
 def reading_sigma(config: dict, scale: float) -> float:

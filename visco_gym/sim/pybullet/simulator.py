@@ -25,6 +25,22 @@ __all__ = ["GRAVITY", "Simulator", "display_available"]
 OBJECT_COLOUR = [0.47, 0.59, 0.78, 1]
 
 
+class _Client(bullet_client.BulletClient):
+    """PyBullet's client wrapper with each function bound once.
+
+    ``BulletClient.__getattr__`` builds a new partial (after an ``inspect`` check) on every
+    access: ~1.7 us a call, a third of the Python a fully stepped Tactile Regrasp step adds to
+    its physics. Kept in the instance, a function is found before ``__getattr__`` runs. Not
+    ``disconnect``, whose access marks the client disconnected.
+    """
+
+    def __getattr__(self, name):
+        attribute = super().__getattr__(name)
+        if name != "disconnect" and callable(attribute):
+            self.__dict__[name] = attribute
+        return attribute
+
+
 class Simulator:
     """One PyBullet world.
 
@@ -55,7 +71,7 @@ class Simulator:
             )
         mode = pybullet.GUI if gui else pybullet.DIRECT
         with quiet():  # PyBullet prints argv[0]= on every connection
-            self.client = bullet_client.BulletClient(connection_mode=mode)
+            self.client = _Client(connection_mode=mode)
         self.client_id: int = self.client._client  # the physics server this world talks to
         self.bodies: dict[str, int] = {}
         # (every n physics steps, callback(time)): lets a recorder take frames mid-episode

@@ -21,8 +21,10 @@ the lifted object only lets the sag creep and costs time, so the references neve
 
 Each search is a grid over the plan (every preload step, offsets, forces, transport times, and
 for the blind plan corrections) followed by a bounded local refinement of the continuous
-coordinates (``scipy.optimize.minimize``, L-BFGS-B) from the best nodes; the prior is a tensor
-Gauss-Legendre quadrature in the logs of the stiffness and time scales.
+coordinates (``scipy.optimize.minimize``, L-BFGS-B) from the best nodes, its forward
+differences evaluated in one broadcast call (scipy's own would call the value once per
+coordinate: five times the calls, each as dear); the prior is a tensor Gauss-Legendre
+quadrature in the logs of the stiffness and time scales.
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ from ..tasks.tactile import (
 from ..tasks.tactile_preload import OBSERVED, TactilePreloadTask
 
 GRID = {"offset": 5, "force": 15, "transport_time": 16}
+FD_STEP = 1e-7  # the refinement's finite-difference step, in coordinates scaled to [0, 1]
 BLIND_GRID = {"offset": 3, "force": 8, "transport_time": 10, "correction": 13}
 
 
@@ -143,19 +146,36 @@ def _refine(task, params, axes, values, weights=None, starts=3) -> TactilePreloa
     names = [n for n in COORDINATES if n in axes]
     box = np.array([task.action_bounds[n] for n in names], dtype=float)
     scale = np.where(box[:, 1] > box[:, 0], box[:, 1] - box[:, 0], 1.0)
+    lower, upper = box[:, 0] / scale, box[:, 1] / scale
 
-    def value(x, steps):
-        kwargs = dict(zip(names, x, strict=True))
+    def values_at(points, steps) -> np.ndarray:
+        """Plan values at ``points`` (a row of coordinates each), in one broadcast call."""
+        columns = {n: points[:, i, None] for i, n in enumerate(names)}
         v = task.plan_value(
             params,
-            kwargs["offset"],
-            kwargs["force"],
+            columns["offset"],
+            columns["force"],
             steps * task.dt,
-            kwargs["transport_time"],
-            kwargs.get("correction"),
+            columns["transport_time"],
+            columns.get("correction"),
         )
-        v = np.asarray(v, dtype=float).ravel()
-        return float(v @ weights) if weights is not None else float(v[0])
+        v = np.asarray(v, dtype=float).reshape(len(points), -1)
+        return v @ weights if weights is not None else v[:, 0]
+
+    def loss_and_gradient(z, steps):
+        """Minus the value at scaled coordinates ``z`` and its forward differences.
+
+        scipy's own finite differences (L-BFGS-B without a ``jac``) evaluate the value once
+        per coordinate; one broadcast call evaluates them all at a fifth of the time. The same
+        scheme: a step of FD_STEP, backward where forward leaves the bounds.
+        """
+        h = np.full(len(z), FD_STEP)
+        ahead = z + h
+        backward = ((ahead < lower) | (ahead > upper)) & (h <= np.maximum(z - lower, upper - z))
+        h[backward] *= -1.0
+        points = np.vstack([z, z + np.diag(h)])
+        f = -values_at(points * scale, steps)
+        return f[0], (f[1:] - f[0]) / ((z + h) - z)
 
     best: TactilePreloadPlan | None = None
     flat = values.reshape(-1)
@@ -164,15 +184,17 @@ def _refine(task, params, axes, values, weights=None, starts=3) -> TactilePreloa
         steps = int(axes["steps"][node[0]])
         x0 = np.array([axes[n][i] for n, i in zip(names, node[1:], strict=True)])
         res = minimize(
-            lambda z, steps=steps: -value(z * scale, steps),
+            loss_and_gradient,
             x0 / scale,
+            args=(steps,),
+            jac=True,
             method="L-BFGS-B",
-            bounds=list(zip(box[:, 0] / scale, box[:, 1] / scale, strict=True)),
-            options={"eps": 1e-7},
+            bounds=list(zip(lower, upper, strict=True)),
         )
         refined = np.clip(res.x * scale, box[:, 0], box[:, 1])
         # the value at the point returned (L-BFGS-B's res.fun may belong to another iterate)
-        for x, v in ((x0, float(flat[index])), (refined, value(refined, steps))):
+        refined_value = float(values_at(refined[None, :], steps)[0])
+        for x, v in ((x0, float(flat[index])), (refined, refined_value)):
             if best is None or v > best.value + 1e-12:
                 best = _plan(task, params, dict(zip(names, x, strict=True)), steps, v)
     return best

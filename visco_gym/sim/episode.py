@@ -511,8 +511,11 @@ def turn_about_y(reference, now) -> float:
     Quaternions ``(x, y, z, w)``; the ``y`` part of ``now * conj(reference)`` as an angle:
     the turn in the x-z plane.
     """
-    qx, qy, qz, qw = (float(v) for v in now)
-    rx, ry, rz, rw = (float(v) for v in reference)
+    # plain floats (this runs at every physics step of a held object): tolist, not float()
+    qx, qy, qz, qw = now.tolist() if isinstance(now, np.ndarray) else map(float, now)
+    rx, ry, rz, rw = (
+        reference.tolist() if isinstance(reference, np.ndarray) else map(float, reference)
+    )
     w = qw * rw + qx * rx + qy * ry + qz * rz
     y = -qw * ry + qy * rw - qz * rx + qx * rz
     if w < 0.0:  # the same rotation, the short way round

@@ -191,7 +191,12 @@ def main() -> int:
     )
     parser.add_argument("--figures", type=Path, default=Path("docs/figures"))
     args = parser.parse_args()
-    ids = args.env or [s.analytic_id for s in TASKS.values() if s.references is not None]
+    tactile = [s.analytic_id for s in TASKS.values() if s.references is not None]
+    ids = args.env or tactile
+    unknown = [i for i in ids if i not in tactile]
+    if unknown:
+        parser.error(f"--env {unknown[0]!r} has no references; choose among {tactile}")
+    args.figures.mkdir(parents=True, exist_ok=True)  # before the run, not after its hours
     report = {}
     if args.json.exists():  # keep the ids not run this time
         report = json.loads(args.json.read_text())

@@ -512,10 +512,8 @@ def turn_about_y(reference, now) -> float:
     the turn in the x-z plane.
     """
     # plain floats (this runs at every physics step of a held object): tolist, not float()
-    qx, qy, qz, qw = now.tolist() if isinstance(now, np.ndarray) else map(float, now)
-    rx, ry, rz, rw = (
-        reference.tolist() if isinstance(reference, np.ndarray) else map(float, reference)
-    )
+    qx, qy, qz, qw = np.asarray(now, dtype=float).tolist()
+    rx, ry, rz, rw = np.asarray(reference, dtype=float).tolist()
     w = qw * rw + qx * rx + qy * ry + qz * rz
     y = -qw * ry + qy * rw - qz * rx + qx * rz
     if w < 0.0:  # the same rotation, the short way round

@@ -1,6 +1,14 @@
-"""Test configuration: a hypothesis profile sized for the 2-core CI machine."""
+"""Test configuration for the 2-core CI machine: one thread per worker, a hypothesis profile."""
 
-from hypothesis import HealthCheck, settings
+import os
+
+# Two pytest workers on two cores: a BLAS or OpenMP pool per worker would spin beside the other
+# worker's process (measured: an idle OpenBLAS thread added 12 % CPU to a PyBullet episode).
+# Set before numpy loads (nothing imports it before this file); subprocesses inherit it.
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+from hypothesis import HealthCheck, settings  # noqa: E402  (after the threads are set)
 
 settings.register_profile(
     "default", max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow]

@@ -105,6 +105,30 @@ def test_a_world_torque_spins_a_turned_body_about_the_world_axis():
         assert sim.spin("ball") == pytest.approx([0.0, expected, 0.0], abs=1e-3 * expected)
 
 
+def test_the_bound_motion_functions_twist_and_read_as_the_methods_do():
+    """``base_motion_functions`` (what a per-step loop binds once): the same world torque
+    gives ``I dw/dt = tau`` about the world's ``y`` on the turned sphere, the angular velocity
+    it reads is ``spin``'s and the quaternion ``pose``'s, bitwise."""
+    with Simulator() as sim:
+        mass, radius, torque, steps = 0.1, 0.03, 1e-3, 10
+        sim.add_sphere("ball", radius, mass, (0.0, 0.0, 1.0), 0.5)
+        sim.client.resetBasePositionAndOrientation(
+            sim.bodies["ball"], [0.0, 0.0, 1.0], pybullet.getQuaternionFromEuler([0.5, 0.0, 0.0])
+        )
+        orientation, angular_velocity, twist = sim.base_motion_functions("ball")
+        for _ in range(steps):
+            twist([0.0, torque, 0.0])
+            sim.step()
+        expected = torque * steps * sim.dt / (0.4 * mass * radius**2)
+        assert angular_velocity() == pytest.approx((0.0, expected, 0.0), abs=1e-3 * expected)
+        assert list(angular_velocity()) == sim.spin("ball").tolist()
+        assert list(orientation()) == sim.pose("ball")[1].tolist()
+        assert orientation() != pybullet.getQuaternionFromEuler([0.5, 0.0, 0.0])  # it turned
+        sim.close()
+        with pytest.raises(RuntimeError, match="the simulator is closed"):
+            sim.base_motion_functions("ball")
+
+
 def _axis_angle(axis, angle):
     """Quaternion (x, y, z, w) of a turn ``angle`` about the unit ``axis``."""
     return [*(np.sin(angle / 2) * np.asarray(axis, dtype=float)), np.cos(angle / 2)]

@@ -138,6 +138,12 @@ class Backend(Protocol):
     def spin(self, name: str) -> np.ndarray:
         """Angular velocity (rad/s, world) of a named body."""
 
+    def base_motion_functions(self, name: str) -> tuple[Callable, Callable, Callable]:
+        """Return ``(orientation(), angular_velocity(), twist(torque))`` of a named body, bound.
+
+        :meth:`pose`'s quaternion, :meth:`spin` and :meth:`twist` for per-step loops.
+        """
+
     def step_function(self) -> Callable[[], object]:
         """Return one physics step as a no-argument call."""
 

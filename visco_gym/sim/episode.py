@@ -184,13 +184,21 @@ class GraspEpisode:
         """
         self.turn_spring = {"inertia": float(inertia), "reference": self.orientation()}
 
-    def _resist_turn(self, k_m: float) -> None:
-        """Put the turn spring's torque on the object for the next step."""
+    def _turn_resistor(self) -> Callable:
+        """Return ``resist(k_m)``: put the turn spring's torque on the object for the next step.
+
+        Bound once per :meth:`advance` (this runs at every physics step of a held object).
+        """
         spring = self.turn_spring
-        angle = turn_about_y(spring["reference"], self.orientation())
-        omega = float(self.sim.spin(self.object_name)[1])
-        damping = 2.0 * math.sqrt(k_m * spring["inertia"])
-        self.sim.twist(self.object_name, [0.0, -k_m * angle - damping * omega, 0.0])
+        orientation, angular_velocity, twist = self.sim.base_motion_functions(self.object_name)
+
+        def resist(k_m: float) -> None:
+            angle = turn_about_y(spring["reference"], orientation())
+            omega = angular_velocity()[1]
+            damping = 2.0 * math.sqrt(k_m * spring["inertia"])
+            twist([0.0, -k_m * angle - damping * omega, 0.0])
+
+        return resist
 
     def freeze(self) -> None:
         """Stop the contacts' clocks: the phases that follow take no time in the task's model.
@@ -248,7 +256,7 @@ class GraspEpisode:
         # the torqued fingers' forces at every step
         finger_forces = forces[:, torqued].tolist() if ramp else [target[torqued].tolist()] * n
         step = self.sim.step_function()
-        turning = self.turn_spring is not None and self.held
+        resist = self._turn_resistor() if self.turn_spring is not None and self.held else None
         every, on_frame = self.sim.frame_hook or (0, None)
         first = self.steps
         for i, t in enumerate(times.tolist()):
@@ -264,8 +272,8 @@ class GraspEpisode:
                     self.arm_angles = np.asarray(arm_path(t), dtype=float)
                     control.hold_arms(self.arm_angles)
             apply(gains[i], finger_forces[i])
-            if turning:
-                self._resist_turn(sum(pad[3] for pad in gains[i]))
+            if resist is not None:
+                resist(sum(pad[3] for pad in gains[i]))
             if push is not None:
                 self.sim.push(self.object_name, push(t))
             step()

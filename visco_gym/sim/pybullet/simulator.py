@@ -238,6 +238,32 @@ class Simulator:
             self.bodies[name], -1, list(torque), pybullet.WORLD_FRAME
         )
 
+    def base_motion_functions(self, name: str) -> tuple:
+        """Return a body base's turn, spin and torque as bound calls, for per-step loops.
+
+        Returns ``(orientation(), angular_velocity(), twist(torque))``: the base's quaternion
+        (x, y, z, w) and angular velocity (rad/s, world) as tuples of floats, and
+        :meth:`twist` of a list. PyBullet's module functions with the body and the client
+        bound once (a per-call check, lookup and array would cost as much as the calls);
+        valid while the world keeps the body.
+        """
+        self._require()
+        body, cid, frame = self.bodies[name], self.client_id, pybullet.WORLD_FRAME
+        pose = functools.partial(pybullet.getBasePositionAndOrientation, body, physicsClientId=cid)
+        velocity = functools.partial(pybullet.getBaseVelocity, body, physicsClientId=cid)
+        torque = pybullet.applyExternalTorque
+
+        def orientation():
+            return pose()[1]
+
+        def angular_velocity():
+            return velocity()[1]
+
+        def twist(torque_xyz):
+            torque(body, -1, torque_xyz, frame, physicsClientId=cid)
+
+        return orientation, angular_velocity, twist
+
     def spin(self, name: str) -> np.ndarray:
         """Angular velocity (rad/s, world) of a body's base."""
         return np.array(self._require().getBaseVelocity(self.bodies[name])[1])

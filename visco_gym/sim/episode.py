@@ -190,12 +190,14 @@ class GraspEpisode:
         Bound once per :meth:`advance` (this runs at every physics step of a held object).
         """
         spring = self.turn_spring
+        # plain floats once: the reference moves only between advances (resist_turns, reseat)
+        reference, inertia = tuple(map(float, spring["reference"])), spring["inertia"]
         orientation, angular_velocity, twist = self.sim.base_motion_functions(self.object_name)
 
         def resist(k_m: float) -> None:
-            angle = turn_about_y(spring["reference"], orientation())
+            angle = turn_about_y(reference, orientation())
             omega = angular_velocity()[1]
-            damping = 2.0 * math.sqrt(k_m * spring["inertia"])
+            damping = 2.0 * math.sqrt(k_m * inertia)
             twist([0.0, -k_m * angle - damping * omega, 0.0])
 
         return resist
@@ -519,9 +521,10 @@ def turn_about_y(reference, now) -> float:
     Quaternions ``(x, y, z, w)``; the ``y`` part of ``now * conj(reference)`` as an angle:
     the turn in the x-z plane.
     """
-    # plain floats (this runs at every physics step of a held object): tolist, not float()
-    qx, qy, qz, qw = np.asarray(now, dtype=float).tolist()
-    rx, ry, rz, rw = np.asarray(reference, dtype=float).tolist()
+    # plain floats (this runs at every physics step of a held object, on PyBullet's tuples:
+    # no array on the way)
+    qx, qy, qz, qw = map(float, now)
+    rx, ry, rz, rw = map(float, reference)
     w = qw * rw + qx * rx + qy * ry + qz * rz
     y = -qw * ry + qy * rw - qz * rx + qx * rz
     if w < 0.0:  # the same rotation, the short way round

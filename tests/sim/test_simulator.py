@@ -86,17 +86,23 @@ def test_rgb_frames_headless():
     assert frame.std() > 5  # not a blank image
 
 
+def _turned_ball(sim):
+    """Add a sphere turned 0.5 rad about ``x``; return ``(mass, radius, torque, steps)``."""
+    mass, radius = 0.1, 0.03
+    sim.add_sphere("ball", radius, mass, (0.0, 0.0, 1.0), 0.5)
+    sim.client.resetBasePositionAndOrientation(
+        sim.bodies["ball"], [0.0, 0.0, 1.0], pybullet.getQuaternionFromEuler([0.5, 0.0, 0.0])
+    )
+    return mass, radius, 1e-3, 10
+
+
 def test_a_world_torque_spins_a_turned_body_about_the_world_axis():
     """``twist`` is a world-frame torque even on a body turned away from the world's axes
     (PyBullet swapped the base's frames before bullet3 #3950): a torque about ``y`` on a
     sphere turned 0.5 rad about ``x`` gives ``I dw/dt = tau`` about the world's ``y``, which
     ``spin`` reads."""
     with Simulator() as sim:
-        mass, radius, torque, steps = 0.1, 0.03, 1e-3, 10
-        sim.add_sphere("ball", radius, mass, (0.0, 0.0, 1.0), 0.5)
-        sim.client.resetBasePositionAndOrientation(
-            sim.bodies["ball"], [0.0, 0.0, 1.0], pybullet.getQuaternionFromEuler([0.5, 0.0, 0.0])
-        )
+        mass, radius, torque, steps = _turned_ball(sim)
         for _ in range(steps):
             sim.twist("ball", [0.0, torque, 0.0])
             sim.step()
@@ -110,11 +116,7 @@ def test_the_bound_motion_functions_twist_and_read_as_the_methods_do():
     gives ``I dw/dt = tau`` about the world's ``y`` on the turned sphere, the angular velocity
     it reads is ``spin``'s and the quaternion ``pose``'s, bitwise."""
     with Simulator() as sim:
-        mass, radius, torque, steps = 0.1, 0.03, 1e-3, 10
-        sim.add_sphere("ball", radius, mass, (0.0, 0.0, 1.0), 0.5)
-        sim.client.resetBasePositionAndOrientation(
-            sim.bodies["ball"], [0.0, 0.0, 1.0], pybullet.getQuaternionFromEuler([0.5, 0.0, 0.0])
-        )
+        mass, radius, torque, steps = _turned_ball(sim)
         orientation, angular_velocity, twist = sim.base_motion_functions("ball")
         for _ in range(steps):
             twist([0.0, torque, 0.0])

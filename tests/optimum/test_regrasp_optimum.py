@@ -3,7 +3,7 @@ task where regrasping pays."""
 
 from __future__ import annotations
 
-import itertools
+import math
 
 import gymnasium as gym
 import numpy as np
@@ -14,7 +14,7 @@ from visco_gym.optimum import OptimalRegraspPolicy, solve_regrasp
 from visco_gym.tasks.regrasp import REGRASP, RegraspTask
 from visco_gym.tasks.rng import uniforms_scalar
 
-pytestmark = pytest.mark.heavy(75)  # seconds under -n 2: run first (tests/conftest.py)
+pytestmark = pytest.mark.heavy(15)  # seconds under -n 2: run first (tests/conftest.py)
 
 SMALL = {
     "theta": {"range": [0.8, 1.2], "grid": 3, "initial": 1.0},
@@ -39,22 +39,34 @@ def _actions(task: RegraspTask, regrasp: bool):
     return out
 
 
-def _expected_return(task, params, sequence) -> float:
-    """Mean over the perturbation delays of the return of an open-loop action sequence."""
+def _best_expected_return(task, params, actions, length: int) -> float:
+    """The best mean over the perturbation delays of an open-loop action sequence's return.
+
+    Every sequence of ``length`` actions, walked as a tree: a prefix is stepped once for its
+    extensions (the transitions are pure), and a prefix after which every delay's episode has
+    ended has one return, whatever follows; each sequence's return is the sum of its rewards,
+    as a rollout gives it.
+    """
     d_lo, d_hi = task.delay_steps
-    total = 0.0
-    for delay in range(d_lo, d_hi + 1):
-        p = dict(params, delay=float(delay))
-        state, ret = task.initial_state(p, SCALAR), 0.0
-        for action in sequence:
-            state, reward, terminated, _, _ = task.transition(p, state, action, SCALAR)
-            ret += reward
-            if terminated:
-                break
-        else:
+    episodes = [dict(params, delay=float(delay)) for delay in range(d_lo, d_hi + 1)]
+
+    def best(nodes: list, depth: int) -> float:  # nodes: (state, return, ended) per delay
+        if all(ended for _, _, ended in nodes):
+            return sum(ret for _, ret, _ in nodes) / len(nodes)
+        if depth == length:
             raise AssertionError("the sequence ended before the perturbation")
-        total += ret
-    return total / (d_hi - d_lo + 1)
+        value = -math.inf
+        for action in actions:
+            children = []
+            for p, (state, ret, ended) in zip(episodes, nodes, strict=True):
+                if not ended:
+                    state, reward, terminated, _, _ = task.transition(p, state, action, SCALAR)
+                    ret, ended = ret + reward, bool(terminated)
+                children.append((state, ret, ended))
+            value = max(value, best(children, depth + 1))
+        return value
+
+    return best([(task.initial_state(p, SCALAR), 0.0, False) for p in episodes], 0)
 
 
 @pytest.mark.parametrize(
@@ -68,14 +80,8 @@ def test_dp_equals_brute_force_over_all_action_sequences(config, seed):
     params = task.sample(uniforms_scalar(seed, 0, task.random_slots))
     solution = solve_regrasp(task, params)
     length = task.max_preload_steps + task.move_steps + task.delay_steps[1]
-    best = max(
-        _expected_return(task, params, s)
-        for s in itertools.product(_actions(task, True), repeat=length)
-    )
-    best_nr = max(
-        _expected_return(task, params, s)
-        for s in itertools.product(_actions(task, False), repeat=length)
-    )
+    best = _best_expected_return(task, params, _actions(task, True), length)
+    best_nr = _best_expected_return(task, params, _actions(task, False), length)
     assert solution.value == pytest.approx(best, rel=1e-12, abs=1e-12)
     assert solution.value_without_regrasp == pytest.approx(best_nr, rel=1e-12, abs=1e-12)
 

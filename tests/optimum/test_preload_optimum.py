@@ -9,7 +9,7 @@ from visco_gym.optimum import optimal_preload
 from visco_gym.tasks.preload import RANDOM_SLOTS, PreloadTask
 from visco_gym.tasks.rng import uniforms_scalar
 
-pytestmark = pytest.mark.heavy(65)  # seconds under -n 2: run first (tests/conftest.py)
+pytestmark = pytest.mark.heavy(25)  # seconds under -n 2: run first (tests/conftest.py)
 
 TASK = PreloadTask()
 
@@ -33,6 +33,36 @@ def test_optimum_beats_brute_force_random_search(seed):
         float(TASK.expected_reward(params, *TASK.decode(tuple(best.action.astype(float))))),
         rel=1e-6,
     )
+
+
+def test_the_refinements_gradient_is_the_forward_difference_of_the_reward():
+    """The batched gradient is L-BFGS-B's own scheme, point by point: inside the box scipy's
+    forward differences of step 1e-6 (``approx_fprime``), at the upper edge a step back."""
+    from scipy.optimize import approx_fprime
+
+    from visco_gym.optimum.preload import _expected, _negated_value_and_gradient
+
+    params = _params(5)
+
+    def scalar(a):
+        return -float(_expected(TASK, params, np.asarray(a, dtype=float)))
+
+    def backward(x):
+        out = []
+        for i in range(3):
+            shifted = x.copy()
+            shifted[i] -= 1e-6
+            out.append((scalar(shifted) - scalar(x)) / (shifted[i] - x[i]))
+        return np.array(out)
+
+    rng = np.random.default_rng(5)
+    cases = [(x, approx_fprime(x, scalar, 1e-6)) for x in rng.uniform(-0.99, 0.99, (6, 3))]
+    cases.append((np.ones(3), backward(np.ones(3))))
+    for x, expected in cases:
+        value, gradient = _negated_value_and_gradient(TASK, params, x)
+        assert value == pytest.approx(scalar(x), rel=1e-12)
+        assert np.abs(expected).max() > 0.0  # a reward that moves with the action
+        assert gradient == pytest.approx(expected, rel=1e-6, abs=1e-6 * np.abs(expected).max())
 
 
 def test_expected_reward_is_the_mean_over_realized_perturbations():

@@ -12,7 +12,9 @@ its global maximum in two stages:
    largest such ceiling over the cells bounds the true maximum. The reward jumps down where a
    weaker grasp drops the object, so the ceiling is taken over its smooth upper envelope
    (dropped grasps scored as if held);
-2. a bounded local refinement (``scipy.optimize.minimize``, L-BFGS-B) from the best grid nodes.
+2. a bounded local refinement (``scipy.optimize.minimize``, L-BFGS-B) from the best grid nodes,
+   its forward-difference gradient evaluated in one batch per point
+   (:func:`_negated_value_and_gradient`).
 
 The result carries the action, its expected reward and that bound on the remaining gap.
 """
@@ -41,6 +43,25 @@ class PreloadOptimum:
 def _expected(task: PreloadTask, params: dict, unit: np.ndarray, score_dropped=False) -> np.ndarray:
     physical = task.decode(tuple(np.moveaxis(unit, -1, 0)))
     return task.expected_reward(params, *physical, score_dropped=score_dropped)
+
+
+FD_STEP = 1e-6  # forward-difference step of the refinement's gradient (normalized action)
+
+
+def _negated_value_and_gradient(task: PreloadTask, params: dict, unit) -> tuple[float, np.ndarray]:
+    """``-E[reward]`` at ``unit`` and its forward-difference gradient, from one evaluation.
+
+    The scheme of L-BFGS-B's own finite differences (``eps`` = :data:`FD_STEP`, a step taken
+    backwards where it would leave the box, divided by the step as represented), but the
+    point and its three displaced copies are one batch of the vectorized reward: one call
+    instead of four, ~3x faster refinements (scipy evaluates the copies one call each).
+    """
+    x = np.asarray(unit, dtype=float)
+    step = np.where(x + FD_STEP > 1.0, -FD_STEP, FD_STEP)
+    points = np.repeat(x[None, :], 4, axis=0)
+    points[1:] += np.diag(step)
+    value = -_expected(task, params, points)
+    return float(value[0]), (value[1:] - value[0]) / (points[1:].diagonal() - x)
 
 
 def _grid_ceiling(values: np.ndarray, spacing: np.ndarray) -> float:
@@ -105,11 +126,11 @@ def optimal_preload(
     best_action, best_value = mesh[np.unravel_index(np.argmax(values), values.shape)], grid_max
     for flat in np.argsort(values, axis=None)[::-1][: int(refine)]:
         res = minimize(
-            lambda a: -float(_expected(task, params, np.asarray(a))),
+            lambda a: _negated_value_and_gradient(task, params, a),
             mesh[np.unravel_index(flat, values.shape)],
+            jac=True,
             method="L-BFGS-B",
             bounds=[(-1.0, 1.0)] * 3,
-            options={"eps": 1e-6},
         )
         if -res.fun > best_value:
             best_action, best_value = np.clip(res.x, -1.0, 1.0), float(-res.fun)

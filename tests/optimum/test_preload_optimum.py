@@ -40,7 +40,8 @@ def test_the_refinements_gradient_is_the_forward_difference_of_the_reward():
     forward differences of step 1e-6 (``approx_fprime``), at the upper edge a step back."""
     from scipy.optimize import approx_fprime
 
-    from visco_gym.optimum.preload import _expected, _negated_value_and_gradient
+    from visco_gym.optimum._differences import batched_forward_differences
+    from visco_gym.optimum.preload import FD_STEP, _expected
 
     params = _params(5)
 
@@ -55,11 +56,12 @@ def test_the_refinements_gradient_is_the_forward_difference_of_the_reward():
             out.append((scalar(shifted) - scalar(x)) / (shifted[i] - x[i]))
         return np.array(out)
 
+    loss = batched_forward_differences(lambda a: -_expected(TASK, params, a), -1.0, 1.0, FD_STEP)
     rng = np.random.default_rng(5)
     cases = [(x, approx_fprime(x, scalar, 1e-6)) for x in rng.uniform(-0.99, 0.99, (6, 3))]
     cases.append((np.ones(3), backward(np.ones(3))))
     for x, expected in cases:
-        value, gradient = _negated_value_and_gradient(TASK, params, x)
+        value, gradient = loss(x)
         assert value == pytest.approx(scalar(x), rel=1e-12)
         assert np.abs(expected).max() > 0.0  # a reward that moves with the action
         assert gradient == pytest.approx(expected, rel=1e-6, abs=1e-6 * np.abs(expected).max())

@@ -14,7 +14,7 @@ its global maximum in two stages:
    (dropped grasps scored as if held);
 2. a bounded local refinement (``scipy.optimize.minimize``, L-BFGS-B) from the best grid nodes,
    its forward-difference gradient evaluated in one batch per point
-   (:func:`_negated_value_and_gradient`).
+   (:func:`~visco_gym.optimum._differences.batched_forward_differences`).
 
 The result carries the action, its expected reward and that bound on the remaining gap.
 """
@@ -27,6 +27,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..tasks.preload import ACTIONS, PreloadTask
+from ._differences import batched_forward_differences
 
 
 @dataclass(frozen=True)
@@ -46,22 +47,6 @@ def _expected(task: PreloadTask, params: dict, unit: np.ndarray, score_dropped=F
 
 
 FD_STEP = 1e-6  # forward-difference step of the refinement's gradient (normalized action)
-
-
-def _negated_value_and_gradient(task: PreloadTask, params: dict, unit) -> tuple[float, np.ndarray]:
-    """``-E[reward]`` at ``unit`` and its forward-difference gradient, from one evaluation.
-
-    The scheme of L-BFGS-B's own finite differences (``eps`` = :data:`FD_STEP`, a step taken
-    backwards where it would leave the box, divided by the step as represented), but the
-    point and its three displaced copies are one batch of the vectorized reward: one call
-    instead of four, ~3x faster refinements (scipy evaluates the copies one call each).
-    """
-    x = np.asarray(unit, dtype=float)
-    step = np.where(x + FD_STEP > 1.0, -FD_STEP, FD_STEP)
-    points = np.repeat(x[None, :], 4, axis=0)
-    points[1:] += np.diag(step)
-    value = -_expected(task, params, points)
-    return float(value[0]), (value[1:] - value[0]) / (points[1:].diagonal() - x)
 
 
 def _grid_ceiling(values: np.ndarray, spacing: np.ndarray) -> float:
@@ -124,9 +109,11 @@ def optimal_preload(
     grid_max = float(values.max())
 
     best_action, best_value = mesh[np.unravel_index(np.argmax(values), values.shape)], grid_max
+    # the gradient's forward differences in one batch (scipy's would call the reward 4 times)
+    loss = batched_forward_differences(lambda a: -_expected(task, params, a), -1.0, 1.0, FD_STEP)
     for flat in np.argsort(values, axis=None)[::-1][: int(refine)]:
         res = minimize(
-            lambda a: _negated_value_and_gradient(task, params, a),
+            loss,
             mesh[np.unravel_index(flat, values.shape)],
             jac=True,
             method="L-BFGS-B",

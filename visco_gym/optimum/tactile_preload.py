@@ -44,6 +44,7 @@ from ..tasks.tactile import (
     time_identified,
 )
 from ..tasks.tactile_preload import OBSERVED, TactilePreloadTask
+from ._differences import batched_forward_differences
 
 GRID = {"offset": 5, "force": 15, "transport_time": 16}
 FD_STEP = 1e-7  # the refinement's finite-difference step, in coordinates scaled to [0, 1]
@@ -162,20 +163,10 @@ def _refine(task, params, axes, values, weights=None, starts=3) -> TactilePreloa
         v = np.asarray(v, dtype=float).reshape(len(points), -1)
         return v @ weights if weights is not None else v[:, 0]
 
-    def loss_and_gradient(z, steps):
-        """Minus the value at scaled coordinates ``z`` and its forward differences.
-
-        scipy's own finite differences (L-BFGS-B without a ``jac``) evaluate the value once
-        per coordinate; one broadcast call evaluates them all at a fifth of the time. The same
-        scheme: a step of FD_STEP, backward where forward leaves the bounds.
-        """
-        h = np.full(len(z), FD_STEP)
-        ahead = z + h
-        backward = ((ahead < lower) | (ahead > upper)) & (h <= np.maximum(z - lower, upper - z))
-        h[backward] *= -1.0
-        points = np.vstack([z, z + np.diag(h)])
-        f = -values_at(points * scale, steps)
-        return f[0], (f[1:] - f[0]) / ((z + h) - z)
+    # scipy's own finite differences would evaluate the value once per coordinate
+    loss_and_gradient = batched_forward_differences(
+        lambda points, steps: -values_at(points * scale, steps), lower, upper, FD_STEP
+    )
 
     best: TactilePreloadPlan | None = None
     flat = values.reshape(-1)

@@ -78,8 +78,8 @@ MUTATIONS = (
     Mutation(
         "the vector env reuses one seed for every environment",
         "visco_gym/envs/analytic.py",
-        "self._keys = (int(seed) + np.arange(self.num_envs)).astype(np.uint64)",
-        "self._keys = (int(seed) + 0 * np.arange(self.num_envs)).astype(np.uint64)",
+        "keys = np.arange(self.num_envs, dtype=np.uint64) + np.uint64(first)",
+        "keys = 0 * np.arange(self.num_envs, dtype=np.uint64) + np.uint64(first)",
         ("tests/envs/test_analytic_envs.py",),
     ),
     Mutation(

@@ -97,6 +97,22 @@ def test_the_tactile_regrasp_demo_plots_the_reading_taken_at_the_start(
         (["demo", "--out", "a.gif/b.gif"], None),  # a file where a folder should be
         (["demo", "--out", "x.gif", "--action", "0.1"], "--action needs 3 numbers, got 1"),
         (["demo", "--out", "x.gif", "--interval", "0"], "interval must be a time > 0 s"),
+        (
+            [
+                "demo",
+                "--env",
+                "visco_gym/PreloadAnalytic-v0",
+                "--out",
+                "x.gif",
+                "--interval",
+                "inf",
+            ],
+            "interval must be a time > 0 s, got inf",  # unused by an analytic id, still checked
+        ),
+        (
+            ["demo", "--out", "x.gif", "--seed", "-1"],
+            "argument --seed: must be an integer in [0, 2**64 - 1], got -1",
+        ),
         (["demo", "--out", "x.gif", "--policy", "psychic"], "--policy must be one of random"),
         (
             ["demo", "--out", "x.gif", "--policy", "greedy", "--action", "0", "0", "0"],

@@ -270,6 +270,22 @@ def _floats(text: str) -> float:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
 
 
+def _seed(high: int = (1 << 64) - 1):
+    """Return an argparse type: an integer seed in ``[0, high]`` (the tasks' seeds: 64-bit)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+        if not 0 <= value <= high:
+            bound = "2**64 - 1" if high == (1 << 64) - 1 else f"{high:,}"
+            raise argparse.ArgumentTypeError(f"must be an integer in [0, {bound}], got {value}")
+        return value
+
+    return parse
+
+
 def _address_argument(parser) -> None:
     parser.add_argument(
         "--address",
@@ -316,7 +332,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="GIF file to write, or MP4 (needs imageio's ffmpeg plugin: "
         "pip install 'imageio[ffmpeg]')",
     )
-    demo.add_argument("--seed", type=int, default=0, help="task seed (and of random actions)")
+    demo.add_argument("--seed", type=_seed(), default=0, help="task seed (and of random actions)")
     demo.add_argument(
         "--action", nargs="+", type=_floats, help="the action at every step, in [-1, 1]"
     )
@@ -345,7 +361,9 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--config", required=True, help="agent config YAML (configs/agents/*.yaml)")
     tr.add_argument("--env", help="environment id (overrides the config)")
     tr.add_argument("--timesteps", type=int, help="training steps (overrides the config)")
-    tr.add_argument("--seed", type=int, help="train this seed only")
+    tr.add_argument(
+        "--seed", type=_seed(2**31 - 1), help="train this seed only (as the config's seeds)"
+    )
     tr.add_argument("--out", type=Path, help="output folder (default runs/<config name>)")
     tr.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
     tr.add_argument("--overwrite", action="store_true", help="replace a run already in --out")
@@ -401,7 +419,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ref.add_argument("--env", required=True, help="environment id (a tactile task)")
     ref.add_argument("--episodes", type=int, default=500, help="seeded tasks")
-    ref.add_argument("--seed", type=int, default=3_000_000, help="seed of the first task")
+    ref.add_argument("--seed", type=_seed(), default=3_000_000, help="seed of the first task")
     ref.add_argument(
         "--workers", type=int, default=1, help="workers sharing the tasks (as for evaluate)"
     )
@@ -433,7 +451,7 @@ def build_parser() -> argparse.ArgumentParser:
     fm.add_argument(
         "--bootstrap", type=int, default=20, help="block-bootstrap replicates (standard errors)"
     )
-    fm.add_argument("--seed", type=int, default=0, help="seed of the bootstrap")
+    fm.add_argument("--seed", type=_seed(), default=0, help="seed of the bootstrap")
     fm.add_argument("--name", help="the material's name (default: the file's, and the test)")
     fm.add_argument("--out", type=Path, required=True, help="material YAML to write")
     fm.add_argument("--plot", type=Path, help="PNG of data, fit, residuals and spectrum")

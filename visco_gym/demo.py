@@ -14,6 +14,7 @@ of the task: a heuristic, ``optimum``, or for a tactile task ``blind`` and
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -21,6 +22,8 @@ import gymnasium as gym
 import numpy as np
 
 import visco_gym
+
+from .tasks.rng import check_seed
 
 
 def _caption(frame: np.ndarray, lines: list[str]) -> np.ndarray:
@@ -249,6 +252,12 @@ def run_demo(
     writer = _writer(out)  # a bad --out stops here, before the episode runs
     if not (isinstance(fps, int) and 1 <= fps <= 100):
         raise ValueError(f"fps must be an integer in [1, 100], got {fps!r}")
+    seed = check_seed(seed)
+    # (an analytic id draws a frame per decision and does not use it: checked all the same)
+    if isinstance(interval, bool) or not (
+        isinstance(interval, int | float) and math.isfinite(interval) and interval > 0
+    ):
+        raise ValueError(f"interval must be a time > 0 s, got {interval!r}")
     if not (isinstance(max_steps, int) and max_steps >= 1):
         raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
     if action is not None and policy is not None:

@@ -18,6 +18,7 @@ from scipy import stats
 
 from .parallel import check_workers, map_jobs
 from .policies import Policy
+from .tasks.rng import check_seed
 
 REFERENCE_SEED = 3_000_000  # held out from training (< 2e6) and from agent evaluations (2e6 +)
 REFERENCES = ("clairvoyant", "blind", "estimate_then_act")
@@ -210,6 +211,7 @@ def compare_references(
     """
     if not (isinstance(episodes, int) and episodes >= 2):
         raise ValueError(f"--episodes must be an integer >= 2, got {episodes!r}")
+    seed = check_seed(seed, episodes, "--seed")
     seeds = range(seed, seed + episodes)
     results = play_references(env_id, seeds, config, None, workers, progress, address)
     return summarize_references(env_id, results, seed)

@@ -18,6 +18,7 @@ from visco_gym import cli
 
 pytestmark = pytest.mark.heavy(255)  # seconds under -n 2: run first (tests/conftest.py)
 
+CONFIGS = Path(__file__).parents[2] / "configs" / "agents"
 SMOKE = {
     "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "gamma": 0.0},
     "sac": {"learning_starts": 200, "batch_size": 64, "gamma": 0.0},
@@ -114,6 +115,12 @@ def test_bad_env_config_and_missing_file_stop_before_training(tmp_path, capsys):
         cli.main(["train", "--config", str(tmp_path / "missing.yaml")])
     assert exit_info.value.code == 2
     assert "agent config file not found" in capsys.readouterr().err
+    for seed in ("-1", str(2**31)):  # --seed as the config's seeds (a traceback before)
+        with pytest.raises(SystemExit) as exit_info:
+            cli.main(["train", "--config", str(CONFIGS / "ppo_preload.yaml"), "--seed", seed])
+        assert exit_info.value.code == 2
+        message = f"argument --seed: must be an integer in [0, 2,147,483,647], got {seed}"
+        assert message in capsys.readouterr().err
     assert not (tmp_path / "runs").exists()  # nothing was trained
 
 

@@ -261,6 +261,58 @@ def test_bad_construction_arguments():
         env.unwrapped.step(np.zeros(3))
 
 
+@pytest.mark.parametrize("bad", [2**64, 2**64 + 5, -1, True, 1.5, "3"])
+def test_a_seed_outside_64_bits_is_an_error_naming_it_and_changes_nothing(bad):
+    """A seed keys 64-bit counters: one at or above 2**64 used to wrap onto a smaller seed's
+    tasks (2**64 + 5 played seed 5's), a negative one reached Gymnasium's own error. Now each is
+    a ValueError naming the seed and its value, and the environment goes on as if never
+    called; the largest seed plays tasks of its own."""
+    env = gym.make("visco_gym/TactilePreloadAnalytic-v0")
+    first, _ = env.reset(seed=5)
+    with pytest.raises(ValueError, match=r"seed must be an integer in \[0, 2\*\*64\), got "):
+        env.reset(seed=bad)
+    after, _ = env.reset()  # the episode after seed 5's first, as without the bad call
+    fresh = gym.make("visco_gym/TactilePreloadAnalytic-v0")
+    fresh.reset(seed=5)
+    assert np.array_equal(after, fresh.reset()[0])
+    largest, _ = env.reset(seed=2**64 - 1)
+    assert not np.array_equal(largest, env.reset(seed=2**64 - 1 - 2**63)[0])
+    assert not np.array_equal(largest, first)
+
+
+def test_vector_seeds_near_2_to_the_64_lists_and_numpy_ints_are_the_single_envs_seeds():
+    """``reset(seed=s)`` seeds the environments s, s + 1, ...: up to the last seed below 2**64
+    (above 2**63 it used to overflow numpy's int64), and one more is an error naming the
+    bound; a list seeds each environment (the docstring's promise, which Gymnasium's own seeding
+    refused), a bad entry named by its place; numpy integers are seeds too."""
+    n = 3
+    vec = gym.make_vec(
+        "visco_gym/TactilePreloadAnalytic-v0", num_envs=n, vectorization_mode="vector_entry_point"
+    )
+    single = gym.make("visco_gym/TactilePreloadAnalytic-v0")
+
+    def singles(seeds):
+        return np.stack([single.reset(seed=int(s))[0] for s in seeds])
+
+    top = 2**64 - n
+    assert np.array_equal(vec.reset(seed=top)[0], singles(range(top, top + n)))
+    with pytest.raises(ValueError, match=r"seed must be an integer in \[0, 2\*\*64 - 3\]"):
+        vec.reset(seed=top + 1)
+    seeds = [7, 2**63 + 1, 0]
+    assert np.array_equal(vec.reset(seed=seeds)[0], singles(seeds))
+    assert np.array_equal(vec.reset(seed=np.int64(11))[0], singles([11, 12, 13]))
+    assert np.array_equal(vec.reset(seed=[np.uint64(4), 9, 2])[0], singles([4, 9, 2]))
+    # an unseeded reset after a list seed repeats itself
+    vec.reset(seed=seeds)
+    again, _ = vec.reset()
+    vec.reset(seed=seeds)
+    assert np.array_equal(again, vec.reset()[0])
+    with pytest.raises(ValueError, match=r"seed\[1\] must be an integer in \[0, 2\*\*64\), got -2"):
+        vec.reset(seed=[1, -2, 3])
+    with pytest.raises(ValueError, match="seed must be an int or a list of 3 ints"):
+        vec.reset(seed=[1, 2])
+
+
 def test_config_file_reaches_the_environment(tmp_path):
     path = tmp_path / "heavy.yaml"
     path.write_text("object:\n  mass: 2.0\n")

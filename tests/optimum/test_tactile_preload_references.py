@@ -199,3 +199,27 @@ def test_references_command_refuses_a_task_without_hidden_quantities(capsys):
         main(["references", "--env", "visco_gym/PreloadAnalytic-v0", "--episodes", "3"])
     assert stop.value.code == 2
     assert "no clairvoyant and blind references" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--seed", "-1"], "argument --seed: must be an integer in [0, 2**64 - 1], got -1"),
+        (  # the tasks' seeds --seed, --seed + 1, ... must all lie below 2**64
+            ["--seed", str(2**64 - 2), "--episodes", "3"],
+            f"--seed must be an integer in [0, 2**64 - 3] (the 3 seeds --seed, --seed + 1, ... "
+            f"lie below 2**64), got {2**64 - 2}",
+        ),
+    ],
+)
+def test_references_command_names_a_bad_seed(argv, message, capsys):
+    """Before, a negative seed reached Gymnasium's own exception (a traceback) and one near
+    2**64 wrapped onto small seeds' tasks; now a one-line error and status 2."""
+    from visco_gym.cli import main
+
+    with pytest.raises(SystemExit) as stop:
+        main(
+            ["references", "--env", "visco_gym/TactilePreloadAnalytic-v0", "--episodes", "2", *argv]
+        )
+    assert stop.value.code == 2
+    assert message in capsys.readouterr().err

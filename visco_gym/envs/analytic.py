@@ -27,7 +27,13 @@ from gymnasium.vector.utils import batch_space
 
 from ..model.backend import NUMPY, SCALAR
 from ..tasks.base import TaskSpec
-from ..tasks.rng import seed_bases, seed_from_generator, uniforms_columns, uniforms_scalar
+from ..tasks.rng import (
+    check_seed,
+    seed_bases,
+    seed_from_generator,
+    uniforms_columns,
+    uniforms_scalar,
+)
 
 
 def check_action(action, space: gym.spaces.Box, batch: int | None = None):
@@ -179,7 +185,9 @@ class TaskEnv(gym.Env):
         return self.task.measure(self._params, decision, SCALAR)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Start the next episode (``seed`` restarts the sequence of tasks)."""
+        """Start the next episode (``seed``, an integer in [0, 2**64), restarts the tasks)."""
+        if seed is not None:
+            check_seed(seed)  # before Gymnasium's reset: a bad seed changes nothing
         super().reset(seed=seed)
         self._params = self.next_episode(seed)
         self._state = self.task.initial_state(self._params, SCALAR)
@@ -403,20 +411,37 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         return obs
 
     def reset(self, *, seed=None, options: dict | None = None):
-        """Start every episode (``seed``: an int for seeds s, s + 1, ..., or a list)."""
-        super().reset(seed=seed)
+        """Start every episode (``seed``: an int for seeds s, s + 1, ..., or a list).
+
+        Seeds are integers in [0, 2**64) (:func:`~visco_gym.tasks.rng.check_seed`); an int
+        seed's ``num_envs`` seeds must all lie below 2**64.
+        """
         if seed is None:
-            self._keys = np.array(
-                [seed_from_generator(self.np_random) for _ in range(self.num_envs)], dtype=np.uint64
-            )
-        elif isinstance(seed, int | np.integer):
-            self._keys = (int(seed) + np.arange(self.num_envs)).astype(np.uint64)
+            keys = None
+            super().reset()
+        elif isinstance(seed, int | np.integer) and not isinstance(seed, bool):
+            first = check_seed(seed, self.num_envs)
+            keys = np.arange(self.num_envs, dtype=np.uint64) + np.uint64(first)
+            super().reset(seed=first)  # checked first: a bad seed changes nothing
         else:
+            if isinstance(seed, str | bytes | bool) or not hasattr(seed, "__len__"):
+                raise ValueError(
+                    f"seed must be an int or a list of {self.num_envs} ints, got {seed!r}"
+                )
             if len(seed) != self.num_envs or any(s is None for s in seed):
                 raise ValueError(
                     f"seed must be an int or a list of {self.num_envs} ints, got {seed!r}"
                 )
-            self._keys = np.array([int(s) for s in seed], dtype=np.uint64)
+            ints = [check_seed(s, name=f"seed[{i}]") for i, s in enumerate(seed)]
+            keys = np.array(ints, dtype=np.uint64)
+            super().reset()
+            # Gymnasium seeds its generator from one int: the list's seeds key it together
+            self.np_random = np.random.default_rng(ints)
+        if keys is None:
+            keys = np.array(
+                [seed_from_generator(self.np_random) for _ in range(self.num_envs)], dtype=np.uint64
+            )
+        self._keys = keys
         self._episodes = np.zeros(self.num_envs, dtype=np.uint64)
         self._hashed = seed_bases(self._keys)  # each restart draws from its env's hashed seed
         params, state = self._sample(np.arange(self.num_envs))

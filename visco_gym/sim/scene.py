@@ -13,6 +13,7 @@ turns the task's decisions into physics. Its API is what the simulated environme
 from __future__ import annotations
 
 import abc
+import math
 
 import numpy as np
 
@@ -128,7 +129,9 @@ class Scene(abc.ABC):
         if interval is None:
             self.sim.frame_hook = None
             return []
-        if not (isinstance(interval, float | int) and interval > 0):
+        if isinstance(interval, bool) or not (
+            isinstance(interval, float | int) and math.isfinite(interval) and interval > 0
+        ):
             raise ValueError(f"interval must be a time > 0 s, got {interval!r}")
         frames: list = []
         sim = self.sim

@@ -90,6 +90,31 @@ def uniforms_columns(
     return out
 
 
+SEED_LIMIT = 1 << 64  # a seed is the key of 64-bit counters: seeds lie in [0, 2**64)
+
+
+def check_seed(seed, count: int = 1, name: str = "seed") -> int:
+    """Return ``seed`` as an int if ``seed, ..., seed + count - 1`` are all admissible seeds.
+
+    A seed keys the counter-based streams of its episodes: an integer in ``[0, 2**64)``. A
+    larger one would wrap onto a smaller one's tasks (the counters run modulo 2**64) and a
+    negative one has no stream, so anything else is a ``ValueError`` naming ``name`` and the
+    value. ``count``: the seeds a batch takes from it (a vector environment's ``num_envs``, an
+    evaluation's tasks), which must all lie below 2**64.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise ValueError(f"{name} must be an integer in [0, 2**64), got {seed!r}")
+    value = int(seed)
+    if count > 1 and not 0 <= value <= SEED_LIMIT - count:
+        raise ValueError(
+            f"{name} must be an integer in [0, 2**64 - {count}] (the {count} seeds {name}, "
+            f"{name} + 1, ... lie below 2**64), got {value}"
+        )
+    if not 0 <= value < SEED_LIMIT:
+        raise ValueError(f"{name} must be an integer in [0, 2**64), got {value}")
+    return value
+
+
 def seed_from_generator(rng: np.random.Generator) -> int:
     """Return a 63-bit seed drawn from a Gymnasium ``np_random`` generator (for unseeded resets)."""
     return int(rng.integers(0, 2**63 - 1))

@@ -424,11 +424,12 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             keys = np.arange(self.num_envs, dtype=np.uint64) + np.uint64(first)
             super().reset(seed=first)  # checked first: a bad seed changes nothing
         else:
-            if isinstance(seed, str | bytes | bool) or not hasattr(seed, "__len__"):
-                raise ValueError(
-                    f"seed must be an int or a list of {self.num_envs} ints, got {seed!r}"
-                )
-            if len(seed) != self.num_envs or any(s is None for s in seed):
+            if (
+                isinstance(seed, str | bytes)
+                or not hasattr(seed, "__len__")  # a bool, a float: neither an int nor a list
+                or len(seed) != self.num_envs
+                or any(s is None for s in seed)
+            ):
                 raise ValueError(
                     f"seed must be an int or a list of {self.num_envs} ints, got {seed!r}"
                 )

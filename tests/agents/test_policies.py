@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import visco_gym  # noqa: F401
+import visco_gym  # registers the ids
 from agents.evaluate import play
 from agents.policies import (
     FixedPreload,
@@ -139,3 +139,32 @@ def test_greedy_moves_to_the_best_angle_for_the_current_ages_then_lifts():
         assert abs(best_theta - math.pi / 3) < 0.1
         free = [d for d in ours[1:] if d[0] != 0][:1]  # the first decision after arriving
         assert free and free[0][0] == LIFT
+
+
+@pytest.mark.parametrize("env_id", sorted(i for i in visco_gym.env_ids() if "Analytic" in i))
+def test_every_policy_asked_to_act_before_its_reset_says_so(env_id):
+    """Each baseline and reference of each task, asked for an action before ``reset``: a
+    ``RuntimeError`` that names the call to make (an ``AttributeError`` on ``task`` or
+    ``_plan`` before); a fresh policy still copies and pickles (both look attributes up on an
+    instance without them), and after its reset it acts."""
+    import copy
+    import pickle
+
+    from visco_gym.policies import baselines
+
+    env = gym.make(env_id)
+    obs, info = env.reset(seed=0)
+    spec = env.unwrapped.task_spec
+    policies = baselines(env)
+    if spec.references is not None:
+        policies += list(spec.part("references")(env.unwrapped.task).values())
+    assert len(policies) >= 5
+    for policy in policies:
+        for fresh in (policy, copy.deepcopy(policy), pickle.loads(pickle.dumps(policy))):
+            with pytest.raises(RuntimeError, match=r"call reset\(env, obs, info\) .* before act"):
+                fresh.act(obs)
+        policy.reset(env.unwrapped, obs, info)
+        action = policy.act(obs)
+        assert action.shape == env.action_space.shape and np.all(np.isfinite(action))
+    with pytest.raises(AttributeError, match="has no attribute 'colour'"):
+        RandomPolicy().colour  # noqa: B018  (any other missing attribute stays one)

@@ -21,6 +21,19 @@ class Policy:
 
     name = "policy"
 
+    def __getattr__(self, name: str):
+        """Say to call :meth:`reset` first when an episode's attribute is missing.
+
+        Python calls this only for an attribute not set (the episode's, before the first
+        reset): it costs nothing once the attributes exist.
+        """
+        if name in ("task", "params", "_plan"):
+            raise RuntimeError(
+                f"{type(self).__name__}: call reset(env, obs, info) at the episode's start, "
+                "before act()"
+            )
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
     def reset(self, env, obs, info) -> None:
         """Take the episode: the task of ``env`` (unwrapped) and ``info["task"]``."""
         self.task = env.task

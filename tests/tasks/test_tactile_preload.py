@@ -401,3 +401,26 @@ def test_readings_map_onto_the_sensor_range_and_saturate_beyond_it():
         rows.append(got)
     batch = sensor.normalized(fractions[None, :] * full[:, None], times, NUMPY)
     assert np.array_equal(batch, np.array(rows))
+
+
+def test_decoding_a_wrong_observation_and_a_non_finite_decision_are_errors():
+    """``decode_readings`` of an observation that is not one environment's (a batch, a short
+    one) or not finite named the observation only by an IndexError or a float conversion
+    before; ``unit_action`` of a NaN returned a NaN action. A value beyond its range still maps
+    to the range's end (the environment clips it the same way), exactly."""
+    task = TactilePreloadTask()
+    obs, _ = gym.make("visco_gym/TactilePreloadAnalytic-v0").reset(seed=0)
+    for bad in (obs[:10], np.stack([obs, obs])):
+        with pytest.raises(ValueError, match=r"observation must be one environment's .* shape"):
+            task.decode_readings(bad)
+    with pytest.raises(ValueError, match="observation must be finite"):
+        task.decode_readings(np.where(np.arange(obs.size) == 5, np.nan, obs))
+    assert task.decode_readings(obs) == []  # before the first step: no reading
+    for name in ("transport_time", "correction", "offset", "force"):
+        with pytest.raises(ValueError, match=f"{name} must be a finite number, got nan"):
+            task.unit_action(1.0, **{name: math.nan})
+    with pytest.raises(ValueError, match="command must be a finite number, got inf"):
+        task.unit_action(math.inf)
+    high = task.config["action"]["transport_time"][1]
+    assert task.unit_action(1.0, transport_time=10 * high)[1] == 1.0
+    assert task.unit_action(1.0, transport_time=high)[1] == 1.0

@@ -516,3 +516,13 @@ def test_radial_interval_equals_the_general_survival_interval():
         one, other = general(i), closed(i)
         for k in (0, 1, 4):
             same(one[k], other[k])
+
+
+def test_a_non_finite_correction_is_an_error_and_one_beyond_its_range_its_end():
+    """``unit_action`` with a NaN correction returned a NaN action before."""
+    task = TactileRegraspTask()
+    for axis, correction in (("correction_x", (math.nan, 0.0)), ("correction_z", (0.0, math.inf))):
+        with pytest.raises(ValueError, match=f"{axis} must be a finite number"):
+            task.unit_action(LIFT, None, correction)
+    low, high = task.correction_bounds
+    assert task.unit_action(LIFT, None, (2 * high - low, low))[2:].tolist() == [1.0, -1.0]

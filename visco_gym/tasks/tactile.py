@@ -278,6 +278,13 @@ class Sensor:
         without a reading are left out.
         """
         obs = np.asarray(observation, dtype=np.float64)
+        if obs.ndim != 1 or obs.size < offset + self.width:
+            raise ValueError(
+                f"observation must be one environment's (1-D, its reading history at entries "
+                f"{offset}..{offset + self.width - 1}), got shape {obs.shape}"
+            )
+        if not np.all(np.isfinite(obs)):
+            raise ValueError(f"observation must be finite, got {observation!r}")
         width = len(self.fields)
         out = []
         for j in range(self.history):

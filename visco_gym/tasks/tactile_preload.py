@@ -645,10 +645,17 @@ class TactilePreloadTask(Task):
     def unit_action(
         self, command: float, transport_time=None, correction=None, offset=None, force=None
     ) -> np.ndarray:
-        """Return the action in [-1, 1]^5 of a physical decision (None: the range's middle)."""
+        """Return the action in [-1, 1]^5 of a physical decision (None: the range's middle).
+
+        A value beyond its range (``action.<name>``) maps to the range's end, as the
+        environment clips an action; a value that is not a finite number is a ``ValueError``.
+        """
+        physical = (transport_time, correction, offset, force)
+        for name, value in zip(ACTIONS, (command, *physical), strict=True):
+            if value is not None and not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number, got {value!r}")
         values = []
-        named = zip(ACTIONS[1:], (transport_time, correction, offset, force), strict=True)
-        for name, value in named:
+        for name, value in zip(ACTIONS[1:], physical, strict=True):
             bounds = self.action_bounds[name]
             values.append(0.0 if value is None else common.to_unit(value, bounds, xp=SCALAR))
         return np.clip(np.array([command, *values], dtype=np.float32), -1.0, 1.0)

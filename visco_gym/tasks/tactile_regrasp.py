@@ -535,8 +535,13 @@ class TactileRegraspTask(Task):
         """Return the action in [-1, 1]^4 of ``command`` toward grid angle ``index``.
 
         ``command``: KEEP, REGRASP or LIFT (after the lift, LIFT inserts and KEEP holds);
-        ``correction``: ``(c_x, c_z)`` in m.
+        ``correction``: ``(c_x, c_z)`` in m; beyond its range it maps to the range's end, as
+        the environment clips an action. A correction that is not a finite number is a
+        ``ValueError``.
         """
+        for axis, c in zip(("correction_x", "correction_z"), correction, strict=True):
+            if not math.isfinite(c):
+                raise ValueError(f"{axis} must be a finite number, got {c!r}")
         n = len(self.thetas) - 1
         angle = 0.0 if index is None else 2.0 * index / n - 1.0
         units = [common.to_unit(c, self.correction_bounds, xp=SCALAR) for c in correction]

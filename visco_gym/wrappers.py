@@ -77,7 +77,14 @@ class ExpectedSuccess(gym.Wrapper):
 
     def __init__(self, env):
         super().__init__(env)
-        _require(env, _analytic(env.unwrapped), "expected", "an analytic task environment")
+        base = env.unwrapped
+        # a task reports the expectation where its record offers this reward (elsewhere the
+        # wrapper would silently change nothing)
+        offered = _analytic(base) and any(
+            isinstance(cls, type) and issubclass(cls, ExpectedSuccess)
+            for cls in map(resolve_reference, base.task_spec.training_rewards.values())
+        )
+        _require(env, offered, "expected", "an analytic task environment reporting it")
 
     def step(self, action):
         """Step, then replace the realized success by its expectation where it is reported."""

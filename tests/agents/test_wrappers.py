@@ -112,11 +112,20 @@ def test_expected_success_swaps_only_the_final_success_for_its_expectation(env_i
     assert max(swapped) > 0.5  # the clairvoyant plan succeeds in expectation on some task
 
 
-def test_expected_success_needs_an_analytic_task_environment():
+@pytest.mark.parametrize(
+    "env_id",
+    [
+        "CartPole-v1",
+        "visco_gym/TactilePreload-v0",  # simulated
+        "visco_gym/PreloadAnalytic-v0",  # reports no expected success: wrapped, it changed nothing
+        "visco_gym/RegraspAnalytic-v0",  # its "expected" is ExpectedSurvival
+    ],
+)
+def test_expected_success_needs_an_analytic_task_environment_reporting_it(env_id):
     from visco_gym.wrappers import ExpectedSuccess
 
-    with pytest.raises(ValueError, match="training_reward 'expected' needs"):
-        ExpectedSuccess(gym.make("CartPole-v1"))
+    with pytest.raises(ValueError, match="training_reward 'expected' needs an analytic task"):
+        ExpectedSuccess(gym.make(env_id))
 
 
 def test_shaped_insertion_pulls_toward_the_clairvoyant_correction():

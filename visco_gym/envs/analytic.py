@@ -417,8 +417,10 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         seed's ``num_envs`` seeds must all lie below 2**64.
         """
         if seed is None:
-            keys = None
             super().reset()
+            keys = np.array(
+                [seed_from_generator(self.np_random) for _ in range(self.num_envs)], dtype=np.uint64
+            )
         elif isinstance(seed, int | np.integer) and not isinstance(seed, bool):
             first = check_seed(seed, self.num_envs)
             keys = np.arange(self.num_envs, dtype=np.uint64) + np.uint64(first)
@@ -438,10 +440,6 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             super().reset()
             # Gymnasium seeds its generator from one int: the list's seeds key it together
             self.np_random = np.random.default_rng(ints)
-        if keys is None:
-            keys = np.array(
-                [seed_from_generator(self.np_random) for _ in range(self.num_envs)], dtype=np.uint64
-            )
         self._keys = keys
         self._episodes = np.zeros(self.num_envs, dtype=np.uint64)
         self._hashed = seed_bases(self._keys)  # each restart draws from its env's hashed seed

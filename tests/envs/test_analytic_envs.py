@@ -235,6 +235,51 @@ def test_native_vector_env_equals_single_envs(env_id, overrides, mode):
             assert np.allclose(got, values[mask], rtol=1e-12, atol=1e-12), (key, got, values)
 
 
+@pytest.mark.parametrize("ahead", [1, 3, None])
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_the_episodes_a_vector_env_draws_ahead_are_the_single_envs_episodes(env_id, ahead):
+    """Restarts take their episodes from a queue drawn ahead (``_refill``): with one episode
+    ahead (a draw at every restart), three (a draw every few steps, each environment at its
+    own place in it) and the default, over many episodes per environment, the vector
+    environment plays its single environments' episodes, step by step (``NextStep``); a new
+    seed mid-way discards the episodes drawn ahead for the old one, and so does an unseeded
+    reset (its streams are the keys it drew, ``_keys``)."""
+    n = 4
+    vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
+    if ahead is not None:
+        vec.unwrapped._ahead = ahead
+    singles = [gym.make(env_id) for _ in range(n)]
+    rng = np.random.default_rng(5)
+
+    def play(seed, steps) -> int:
+        obs, _ = vec.reset(seed=seed)
+        seeds = [int(key) for key in vec.unwrapped._keys] if seed is None else range(seed, seed + n)
+        assert np.array_equal(
+            obs, np.stack([env.reset(seed=s)[0] for env, s in zip(singles, seeds, strict=True)])
+        )
+        finished, ended = [False] * n, 0
+        for _ in range(steps):
+            actions = rng.uniform(-1, 1, vec.action_space.shape).astype(np.float32)
+            obs, reward, terminated, truncated, _ = vec.step(actions)
+            for i, env in enumerate(singles):  # a finished environment's next step resets it
+                if finished[i]:
+                    want, want_reward, want_done = env.reset()[0], 0.0, False
+                else:
+                    want, want_reward, done, cut, _ = env.step(actions[i])
+                    want_done = done or cut
+                assert np.allclose(obs[i], want, rtol=1e-12, atol=0), (i, obs[i], want)
+                assert np.isclose(reward[i], want_reward, rtol=1e-12, atol=0)
+                assert bool(terminated[i] or truncated[i]) == want_done
+                finished[i] = want_done
+                ended += want_done
+        return ended
+
+    ended = play(21, 150)
+    assert ended >= 8 * n, ended  # restarts enough to draw a queue of 1 or 3 again and again
+    play(500, 40)  # a new seed, with the old one's episodes drawn ahead
+    play(None, 40)
+
+
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)
 def test_async_vector_env_and_subproc_vec_env(env_id):
     check_runs_in_worker_processes(env_id)

@@ -252,6 +252,16 @@ class AnalyticEnv(TaskEnv):
         return self._frame(self.task, *self._shown)
 
 
+def _episodes_ahead(num_envs: int) -> int:
+    """Episodes a native vector environment draws ahead per environment (its restart queue).
+
+    About 4096 episodes in all, between 4 and 64 each: a draw's fixed cost is spread over
+    several steps, and a draw stays small enough for the CPU's cache (measured: 16k episodes
+    of Tactile Preload at once cost 4x as much per episode as 4000).
+    """
+    return max(4, min(64, (1 << 12) // num_envs))
+
+
 def _batched(value, num_envs: int) -> np.ndarray:
     """Return a state entry over ``num_envs`` environments: a value or a row (2-D) each."""
     value = np.asarray(value)
@@ -329,21 +339,85 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._params: dict | None = None
         self._state: dict | None = None
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._ahead = _episodes_ahead(self.num_envs)
+        self._queue: dict | None = None  # the episodes drawn ahead (_refill), per reset
 
     # --- episodes -------------------------------------------------------------------------------
-    def _sample(self, index: np.ndarray) -> tuple[dict, dict]:
-        u = uniforms_columns(
-            self._keys[index], self._episodes[index], self.task.random_slots, self._hashed[index]
-        )
+    def _draw(self, envs: np.ndarray, episodes: np.ndarray) -> tuple[dict, dict, np.ndarray]:
+        """Return episodes ``episodes`` of the environments ``envs`` (one each, any order).
+
+        ``(params, initial state, episode observation rows)``: pure functions of each
+        environment's key and episode counter, so an episode drawn ahead is the one drawn
+        when it starts.
+        """
+        u = uniforms_columns(self._keys[envs], episodes, self.task.random_slots, self._hashed[envs])
         params = self.task.sample(u)  # a block, a row per slot (a batch draws rows at once)
-        return params, self.task.initial_state(params, NUMPY)
+        state = self.task.initial_state(params, NUMPY)
+        return params, state, self._episode_observation(params, len(envs))
+
+    def _refill(self, restarting: np.ndarray) -> None:
+        """Draw every environment's next :attr:`_ahead` episodes that are not drawn yet.
+
+        Restarts take their episodes from this queue: one draw of many episodes every few
+        steps instead of one of a few at every step. A draw's ~100 numpy calls cost nearly the
+        same for 50 episodes as for 1000 (measured: Tactile Regrasp 0.39 and 0.96 ms), and
+        its restarts took a quarter of a Tactile Regrasp step at x1024. Each episode is drawn
+        once; the environments ``restarting`` need their current episode, the others the one
+        after it.
+        """
+        n, ahead = self.num_envs, self._ahead
+        needed = self._episodes + np.uint64(1)
+        needed[restarting] -= np.uint64(1)
+        queue = self._queue
+        start = needed if queue is None else np.maximum(queue["end"], needed)
+        counts = (needed + np.uint64(ahead) - start).astype(np.intp)
+        envs = np.repeat(np.arange(n), counts)
+        first = np.cumsum(counts) - counts  # each environment's first entry in the draw
+        offsets = (np.arange(len(envs)) - np.repeat(first, counts)).astype(np.uint64)
+        episodes = np.repeat(start, counts) + offsets
+        params, state, episode_obs = self._draw(envs, episodes)
+        # a flat row per (environment, slot), the parameters and the state's columns in one
+        # block: a restart gathers them with one index array in a few calls
+        rows = envs * ahead + (episodes % np.uint64(ahead)).astype(np.intp)
+        if queue is None:  # shaped by the first draw
+            wide = {key: np.shape(v)[1:] for key, v in state.items() if np.ndim(v) == 2}
+            narrow = tuple(key for key in state if key not in wide)
+            queue = self._queue = {
+                "narrow": narrow,  # the state's columns, after the parameters' rows
+                "columns": np.empty((len(self._param_keys) + len(narrow), n * ahead)),
+                "wide": {key: np.empty((n * ahead, *shape)) for key, shape in wide.items()},
+                "obs": np.empty((n * ahead, episode_obs.shape[1]), dtype=episode_obs.dtype),
+            }
+        values = [*(params[key] for key in self._param_keys), *(state[k] for k in queue["narrow"])]
+        for row, value in zip(queue["columns"], values, strict=True):
+            row[rows] = value
+        for key, block in queue["wide"].items():
+            block[rows] = state[key]
+        queue["obs"][rows] = episode_obs
+        queue["end"] = needed + np.uint64(ahead)
+
+    def _take(self, index: np.ndarray) -> tuple[dict, dict, np.ndarray]:
+        """Return the current episodes of the environments ``index`` from the queue."""
+        episodes = self._episodes[index]
+        if self._queue is None or (episodes >= self._queue["end"][index]).any():
+            self._refill(index)
+        queue, ahead = self._queue, self._ahead
+        rows = index * ahead + (episodes % np.uint64(ahead)).astype(np.intp)
+        columns = queue["columns"].take(rows, axis=1)
+        n_params, wide = len(self._param_keys), queue["wide"]
+        params = dict(zip(self._param_keys, columns[:n_params], strict=True))
+        narrow = dict(zip(queue["narrow"], columns[n_params:], strict=True))
+        state = {
+            key: wide[key].take(rows, axis=0) if key in wide else narrow[key] for key in self._state
+        }
+        return params, state, queue["obs"].take(rows, axis=0)
 
     def _restart(self, index: np.ndarray) -> dict:
         """Start new episodes in the environments ``index`` (their counters advanced already).
 
         Returns their initial state (the rows ``index`` of the new state).
         """
-        params, state = self._sample(index)
+        params, state, episode_obs = self._take(index)
         # new arrays, not writes into the old: the ``info`` already returned (or about to be,
         # in SameStep) holds the old ones and must keep its episode's values. The parameters
         # are the rows of one block: one copy and one write for all of them.
@@ -359,7 +433,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             column = self._state[key].copy()
             column[index] = value
             self._state[key] = column
-        self._episode_obs[index] = self._episode_observation(params)
+        self._episode_obs[index] = episode_obs
         return state
 
     def _set_params(self, block: np.ndarray) -> None:
@@ -367,9 +441,8 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._param_block = block
         self._params = dict(zip(self._param_keys, block, strict=True))
 
-    def _episode_observation(self, params: dict) -> np.ndarray:
+    def _episode_observation(self, params: dict, n: int) -> np.ndarray:
         columns = self.task.observe_episode(params, NUMPY)
-        n = len(next(iter(params.values())))
         obs = np.empty((n, len(columns)), dtype=np.float32)
         if all(type(c) is np.ndarray and c.shape == (n,) for c in columns):
             obs[...] = np.array(columns).T  # one cast for the block (columns of floats below)
@@ -443,14 +516,15 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._keys = keys
         self._episodes = np.zeros(self.num_envs, dtype=np.uint64)
         self._hashed = seed_bases(self._keys)  # each restart draws from its env's hashed seed
-        params, state = self._sample(np.arange(self.num_envs))
+        params, state, episode_obs = self._draw(np.arange(self.num_envs), self._episodes)
         self._param_keys = tuple(params)
         block = np.empty((len(params), self.num_envs))
         for row, value in zip(block, params.values(), strict=True):
             row[...] = value
         self._set_params(block)
         self._state = {k: _batched(v, self.num_envs) for k, v in state.items()}
-        self._episode_obs = self._episode_observation(self._params)
+        self._episode_obs = episode_obs
+        self._queue = None  # the episodes ahead are the new seeds' (drawn at the first restart)
         self._autoreset[:] = False
         return self._observation(), {"task": dict(self._params)}
 

@@ -11,10 +11,14 @@ the differences are measured under the same load:
 - ``noise``: the reading's Box-Muller deviates, :func:`visco_gym.tasks.tactile.deviates`, as
   zeros;
 - ``metrics``: the grasp metrics G1-G3, :func:`visco_gym.model.grasp.planar_metrics`, as a copy
-  of an entry.
+  of an entry;
+- ``queue``: the restarts' queue of episodes drawn ahead (``AnalyticVectorEnv._take``), as a
+  draw of the restarting environments' episodes at every step (the restarts before 0.13.8;
+  the same episodes): its part is negative, what the queue saves.
 
-A stub changes the episodes (a zero noise reads other values, a skipped test never drops), so
-the differences are what each part costs in these runs, not an exact decomposition.
+A stub but the queue's changes the episodes (a zero noise reads other values, a skipped test
+never drops), so the differences are what each part costs in these runs, not an exact
+decomposition.
 
 Then the shares of the unchanged step, timed in place (a clock around each part; nested parts
 are shares of the whole step too): the restarts of the finished episodes
@@ -66,13 +70,18 @@ def _no_metrics(entries, pivots=None, xp=None):
     return entries[0], entries[0], entries[0]
 
 
-STUBS = {  # part -> [(module, name, stub)]
+def _no_queue(env, index):
+    return env._draw(index, env._episodes[index])
+
+
+STUBS = {  # part -> [(module or class, name, stub)]
     "test": [(common, "where_needed", _skip_test)],
     "noise": [(tactile, "deviates", _zero_noise)],
     "metrics": [
         (tactile_preload, "planar_metrics", _no_metrics),
         (tactile_regrasp, "planar_metrics", _no_metrics),
     ],
+    "queue": [(analytic.AnalyticVectorEnv, "_take", _no_queue)],
 }
 
 

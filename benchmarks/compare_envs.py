@@ -21,7 +21,8 @@ Tactile Preload: 341.1 to 346.9 million). Both trees' modules are compiled to by
 Run:  git worktree add /tmp/previous HEAD~1
       python benchmarks/compare_envs.py --against /tmp/previous [--rounds 3] [--json out.json]
       python benchmarks/compare_envs.py --against /tmp/previous --focus visco_gym/Regrasp-v0
-      python benchmarks/compare_envs.py --against /tmp/previous --instructions
+      python benchmarks/compare_envs.py --against /tmp/previous --instructions [--only vector]
+(``--only TEXT``: the workloads whose name holds the text, e.g. ``vector`` or ``Tactile``)
 """
 
 from __future__ import annotations
@@ -141,12 +142,14 @@ def _precompile(tree: Path) -> None:
     )
 
 
-def _count_all(other: Path) -> dict:
+def _count_all(other: Path, only: str | None = None) -> dict:
     for tree in (HERE, other):
         _precompile(tree)
     out = {}
     print(f"{'workload':58s} {'here':>14s} {'other':>14s} {'ratio':>7s}")
     for kind, env_id, n in WORKLOADS:
+        if only is not None and only not in f"{env_id} {kind} x{n}":
+            continue
         counts = [
             _instructions(tree, kind, env_id, n) - _instructions(tree, kind, env_id, 0)
             for tree in (HERE, other)
@@ -195,9 +198,16 @@ def main(argv=None) -> dict:
     parser.add_argument(
         "--instructions", action="store_true", help="count instructions (callgrind, see above)"
     )
+    parser.add_argument("--only", help="with --instructions: the workloads whose name holds this")
     args = parser.parse_args(argv)
+    if args.only is not None and not args.instructions:
+        parser.error("--only selects the workloads of --instructions")
+    if args.only is not None and not any(
+        args.only in f"{env_id} {kind} x{n}" for kind, env_id, n in WORKLOADS
+    ):
+        parser.error(f"--only: no workload's name holds {args.only!r}")
     if args.instructions:  # "ratio" is here / other: < 1 means fewer instructions here
-        out = _count_all(args.against.resolve())
+        out = _count_all(args.against.resolve(), args.only)
         if args.json:
             Path(args.json).write_text(json.dumps(out, indent=2))
         return out

@@ -83,6 +83,13 @@ MUTATIONS = (
         ("tests/envs/test_analytic_envs.py",),
     ),
     Mutation(
+        "a new seed keeps the episodes the vector env drew ahead for the old one",
+        "visco_gym/envs/analytic.py",
+        "        self._queue = None  # the episodes ahead are the new seeds'",
+        "        pass  # the episodes ahead are the new seeds'",
+        ("tests/envs/test_analytic_envs.py",),
+    ),
+    Mutation(
         "the fast-forward skips the jump of the object",
         "visco_gym/sim/episode.py",
         "d = np.subtract(after, before)",

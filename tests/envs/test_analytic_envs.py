@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import visco_gym
+from visco_gym.envs import analytic
 from visco_gym.model.backend import SCALAR
 
 from .contract import (
@@ -235,16 +236,21 @@ def test_native_vector_env_equals_single_envs(env_id, overrides, mode):
             assert np.allclose(got, values[mask], rtol=1e-12, atol=1e-12), (key, got, values)
 
 
-@pytest.mark.parametrize("ahead", [1, 3, None])
+@pytest.mark.parametrize(("ahead", "direct"), [(1, None), (3, None), (None, None), (3, 2)])
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)
-def test_the_episodes_a_vector_env_draws_ahead_are_the_single_envs_episodes(env_id, ahead):
+def test_the_episodes_a_vector_env_draws_ahead_are_the_single_envs_episodes(
+    env_id, ahead, direct, monkeypatch
+):
     """Restarts take their episodes from a queue drawn ahead (``_refill``): with one episode
     ahead (a draw at every restart), three (a draw every few steps, each environment at its
-    own place in it) and the default, over many episodes per environment, the vector
-    environment plays its single environments' episodes, step by step (``NextStep``); a new
-    seed mid-way discards the episodes drawn ahead for the old one, and so does an unseeded
-    reset (its streams are the keys it drew, ``_keys``)."""
+    own place in it), the default, and three with batches of two restarts or more drawn
+    directly (``DIRECT_DRAW``, the queue bypassed now and then), over many episodes per
+    environment, the vector environment plays its single environments' episodes, step by step
+    (``NextStep``); a new seed mid-way discards the episodes drawn ahead for the old one, and
+    so does an unseeded reset (its streams are the keys it drew, ``_keys``)."""
     n = 4
+    if direct is not None:
+        monkeypatch.setattr(analytic, "DIRECT_DRAW", direct)
     vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
     if ahead is not None:
         vec.unwrapped._ahead = ahead

@@ -262,6 +262,12 @@ def _episodes_ahead(num_envs: int) -> int:
     return max(4, min(64, (1 << 12) // num_envs))
 
 
+# Restarts at once that a native vector environment draws directly, not from its queue: a
+# draw's fixed cost (~0.1 ms for Tactile Preload, ~0.35 ms for Tactile Regrasp) is then a
+# small share of its ~0.15-0.55 us per episode
+DIRECT_DRAW = 512
+
+
 def _batched(value, num_envs: int) -> np.ndarray:
     """Return a state entry over ``num_envs`` environments: a value or a row (2-D) each."""
     value = np.asarray(value)
@@ -366,19 +372,20 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         after it.
         """
         n, ahead = self.num_envs, self._ahead
-        needed = self._episodes + np.uint64(1)
-        needed[restarting] -= np.uint64(1)
+        # episode counters as intp here (uint64 arithmetic is slower; 2**63 episodes are
+        # beyond any run), as uint64 for the draw's counters
+        needed = self._episodes.astype(np.intp) + 1
+        needed[restarting] -= 1
         queue = self._queue
         start = needed if queue is None else np.maximum(queue["end"], needed)
-        counts = (needed + np.uint64(ahead) - start).astype(np.intp)
+        counts = needed + ahead - start
         envs = np.repeat(np.arange(n), counts)
         first = np.cumsum(counts) - counts  # each environment's first entry in the draw
-        offsets = (np.arange(len(envs)) - np.repeat(first, counts)).astype(np.uint64)
-        episodes = np.repeat(start, counts) + offsets
-        params, state, episode_obs = self._draw(envs, episodes)
+        episodes = np.repeat(start, counts) + (np.arange(len(envs)) - np.repeat(first, counts))
+        params, state, episode_obs = self._draw(envs, episodes.astype(np.uint64))
         # a flat row per (environment, slot), the parameters and the state's columns in one
         # block: a restart gathers them with one index array in a few calls
-        rows = envs * ahead + (episodes % np.uint64(ahead)).astype(np.intp)
+        rows = envs * ahead + episodes % ahead
         if queue is None:  # shaped by the first draw
             wide = {key: np.shape(v)[1:] for key, v in state.items() if np.ndim(v) == 2}
             narrow = tuple(key for key in state if key not in wide)
@@ -394,15 +401,23 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         for key, block in queue["wide"].items():
             block[rows] = state[key]
         queue["obs"][rows] = episode_obs
-        queue["end"] = needed + np.uint64(ahead)
+        queue["end"] = needed + ahead
 
     def _take(self, index: np.ndarray) -> tuple[dict, dict, np.ndarray]:
-        """Return the current episodes of the environments ``index`` from the queue."""
+        """Return the current episodes of the environments ``index`` from the queue.
+
+        A batch of :data:`DIRECT_DRAW` restarts or more is drawn as it is: it spreads the
+        draw's fixed cost itself, and the queue's copies would only add to it (the queue
+        stays valid: an episode is the same whoever draws it).
+        """
         episodes = self._episodes[index]
-        if self._queue is None or (episodes >= self._queue["end"][index]).any():
+        if len(index) >= DIRECT_DRAW:
+            return self._draw(index, episodes)
+        counters = episodes.astype(np.intp)
+        if self._queue is None or (counters >= self._queue["end"][index]).any():
             self._refill(index)
         queue, ahead = self._queue, self._ahead
-        rows = index * ahead + (episodes % np.uint64(ahead)).astype(np.intp)
+        rows = index * ahead + counters % ahead
         columns = queue["columns"].take(rows, axis=1)
         n_params, wide = len(self._param_keys), queue["wide"]
         params = dict(zip(self._param_keys, columns[:n_params], strict=True))

@@ -262,9 +262,11 @@ def _episodes_ahead(num_envs: int) -> int:
     return max(4, min(64, (1 << 12) // num_envs))
 
 
-# Restarts at once that a native vector environment draws directly, not from its queue: a
-# draw's fixed cost (~0.1 ms for Tactile Preload, ~0.35 ms for Tactile Regrasp) is then a
-# small share of its ~0.15-0.55 us per episode
+# Restarts at once that a native vector environment draws directly, not from its queue. The
+# queue pays where a draw's fixed cost (~0.1 ms Tactile Preload, ~0.35 ms Tactile Regrasp)
+# outweighs its copies: measured at x1024, Tactile Regrasp's ~150 restarts a step gain ~7 %,
+# Tactile Preload's ~200 about break even, and Preload's 1024 (every environment, every step)
+# ran 21 % more instructions through the queue over 40 steps (compare_envs.py --instructions).
 DIRECT_DRAW = 512
 
 

@@ -265,7 +265,7 @@ def _episodes_ahead(num_envs: int) -> int:
 # Restarts at once that a native vector environment draws directly, not from its queue. The
 # queue pays where a draw's fixed cost (~0.1 ms Tactile Preload, ~0.35 ms Tactile Regrasp)
 # outweighs its copies: measured at x1024, Tactile Regrasp's ~150 restarts a step gain ~7 %,
-# Tactile Preload's ~200 about break even, and Preload's 1024 (every environment, every step)
+# Tactile Preload's ~200 lose ~3 %, and Preload's 1024 (every environment, every step)
 # ran 21 % more instructions through the queue over 40 steps (compare_envs.py --instructions).
 DIRECT_DRAW = 512
 

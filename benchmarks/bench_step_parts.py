@@ -12,9 +12,9 @@ the differences are measured under the same load:
   zeros;
 - ``metrics``: the grasp metrics G1-G3, :func:`visco_gym.model.grasp.planar_metrics`, as a copy
   of an entry;
-- ``queue``: the restarts' queue of episodes drawn ahead (``AnalyticVectorEnv._take``), as a
-  draw of the restarting environments' episodes at every step (the restarts before 0.13.8;
-  the same episodes): its part is negative, what the queue saves.
+- ``queue``: the restarts' queue of episodes drawn ahead (``AnalyticVectorEnv._take``), with
+  ``DIRECT_DRAW`` at 0: every batch of restarts drawn directly, as before 0.13.8 (the same
+  episodes); its part is negative, what the queue saves.
 
 A stub but the queue's changes the episodes (a zero noise reads other values, a skipped test
 never drops), so the differences are what each part costs in these runs, not an exact
@@ -70,18 +70,14 @@ def _no_metrics(entries, pivots=None, xp=None):
     return entries[0], entries[0], entries[0]
 
 
-def _no_queue(env, index):
-    return env._draw(index, env._episodes[index])
-
-
-STUBS = {  # part -> [(module or class, name, stub)]
+STUBS = {  # part -> [(module, name, stub)]
     "test": [(common, "where_needed", _skip_test)],
     "noise": [(tactile, "deviates", _zero_noise)],
     "metrics": [
         (tactile_preload, "planar_metrics", _no_metrics),
         (tactile_regrasp, "planar_metrics", _no_metrics),
     ],
-    "queue": [(analytic.AnalyticVectorEnv, "_take", _no_queue)],
+    "queue": [(analytic, "DIRECT_DRAW", 0)],  # every batch of restarts drawn directly
 }
 
 

@@ -142,19 +142,23 @@ def _precompile(tree: Path) -> None:
     )
 
 
+def _workload_name(kind: str, env_id: str, n: int) -> str:
+    return f"{env_id} {kind} x{n}"
+
+
 def _count_all(other: Path, only: str | None = None) -> dict:
     for tree in (HERE, other):
         _precompile(tree)
     out = {}
     print(f"{'workload':58s} {'here':>14s} {'other':>14s} {'ratio':>7s}")
     for kind, env_id, n in WORKLOADS:
-        if only is not None and only not in f"{env_id} {kind} x{n}":
+        key = _workload_name(kind, env_id, n)
+        if only is not None and only not in key:
             continue
         counts = [
             _instructions(tree, kind, env_id, n) - _instructions(tree, kind, env_id, 0)
             for tree in (HERE, other)
         ]
-        key = f"{env_id} {kind} x{n}"
         out[key] = {"here": counts[0], "other": counts[1], "ratio": counts[0] / counts[1]}
         print(f"{key:58s} {counts[0]:14,d} {counts[1]:14,d} {counts[0] / counts[1]:7.3f}")
     return out
@@ -203,7 +207,7 @@ def main(argv=None) -> dict:
     if args.only is not None and not args.instructions:
         parser.error("--only selects the workloads of --instructions")
     if args.only is not None and not any(
-        args.only in f"{env_id} {kind} x{n}" for kind, env_id, n in WORKLOADS
+        args.only in _workload_name(*workload) for workload in WORKLOADS
     ):
         parser.error(f"--only: no workload's name holds {args.only!r}")
     if args.instructions:  # "ratio" is here / other: < 1 means fewer instructions here

@@ -90,6 +90,13 @@ MUTATIONS = (
         ("tests/envs/test_analytic_envs.py",),
     ),
     Mutation(
+        "a vector env's restart writes into the arrays the step's info holds",
+        "visco_gym/envs/analytic.py",
+        "if id(value := state[key]) not in shown",
+        "if id(value := state[key]) not in ()",
+        ("tests/envs/test_analytic_envs.py",),
+    ),
+    Mutation(
         "the fast-forward skips the jump of the object",
         "visco_gym/sim/episode.py",
         "d = np.subtract(after, before)",

@@ -11,7 +11,7 @@ import pytest
 
 import visco_gym
 from visco_gym.envs import analytic
-from visco_gym.model.backend import SCALAR
+from visco_gym.model.backend import NUMPY, SCALAR
 
 from .contract import (
     check_env_without_warnings,
@@ -284,6 +284,37 @@ def test_the_episodes_a_vector_env_draws_ahead_are_the_single_envs_episodes(
     assert ended >= 8 * n, ended  # restarts enough to draw a queue of 1 or 3 again and again
     play(500, 40)  # a new seed, with the old one's episodes drawn ahead
     play(None, 40)
+
+
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_a_step_returns_new_arrays_for_the_state_it_changes(env_id):
+    """The native vector environment writes restarted episodes into the state arrays a step
+    returns (those no ``info`` holds), so a task's ``transition`` must return new arrays for
+    the entries it changes: two transitions from the same state and actions give distinct
+    arrays, which share no memory with the parameters, the state before or each other; over
+    a dozen steps of every phase of the episodes."""
+    vec = gym.make_vec(env_id, num_envs=6, vectorization_mode="vector_entry_point")
+    env = vec.unwrapped
+    vec.reset(seed=3)
+    rng = np.random.default_rng(0)
+    changed = set()
+    for _ in range(12):
+        actions = rng.uniform(-1, 1, vec.action_space.shape)
+        unit = tuple(np.array(actions.T, dtype=float))
+        inputs = [*env._params.values(), *env._state.values()]
+        first, second = (
+            env.task.transition(env._params, env._state, unit, NUMPY)[0] for _ in range(2)
+        )
+        new = {key: value for key, value in first.items() if value is not env._state[key]}
+        for key, value in new.items():
+            assert type(value) is np.ndarray and value.flags.owndata, key
+            assert value is not second[key], key
+            assert not any(np.shares_memory(value, x) for x in inputs), key
+            others = (v for k, v in new.items() if k != key)
+            assert not any(np.shares_memory(value, v) for v in others), key
+        changed |= set(new)
+        vec.step(actions)
+    assert changed == set(env._state)  # every entry changed at some step (none for Preload)
 
 
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)

@@ -284,6 +284,29 @@ def _over_envs(value, dtype, num_envs: int) -> np.ndarray:
     return np.broadcast_to(np.asarray(value, dtype=dtype), (num_envs,))
 
 
+def _writable(state: dict, keys, held: dict) -> set:
+    """Return the ``keys`` of ``state`` whose arrays a restart may write its rows into.
+
+    Not an array the caller may hold: one ``held`` (a step's ``info``) has or has a view of,
+    a view (of the parameters or of another array), one that two entries share, a read-only
+    one. What is left is the step's own new arrays (:meth:`~visco_gym.tasks.base.Task.decide`
+    and :meth:`~visco_gym.tasks.base.Task.score` return new arrays for what they change) and
+    the environment's own copies.
+    """
+    shown = {id(v if v.base is None else v.base) for v in held.values() if type(v) is np.ndarray}
+    ids = [id(v) for v in state.values()]
+    shared = {i for i in ids if ids.count(i) > 1} if len(set(ids)) < len(ids) else ()
+    return {
+        key
+        for key in keys
+        if id(value := state[key]) not in shown
+        and id(value) not in shared
+        and type(value) is np.ndarray
+        and value.flags.owndata
+        and value.flags.writeable
+    }
+
+
 def _stack_info(info: dict, num_envs: int, mask: np.ndarray) -> dict:
     """Gymnasium's vector-info layout: each key an array over envs plus a ``_key`` mask."""
     out = {}
@@ -349,6 +372,8 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._ahead = _episodes_ahead(self.num_envs)
         self._queue: dict | None = None  # the episodes drawn ahead (_refill), per reset
+        # the state entries whose arrays no one else holds: a restart writes into them
+        self._own: set = set()
 
     # --- episodes -------------------------------------------------------------------------------
     def _draw(self, envs: np.ndarray, episodes: np.ndarray) -> tuple[dict, dict, np.ndarray]:
@@ -435,9 +460,8 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         Returns their initial state (the rows ``index`` of the new state).
         """
         params, state, episode_obs = self._take(index)
-        # new arrays, not writes into the old: the ``info`` already returned (or about to be,
-        # in SameStep) holds the old ones and must keep its episode's values. The parameters
-        # are the rows of one block: one copy and one write for all of them.
+        # The parameters are the rows of one block: one copy and one write for all of them (a
+        # reset's ``info`` holds the old block).
         block = self._param_block.copy()
         values = [params[key] for key in self._param_keys]
         if all(type(v) is np.ndarray and v.shape == index.shape for v in values):
@@ -447,9 +471,13 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
                 row[index] = value
         self._set_params(block)
         for key, value in state.items():
-            column = self._state[key].copy()
-            column[index] = value
-            self._state[key] = column
+            if key in self._own:  # no one else holds it: the rows in place
+                self._state[key][index] = value
+            else:  # an ``info`` returned (or about to be) holds it: it keeps its values
+                column = self._state[key].copy()
+                column[index] = value
+                self._state[key] = column
+                self._own.add(key)
         self._episode_obs[index] = episode_obs
         return state
 
@@ -540,6 +568,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             row[...] = value
         self._set_params(block)
         self._state = {k: _batched(v, self.num_envs) for k, v in state.items()}
+        self._own = set(self._state)  # copies of the draw's
         self._episode_obs = episode_obs
         self._queue = None  # the episodes ahead are the new seeds' (drawn at the first restart)
         self._autoreset[:] = False
@@ -554,29 +583,42 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         )
         n = self.num_envs
         resetting = self._autoreset.copy()
-        if resetting.any():  # NEXT_STEP: these envs start their next episode instead of stepping
+        restarting = resetting.any()
+        if restarting:  # NEXT_STEP: these envs start their next episode instead of stepping
             index = np.flatnonzero(resetting)
             self._episodes[index] += np.uint64(1)
-            self._restart(index)
+            started = self._restart(index)
+        before = self._state
         state, reward, terminated, truncated, info = self.task.transition(
-            self._params, self._state, tuple(unit), NUMPY
+            self._params, before, tuple(unit), NUMPY
         )
         reward, terminated, truncated = (
             _over_envs(reward, float, n),
             _over_envs(terminated, bool, n),
             _over_envs(truncated, bool, n),
         )
-        if resetting.any():  # their step was a reset: no reward, state as restarted
+        # the entries the step changed, and those of them that are new arrays (not one of the
+        # state's before, which an earlier info may hold)
+        changed = [key for key, value in state.items() if value is not before[key]]
+        old = {id(value) for value in before.values()}
+        own = {key for key in changed if id(state[key]) not in old}
+        own.update(key for key in self._own if key not in changed)
+        if restarting:  # their step was a reset: no reward, state as restarted
             reward = np.where(resetting, 0.0, reward)
             terminated, truncated = terminated & ~resetting, truncated & ~resetting
             rows = resetting[:, None]  # for state entries with columns of their own
-            state = {
-                key: value
-                if value is self._state[key]  # unchanged by the step: as restarted already
-                else np.where(resetting if np.ndim(value) < 2 else rows, self._state[key], value)
-                for key, value in state.items()
-            }
-        self._state.update(state)
+            state = dict(state)
+            fresh = _writable(state, own, info)
+            for key in changed:  # (an entry the step left alone is as restarted already)
+                if key in fresh:  # the step's own new array: the restarted rows in place
+                    state[key][index] = started[key]
+                else:  # one this step's info holds, or not the step's own: a new array
+                    mask = resetting if np.ndim(state[key]) < 2 else rows
+                    state[key] = np.where(mask, before[key], state[key])
+                    own.add(key)
+        self._state = {**before, **state}
+        # what the next restart may write into: but for what this step's info holds
+        self._own = _writable(self._state, own, info)
         info = _stack_info(info, n, ~resetting)
         info["action_clipped"], info["_action_clipped"] = clipped & ~resetting, ~resetting
         done = terminated | truncated

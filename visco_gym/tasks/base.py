@@ -187,7 +187,10 @@ class Task(abc.ABC):
         """Return what an action (in [-1, 1]^d, checked and clipped) does: the decision record.
 
         The record holds the new ``state`` and whatever a measurement and :meth:`score` need
-        (events of the timeline, costs). It is what a scene plays.
+        (events of the timeline, costs). It is what a scene plays. An entry the decision
+        changes is a new array (or float), never one kept elsewhere or a view of an input: a
+        native vector environment writes its restarted episodes into the arrays of the state
+        a step returns that no ``info`` holds.
         """
 
     @abc.abstractmethod
@@ -203,7 +206,8 @@ class Task(abc.ABC):
         """Return ``(state, reward, terminated, truncated, info)`` of a measured decision.
 
         The one reward path of every environment: ``info`` carries every reward term, and
-        measured quantities the task does not compute itself pass through to it.
+        measured quantities the task does not compute itself pass through to it. Like
+        :meth:`decide`, a state entry it changes is a new array.
         """
 
     def transition(self, params: dict, state: dict, unit_action, xp=NUMPY) -> StepResult:

@@ -164,7 +164,8 @@ def stiffness_from_contact_radius(material: Material, creep: str, a, g_n, g_t, g
     shear0 = e0 / (2.0 * (1.0 + nu))
     k_n = 2.0 * a * (e0 * g_n) / (1.0 - nu**2)
     k_t = 4.0 * a * (shear0 * g_t) / (2.0 - nu)
-    k_m = (16.0 / 3.0) * a**3 * (shear0 * g_m)
+    # a * a * a, not a**3: numpy's power has no fast path for the cube (x10 the time)
+    k_m = (16.0 / 3.0) * (a * a * a) * (shear0 * g_m)
     return k_n, k_t, k_m
 
 

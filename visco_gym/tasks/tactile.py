@@ -312,6 +312,23 @@ def deviates(params: dict, tick, xp=NUMPY, count: int = NOISE_PER_READING):
     return normals_columns(keys, np.asarray(start).astype(np.uint64), count)
 
 
+def reduced_ages(t_n, t_t, gamma) -> np.ndarray:
+    """Return the ages over the time scale, ``(t_n / gamma, t_t / gamma)``, as two rows.
+
+    For the effect function of both ages in one pass (``Material.g_kernel``). Broadcasts the
+    three (a grid of plans over materials); a batch's arrays of one shape go straight into one
+    block (``np.broadcast_arrays`` and ``np.stack`` cost ~14 us a step).
+    """
+    if (
+        type(t_n) is np.ndarray
+        and type(t_t) is np.ndarray
+        and t_n.shape == t_t.shape == np.shape(gamma)
+    ):
+        return np.array((t_n, t_t)) / gamma
+    t_n, t_t, gamma = np.broadcast_arrays(t_n, t_t, gamma)
+    return np.stack((t_n, t_t)) / gamma
+
+
 def pad_contact(material, creep, force, radius, g_n, g_t, scale, xp=NUMPY):
     """Return ``(a, K_n, K_t, K_m)`` of a pad whose moduli are ``scale`` times the material's.
 

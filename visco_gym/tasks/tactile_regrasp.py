@@ -560,15 +560,15 @@ class TactileRegraspTask(Task):
     def pad(self, params: dict, force, t_n, t_t, xp=NUMPY):
         """Return ``(a, K_n, K_t, K_m)`` of fingertip 1's pad at ages ``t_n``, ``t_t`` (s)."""
         creep, gamma = self.creep, params["time_scale"]
-        if xp is not SCALAR:
-            t_n, t_t, gamma = np.broadcast_arrays(t_n, t_t, gamma)
+        if xp is not SCALAR:  # both ages in one pass (a grid over materials broadcasts)
+            ages = tactile.reduced_ages(t_n, t_t, gamma)
 
         def law(m):  # the episode's material (one of a list, drawn per episode)
             if xp is SCALAR:
                 g_n = 1.0 if t_n == 0 else m.g_kernel(t_n / gamma, creep, xp)
                 g_t = 1.0 if t_t == 0 else m.g_kernel(t_t / gamma, creep, xp)
-            else:  # both ages in one pass
-                g_n, g_t = m.g_kernel(np.stack((t_n, t_t)) / gamma, creep, xp)
+            else:
+                g_n, g_t = m.g_kernel(ages, creep, xp)
             return tactile.pad_contact(
                 m,
                 creep,

@@ -278,10 +278,12 @@ def _batched(value, num_envs: int) -> np.ndarray:
 
 
 def _over_envs(value, dtype, num_envs: int) -> np.ndarray:
-    """Return a step's reward or flag as an array over envs (a view when it is one already)."""
-    if type(value) is np.ndarray and value.shape == (num_envs,) and value.dtype == dtype:
-        return value
-    return np.broadcast_to(np.asarray(value, dtype=dtype), (num_envs,))
+    """Return a step's reward or flag as an array over envs (itself when it is one already)."""
+    if type(value) is np.ndarray and value.shape == (num_envs,):
+        return value if value.dtype == dtype else value.astype(dtype)
+    out = np.empty(num_envs, dtype=dtype)  # (np.broadcast_to costs ~10x as much)
+    out[...] = value
+    return out
 
 
 def _writable(state: dict, keys, held: dict) -> set:
@@ -441,7 +443,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         if len(index) >= DIRECT_DRAW:
             return self._draw(index, episodes)
         counters = episodes.astype(np.intp)
-        if self._queue is None or (counters >= self._queue["end"][index]).any():
+        if self._queue is None or np.count_nonzero(counters >= self._queue["end"][index]):
             self._refill(index)
         queue, ahead = self._queue, self._ahead
         rows = index * ahead + counters % ahead
@@ -583,9 +585,9 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         )
         n = self.num_envs
         resetting = self._autoreset.copy()
-        restarting = resetting.any()
+        restarting = np.count_nonzero(resetting) > 0  # (cheaper than .any(), as below)
         if restarting:  # NEXT_STEP: these envs start their next episode instead of stepping
-            index = np.flatnonzero(resetting)
+            index = resetting.nonzero()[0]
             self._episodes[index] += np.uint64(1)
             started = self._restart(index)
         before = self._state
@@ -623,11 +625,11 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         info["action_clipped"], info["_action_clipped"] = clipped & ~resetting, ~resetting
         done = terminated | truncated
         obs = self._observation()
-        if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and np.count_nonzero(done):
             # Gymnasium's layout (final_obs, final_info); the top level keeps the step's info too
             info["final_info"], info["_final_info"] = dict(info), done
             info["final_obs"], info["_final_obs"] = obs, done
-            index = np.flatnonzero(done)
+            index = done.nonzero()[0]
             self._episodes[index] += np.uint64(1)
             started = self._restart(index)
             obs = obs.copy()  # the restarted environments' rows anew, the others' as they were

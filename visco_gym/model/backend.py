@@ -85,13 +85,14 @@ class _Numpy:
     @staticmethod
     def safe_divide(num, den):
         num, den = np.asarray(num, dtype=float), np.asarray(den, dtype=float)
-        out = np.zeros(np.broadcast_shapes(num.shape, den.shape))
+        out = np.zeros(_shape_of(num, den))
         return np.divide(num, den, out=out, where=den != 0)
 
     @staticmethod
     def divide_or_inf(num, den):
         num, den = np.asarray(num, dtype=float), np.asarray(den, dtype=float)
-        out = np.full(np.broadcast_shapes(num.shape, den.shape), np.inf)
+        out = np.empty(_shape_of(num, den))
+        out[...] = np.inf
         return np.divide(num, den, out=out, where=den > 0)
 
     @staticmethod
@@ -131,6 +132,11 @@ class _Numpy:
     @staticmethod
     def ones_like(x):
         return np.ones(np.shape(x))
+
+
+def _shape_of(a: np.ndarray, b: np.ndarray) -> tuple:
+    """Return the broadcast shape of two arrays (equal shapes without ``np.broadcast_shapes``)."""
+    return a.shape if a.shape == b.shape else np.broadcast_shapes(a.shape, b.shape)
 
 
 def _stack_pairs(constraints):

@@ -564,7 +564,8 @@ def where_needed(mask, compute, fill: dict, xp) -> dict:
     """
     if xp is SCALAR:
         return compute(lambda value: value) if mask else dict(fill)
-    index = np.flatnonzero(mask)
+    # (a comparison and a bool nonzero: ~3x cheaper than np.flatnonzero of the float mask)
+    index = (np.asarray(mask) != 0).ravel().nonzero()[0]
     if index.size == np.size(mask):  # every environment: no picking
         shape = np.shape(mask)
         return {key: np.full(shape, v, dtype=float) for key, v in compute(lambda v: v).items()}

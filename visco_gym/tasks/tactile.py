@@ -204,7 +204,7 @@ class Sensor:
             values += np.multiply(z, noise, out=z)
         if self._quantized_all:  # the same operations as the scalar path, in place
             values /= quantum
-            np.round(values, out=values)
+            np.rint(values, out=values)  # np.round's ufunc (half to even, as round()), direct
             values *= quantum
         elif self._quantized_any:
             values = np.where(quantum > 0, quantum * np.round(values / self._safe_quantum), values)

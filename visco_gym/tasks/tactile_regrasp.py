@@ -723,7 +723,7 @@ class TactileRegraspTask(Task):
                 f_1, f_2 = (-tol - a) / b, (tol - a) / b
             # b > 0: [f_1, f_2]; b < 0: [f_2, f_1] (-tol - a <= tol - a): the ordered pair
             low, high = np.minimum(f_1, f_2), np.maximum(f_1, f_2)
-            if (b == 0).any():  # no press moves the displacement: all fractions, or none
+            if np.count_nonzero(b == 0):  # no press moves the displacement: all or none
                 inside = np.abs(a) <= tol
                 low = np.where(b == 0, np.where(inside, -np.inf, np.inf), low)
                 high = np.where(b == 0, np.where(inside, np.inf, -np.inf), high)

@@ -413,27 +413,35 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         episodes = np.repeat(start, counts) + (np.arange(len(envs)) - np.repeat(first, counts))
         params, state, episode_obs = self._draw(envs, episodes.astype(np.uint64))
         # a flat row per (environment, slot), the parameters and the state's columns in one
-        # block: a restart gathers them with one index array in a few calls
+        # block: a restart gathers them with one index array in a few calls, each episode's
+        # numbers side by side (a row of the block: a few cache lines, where a column each
+        # cost a cache miss per number, ~35 us a Tactile Regrasp step at x1024)
         rows = envs * ahead + episodes % ahead
         if queue is None:  # shaped by the first draw
             wide = {key: np.shape(v)[1:] for key, v in state.items() if np.ndim(v) == 2}
             narrow = tuple(key for key in state if key not in wide)
             queue = self._queue = {
-                "narrow": narrow,  # the state's columns, after the parameters' rows
-                "columns": np.empty((len(self._param_keys) + len(narrow), n * ahead)),
+                "narrow": narrow,  # the state's columns, after the parameters'
+                "columns": np.empty((n * ahead, len(self._param_keys) + len(narrow))),
                 "wide": {key: np.empty((n * ahead, *shape)) for key, shape in wide.items()},
                 "obs": np.empty((n * ahead, episode_obs.shape[1]), dtype=episode_obs.dtype),
             }
         values = [*(params[key] for key in self._param_keys), *(state[k] for k in queue["narrow"])]
-        for row, value in zip(queue["columns"], values, strict=True):
-            row[rows] = value
+        drawn = np.empty((len(values), len(rows)))  # floats among them broadcast, row by row
+        for row, value in zip(drawn, values, strict=True):
+            row[...] = value
+        queue["columns"][rows] = drawn.T
         for key, block in queue["wide"].items():
             block[rows] = state[key]
         queue["obs"][rows] = episode_obs
         queue["end"] = needed + ahead
 
-    def _take(self, index: np.ndarray) -> tuple[dict, dict, np.ndarray]:
+    def _take(self, index: np.ndarray) -> tuple[dict, dict, np.ndarray, np.ndarray | None]:
         """Return the current episodes of the environments ``index`` from the queue.
+
+        ``(params, initial state, episode observation rows, the parameters' block)``: the
+        block is the parameters as the rows of one array (what a restart writes in one call,
+        where a list of them costs ~9 us more), None for a direct draw.
 
         A batch of :data:`DIRECT_DRAW` restarts or more is drawn as it is: it spreads the
         draw's fixed cost itself, and the queue's copies would only add to it (the queue
@@ -441,32 +449,34 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         """
         episodes = self._episodes[index]
         if len(index) >= DIRECT_DRAW:
-            return self._draw(index, episodes)
+            return (*self._draw(index, episodes), None)
         counters = episodes.astype(np.intp)
         if self._queue is None or np.count_nonzero(counters >= self._queue["end"][index]):
             self._refill(index)
         queue, ahead = self._queue, self._ahead
         rows = index * ahead + counters % ahead
-        columns = queue["columns"].take(rows, axis=1)
+        columns = queue["columns"].take(rows, axis=0).T  # a row per key: views, strided
         n_params, wide = len(self._param_keys), queue["wide"]
         params = dict(zip(self._param_keys, columns[:n_params], strict=True))
         narrow = dict(zip(queue["narrow"], columns[n_params:], strict=True))
         state = {
             key: wide[key].take(rows, axis=0) if key in wide else narrow[key] for key in self._state
         }
-        return params, state, queue["obs"].take(rows, axis=0)
+        return params, state, queue["obs"].take(rows, axis=0), columns[:n_params]
 
     def _restart(self, index: np.ndarray) -> dict:
         """Start new episodes in the environments ``index`` (their counters advanced already).
 
         Returns their initial state (the rows ``index`` of the new state).
         """
-        params, state, episode_obs = self._take(index)
+        params, state, episode_obs, rows = self._take(index)
         # The parameters are the rows of one block: one copy and one write for all of them (a
         # reset's ``info`` holds the old block).
         block = self._param_block.copy()
         values = [params[key] for key in self._param_keys]
-        if all(type(v) is np.ndarray and v.shape == index.shape for v in values):
+        if rows is not None:  # the queue's: one array already
+            block[:, index] = rows
+        elif all(type(v) is np.ndarray and v.shape == index.shape for v in values):
             block[:, index] = values
         else:  # floats among them: row by row
             for row, value in zip(block, values, strict=True):

@@ -85,15 +85,20 @@ class _Numpy:
     @staticmethod
     def safe_divide(num, den):
         num, den = np.asarray(num, dtype=float), np.asarray(den, dtype=float)
+        if np.count_nonzero(den) == den.size:  # no zero (the common case): the plain quotient
+            return num / den
         out = np.zeros(_shape_of(num, den))
         return np.divide(num, den, out=out, where=den != 0)
 
     @staticmethod
     def divide_or_inf(num, den):
         num, den = np.asarray(num, dtype=float), np.asarray(den, dtype=float)
+        positive = den > 0
+        if np.count_nonzero(positive) == positive.size:  # the common case: the plain quotient
+            return num / den
         out = np.empty(_shape_of(num, den))
         out[...] = np.inf
-        return np.divide(num, den, out=out, where=den > 0)
+        return np.divide(num, den, out=out, where=positive)
 
     @staticmethod
     def feasible_interval(constraints):

@@ -275,7 +275,23 @@ def to_unit(value, bounds: tuple[float, float], log: bool = False, xp=NUMPY):
 def from_unit(u, bounds: tuple[float, float]):
     """Map ``u`` in [-1, 1] linearly onto ``bounds``."""
     low, high = bounds
-    return low + 0.5 * (u + 1.0) * (high - low)
+    # halving is exact: the same number as low + 0.5 (u + 1) (high - low), one array product less
+    return low + (u + 1.0) * (0.5 * (high - low))
+
+
+def grid_index_of(u, last: int):
+    """Return the index in ``0..last`` of the grid point nearest ``u`` in [-1, 1], as a float."""
+    position = (u + 1.0) * (0.5 * last)  # (the same number as 0.5 (u + 1) last)
+    if isinstance(position, float):
+        return float(math.floor(position + 0.5))
+    return np.floor(position + 0.5)
+
+
+def command_of(u):
+    """Return KEEP (0, ``u`` < -1/3), REGRASP (1, in [-1/3, 1/3]) or LIFT (2, > 1/3), a float."""
+    if isinstance(u, float):
+        return 1.0 * (u >= -1.0 / 3.0) + 1.0 * (u > 1.0 / 3.0)
+    return np.add(u >= -1.0 / 3.0, u > 1.0 / 3.0, dtype=float)  # the two flags summed at once
 
 
 def draw(u, bounds: tuple[float, float], log: bool = False):

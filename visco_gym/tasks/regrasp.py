@@ -308,11 +308,7 @@ class RegraspTask(Task):
 
     def theta_index_of(self, unit_angle):
         """Return the grid index nearest to a normalized angle in [-1, 1]."""
-        n = len(self.thetas) - 1
-        position = 0.5 * (unit_angle + 1.0) * n
-        return (
-            math.floor(position + 0.5) if isinstance(position, float) else np.floor(position + 0.5)
-        ) * 1.0
+        return common.grid_index_of(unit_angle, len(self.thetas) - 1)
 
     def unit_action(self, command: int, index: int) -> np.ndarray:
         """Return the action in [-1, 1]^2 that performs ``command`` toward grid angle ``index``."""
@@ -321,7 +317,7 @@ class RegraspTask(Task):
 
     def command_of(self, unit_command):
         """KEEP, REGRASP or LIFT for a normalized command."""
-        return 1.0 * (unit_command >= -1.0 / 3.0) + 1.0 * (unit_command > 1.0 / 3.0)
+        return common.command_of(unit_command)
 
     # --- physics --------------------------------------------------------------------------------
     def _trig(self, index, xp):

@@ -521,15 +521,11 @@ class TactileRegraspTask(Task):
 
     def theta_index_of(self, unit_angle):
         """Return the grid index nearest to a normalized angle in [-1, 1]."""
-        n = len(self.thetas) - 1
-        position = 0.5 * (unit_angle + 1.0) * n
-        return (
-            math.floor(position + 0.5) if isinstance(position, float) else np.floor(position + 0.5)
-        ) * 1.0
+        return common.grid_index_of(unit_angle, len(self.thetas) - 1)
 
     def command_of(self, unit_command):
         """KEEP (< -1/3), REGRASP (in [-1/3, 1/3]) or LIFT (> 1/3) for a normalized command."""
-        return 1.0 * (unit_command >= -1.0 / 3.0) + 1.0 * (unit_command > 1.0 / 3.0)
+        return common.command_of(unit_command)
 
     def unit_action(self, command: int, index=None, correction=(0.0, 0.0)) -> np.ndarray:
         """Return the action in [-1, 1]^4 of ``command`` toward grid angle ``index``.
@@ -798,21 +794,18 @@ class TactileRegraspTask(Task):
         # half an interval short of the limit: the sums of intervals carry rounding
         forced = free * (preload >= (self.max_preload_steps - 0.5) * self.dt)
         go = 1.0 * (command == LIFT)
-        lift = preloading * free * xp.maximum(go, forced)
-        regrasp = (
-            preloading
-            * free
-            * (1.0 - lift)
-            * (command == REGRASP)
-            * (wanted != index)
-            * (self.move_steps > 0)
-        )
+        choosing = preloading * free  # (each product once: the same numbers, fewer operations)
+        lift = choosing * xp.maximum(go, forced)
+        regrasp = choosing * (1.0 - lift) * (command == REGRASP) * (wanted != index)
+        if self.move_steps <= 0:  # a regrasp of no duration: none at all (as the config says)
+            regrasp = 0.0 * regrasp
         wait = preloading - lift
         insert = lifted * xp.maximum(go, 1.0 * (held >= (self.max_hold_steps - 0.5) * self.dt))
         hold = lifted - insert
-        move_next = xp.where(regrasp > 0, 1.0 * self.move_steps, move_left)
+        regrasping = regrasp > 0
+        move_next = xp.where(regrasping, 1.0 * self.move_steps, move_left)
         move_next = xp.maximum(move_next - wait, 0.0)
-        target_next = xp.where(regrasp > 0, wanted, target)
+        target_next = xp.where(regrasping, wanted, target)
         arrived = 1.0 * (move_next <= 0)
         low, high = self.correction_bounds
         new_state = dict(state)

@@ -469,13 +469,13 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
 
         Returns their initial state (the rows ``index`` of the new state).
         """
-        params, state, episode_obs, rows = self._take(index)
+        params, state, episode_obs, taken = self._take(index)
         # The parameters are the rows of one block: one copy and one write for all of them (a
         # reset's ``info`` holds the old block).
         block = self._param_block.copy()
         values = [params[key] for key in self._param_keys]
-        if rows is not None:  # the queue's: one array already
-            block[:, index] = rows
+        if taken is not None:  # the queue's: one array already
+            block[:, index] = taken
         elif all(type(v) is np.ndarray and v.shape == index.shape for v in values):
             block[:, index] = values
         else:  # floats among them: row by row

@@ -797,7 +797,7 @@ class TactileRegraspTask(Task):
         choosing = preloading * free  # (each product once: the same numbers, fewer operations)
         lift = choosing * xp.maximum(go, forced)
         regrasp = choosing * (1.0 - lift) * (command == REGRASP) * (wanted != index)
-        if self.move_steps <= 0:  # a regrasp of no duration: none at all (as the config says)
+        if self.move_steps <= 0:  # regrasp.duration 0: no regrasp (a factor 0, else 1, before)
             regrasp = 0.0 * regrasp
         wait = preloading - lift
         insert = lifted * xp.maximum(go, 1.0 * (held >= (self.max_hold_steps - 0.5) * self.dt))

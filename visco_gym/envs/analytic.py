@@ -473,14 +473,15 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         # The parameters are the rows of one block: one copy and one write for all of them (a
         # reset's ``info`` holds the old block).
         block = self._param_block.copy()
-        values = [params[key] for key in self._param_keys]
         if taken is not None:  # the queue's: one array already
             block[:, index] = taken
-        elif all(type(v) is np.ndarray and v.shape == index.shape for v in values):
-            block[:, index] = values
-        else:  # floats among them: row by row
-            for row, value in zip(block, values, strict=True):
-                row[index] = value
+        else:  # a direct draw: its values by key
+            values = [params[key] for key in self._param_keys]
+            if all(type(v) is np.ndarray and v.shape == index.shape for v in values):
+                block[:, index] = values
+            else:  # floats among them: row by row
+                for row, value in zip(block, values, strict=True):
+                    row[index] = value
         self._set_params(block)
         for key, value in state.items():
             if key in self._own:  # no one else holds it: the rows in place

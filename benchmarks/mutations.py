@@ -97,6 +97,13 @@ MUTATIONS = (
         ("tests/envs/test_analytic_envs.py",),
     ),
     Mutation(
+        "a vector env's restart writes into the parameters a reset's info holds",
+        "visco_gym/envs/analytic.py",
+        "self._block_free = False  # the info below holds it",
+        "self._block_free = True  # the info below holds it",
+        ("tests/envs/test_analytic_envs.py",),
+    ),
+    Mutation(
         "the fast-forward skips the jump of the object",
         "visco_gym/sim/episode.py",
         "d = np.subtract(after, before)",

@@ -190,8 +190,9 @@ def test_native_vector_env_equals_single_envs(env_id, overrides, mode):
     """Observations, rewards, flags and every numeric step ``info`` value of the native vector
     environment as a SyncVectorEnv of single ones, within 1e-12 (numpy's SIMD ``exp`` and
     ``cbrt`` differ from the C library's by an ulp on some CPUs, tests/envs/test_golden.py);
-    and an ``info`` once returned does not change when later steps restart episodes. Default
-    configs, and the tactile ids with a sensor partly noiseless and partly unquantized."""
+    and an ``info`` once returned (a reset's too) does not change when later steps restart
+    episodes. Default configs, and the tactile ids with a sensor partly noiseless and partly
+    unquantized."""
     n, steps = 5, 40
     vec = gym.make_vec(
         env_id,
@@ -205,9 +206,10 @@ def test_native_vector_env_equals_single_envs(env_id, overrides, mode):
         autoreset_mode=gym.vector.AutoresetMode(mode),
     )
     rng = np.random.default_rng(1)
-    obs_v, _ = vec.reset(seed=40)
+    obs_v, reset_info = vec.reset(seed=40)
     obs_s, _ = sync.reset(seed=40)
     assert np.array_equal(obs_v, obs_s)
+    task_at_reset = {key: np.array(value) for key, value in reset_info["task"].items()}
     returned, expected = [], []
     done_seen = 0
     for _ in range(steps):
@@ -229,6 +231,8 @@ def test_native_vector_env_equals_single_envs(env_id, overrides, mode):
         expected.append(info_s)
     assert done_seen >= n  # episodes ended and restarted within the steps
     assert {"reward", "time_used"} <= set().union(*expected)
+    for key, values in task_at_reset.items():  # the reset's episodes, restarted since
+        assert np.array_equal(reset_info["task"][key], values), key
     for info_v, info_s in zip(returned, expected, strict=True):  # after every later step
         for key, (values, mask) in info_s.items():
             assert np.array_equal(info_v[f"_{key}"], mask), key

@@ -78,12 +78,14 @@ def check_action_columns(actions, space: gym.spaces.Box, batch: int, bounds=None
     else:
         a = _as_action(actions, shape)
     columns = np.array(a.reshape(batch, -1).T, dtype=np.float64, order="C")
-    # one sum finds a NaN or an inf (a huge finite sum that overflows is checked element-wise)
-    if not math.isfinite(columns.sum()) and not np.isfinite(columns).all():
-        raise ValueError(f"action must be finite, got {a.tolist()!r}")
     low, high = column_bounds(space) if bounds is None else bounds
     clipped = np.minimum(np.maximum(columns, low), high)  # cheaper than np.clip
-    return clipped, (clipped != columns).any(axis=0)
+    flags = (clipped != columns).any(axis=0)
+    # a NaN stays NaN through the clip and an inf is clipped, so either raises a flag: the
+    # finiteness is checked only then (most batches have no flag)
+    if np.count_nonzero(flags) and not np.isfinite(columns).all():
+        raise ValueError(f"action must be finite, got {a.tolist()!r}")
+    return clipped, flags
 
 
 def _as_action(action, shape: tuple) -> np.ndarray:
@@ -286,16 +288,20 @@ def _over_envs(value, dtype, num_envs: int) -> np.ndarray:
     return out
 
 
-def _writable(state: dict, keys, held: dict) -> set:
+def _held_ids(held: dict) -> set:
+    """Return the ids of the arrays ``held`` (a step's ``info``) has, or has a view of."""
+    return {id(v) if v.base is None else id(v.base) for v in held.values() if type(v) is np.ndarray}
+
+
+def _writable(state: dict, keys, shown: set) -> set:
     """Return the ``keys`` of ``state`` whose arrays a restart may write its rows into.
 
-    Not an array the caller may hold: one ``held`` (a step's ``info``) has or has a view of,
-    a view (of the parameters or of another array), one that two entries share, a read-only
-    one. What is left is the step's own new arrays (:meth:`~visco_gym.tasks.base.Task.decide`
-    and :meth:`~visco_gym.tasks.base.Task.score` return new arrays for what they change) and
-    the environment's own copies.
+    Not an array the caller may hold: one of ``shown`` (:func:`_held_ids` of a step's
+    ``info``), a view (of the parameters or of another array), one that two entries share, a
+    read-only one. What is left is the step's own new arrays
+    (:meth:`~visco_gym.tasks.base.Task.decide` and :meth:`~visco_gym.tasks.base.Task.score`
+    return new arrays for what they change) and the environment's own copies.
     """
-    shown = {id(v if v.base is None else v.base) for v in held.values() if type(v) is np.ndarray}
     ids = [id(v) for v in state.values()]
     shared = {i for i in ids if ids.count(i) > 1} if len(set(ids)) < len(ids) else ()
     return {
@@ -304,19 +310,19 @@ def _writable(state: dict, keys, held: dict) -> set:
         if id(value := state[key]) not in shown
         and id(value) not in shared
         and type(value) is np.ndarray
-        and value.flags.owndata
+        and value.base is None  # owns its data
         and value.flags.writeable
     }
 
 
 def _stack_info(info: dict, num_envs: int, mask: np.ndarray) -> dict:
     """Gymnasium's vector-info layout: each key an array over envs plus a ``_key`` mask."""
-    out = {}
+    out = dict(info)
     for key, value in info.items():
-        if type(value) is not np.ndarray:  # a float, or a list of them: an array over envs
+        if type(value) is not np.ndarray or value.ndim == 0:  # a float, or a list of them
             value = np.asarray(value)
-        out[key] = np.full(num_envs, value) if value.ndim == 0 else value
-        out["_" + key] = mask
+            out[key] = np.full(num_envs, value) if value.ndim == 0 else value
+    out.update(dict.fromkeys(["_" + key for key in info], mask))  # (one update: ~2x faster)
     return out
 
 
@@ -374,6 +380,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._ahead = _episodes_ahead(self.num_envs)
         self._queue: dict | None = None  # the episodes drawn ahead (_refill), per reset
+        self._block_free = False  # whether no info returned holds the parameters' block
         # the state entries whose arrays no one else holds: a restart writes into them
         self._own: set = set()
 
@@ -470,9 +477,14 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         Returns their initial state (the rows ``index`` of the new state).
         """
         params, state, episode_obs, taken = self._take(index)
-        # The parameters are the rows of one block: one copy and one write for all of them (a
-        # reset's ``info`` holds the old block).
-        block = self._param_block.copy()
+        # The parameters are the rows of one block: one write for all of them, in place unless
+        # an ``info`` returned holds the block (a reset's does), then into a copy.
+        if self._block_free:
+            block = self._param_block
+        else:
+            block = self._param_block.copy()
+            self._set_params(block)
+            self._block_free = True
         if taken is not None:  # the queue's: one array already
             block[:, index] = taken
         else:  # a direct draw: its values by key
@@ -482,7 +494,6 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             else:  # floats among them: row by row
                 for row, value in zip(block, values, strict=True):
                     row[index] = value
-        self._set_params(block)
         for key, value in state.items():
             if key in self._own:  # no one else holds it: the rows in place
                 self._state[key][index] = value
@@ -580,6 +591,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         for row, value in zip(block, params.values(), strict=True):
             row[...] = value
         self._set_params(block)
+        self._block_free = False  # the info below holds it
         self._state = {k: _batched(v, self.num_envs) for k, v in state.items()}
         self._own = set(self._state)  # copies of the draw's
         self._episode_obs = episode_obs
@@ -616,12 +628,13 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         old = {id(value) for value in before.values()}
         own = {key for key in changed if id(state[key]) not in old}
         own.update(key for key in self._own if key not in changed)
+        shown = _held_ids(info)  # the arrays this step's info holds, which keep their values
         if restarting:  # their step was a reset: no reward, state as restarted
             reward = np.where(resetting, 0.0, reward)
             terminated, truncated = terminated & ~resetting, truncated & ~resetting
             rows = resetting[:, None]  # for state entries with columns of their own
             state = dict(state)
-            fresh = _writable(state, own, info)
+            fresh = _writable(state, own, shown)
             for key in changed:  # (an entry the step left alone is as restarted already)
                 if key in fresh:  # the step's own new array: the restarted rows in place
                     state[key][index] = started[key]
@@ -631,7 +644,9 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
                     own.add(key)
         self._state = {**before, **state}
         # what the next restart may write into: but for what this step's info holds
-        self._own = _writable(self._state, own, info)
+        self._own = _writable(self._state, own, shown)
+        if id(self._param_block) in shown:  # the info shows parameters: a restart copies them
+            self._block_free = False
         info = _stack_info(info, n, ~resetting)
         info["action_clipped"], info["_action_clipped"] = clipped & ~resetting, ~resetting
         done = terminated | truncated

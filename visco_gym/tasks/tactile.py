@@ -335,8 +335,9 @@ def pad_contact(material, creep, force, radius, g_n, g_t, scale, xp=NUMPY):
     ``g_n``, ``g_t``: the effect function at the normal and tangential ages over the episode's
     time scale; ``radius`` the effective radius (m). The torsional age is the tangential one.
     """
-    cbrt = xp.cbrt(scale)
-    a = contact_radius_from_g(material, creep, force, radius, g_n, xp) / cbrt
+    # moduli x scale: the radius (Eq. 14, a^3 ~ F / E) of the material's pad under F / scale,
+    # one cube root where the radius over cbrt(scale) took two
+    a = contact_radius_from_g(material, creep, force / scale, radius, g_n, xp)
     k_n, k_t, k_m = stiffness_from_contact_radius(material, creep, a, g_n, g_t, g_t)
     return a, k_n * scale, k_t * scale, k_m * scale
 

@@ -585,8 +585,12 @@ def where_needed(mask, compute, fill: dict, xp) -> dict:
     if index.size == np.size(mask):  # every environment: no picking
         shape = np.shape(mask)
         return {key: np.full(shape, v, dtype=float) for key, v in compute(lambda v: v).items()}
-    block = np.empty((len(fill), np.size(mask)))  # the outcomes' rows, filled in one write
-    block[...] = np.array(list(fill.values()), dtype=float)[:, None]
+    values = list(fill.values())
+    if any(values):  # the outcomes' rows, filled in one write
+        block = np.empty((len(fill), np.size(mask)))
+        block[...] = np.array(values, dtype=float)[:, None]
+    else:  # all zero (the tasks' fills): zeroed memory, half the time
+        block = np.zeros((len(fill), np.size(mask)))
     out = dict(zip(fill, block.reshape(len(fill), *np.shape(mask)), strict=True))
     if index.size:
 

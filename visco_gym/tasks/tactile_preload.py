@@ -319,14 +319,13 @@ class TactilePreloadTask(Task):
         cfg_r = self.config["reward"]
         bounds = self.action_bounds
         k, lifted = state["step"], state["lifted"]
-        close = 1.0 * (k == 0)
+        closing = k == 0
+        close = 1.0 * closing
         go = 1.0 * (unit_action[0] >= 0.0)
         offset = xp.where(
-            close > 0, common.from_unit(unit_action[3], bounds["offset"]), state["offset"]
+            closing, common.from_unit(unit_action[3], bounds["offset"]), state["offset"]
         )
-        force = xp.where(
-            close > 0, common.from_unit(unit_action[4], bounds["force"]), state["force"]
-        )
+        force = xp.where(closing, common.from_unit(unit_action[4], bounds["force"]), state["force"])
         preload, held = state["preload"], state["held"]
         preloading = (1.0 - close) * (1.0 - lifted)
         # half an interval short of the limit: the sums of intervals carry rounding

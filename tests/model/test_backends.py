@@ -118,15 +118,20 @@ def _check_bounds(a, b, low, high) -> None:
             assert np.any(a + b * beyond < 0)
 
 
-@given(st.integers(0, 2**32 - 1), st.sampled_from(["arrays", "floats among", "broadcast"]))
+@given(
+    st.integers(0, 2**32 - 1),
+    st.sampled_from(["arrays", "floats among", "broadcast", "no zero coefficient"]),
+)
 def test_feasible_interval_of_a_batch_equals_each_environment_alone(seed, layout):
     """Every layout a batch passes (arrays of one shape, floats among them, shapes that
-    broadcast), zero coefficients and zero constants included, against each element alone."""
+    broadcast), zero coefficients and zero constants included (and a batch without a zero
+    coefficient, which skips the test of constraints without P), against each element alone."""
     rng = np.random.default_rng(seed)
     n, m = 40, 9
     # constants mostly positive: about two environments in three have a feasible interval
     a, b = rng.uniform(-0.2, 2.0, size=(m, n)), rng.normal(size=(m, n))
-    b[rng.random((m, n)) < 0.15] = 0.0
+    if layout != "no zero coefficient":
+        b[rng.random((m, n)) < 0.15] = 0.0
     a[rng.random((m, n)) < 0.15] = 0.0
     constraints = [(a[i], b[i]) for i in range(m)]
     if layout == "floats among":

@@ -109,29 +109,42 @@ class _Numpy:
             size = len(constraints) * math.prod(shape)
         else:
             size = 0
+        if size <= 1 << 17:  # a batch of environments: all constraints in one stack
+            if stacked is None:
+                a = np.empty((len(constraints), *shape))
+                b = np.empty((len(constraints), *shape))
+                for i, (a_i, b_i) in enumerate(constraints):
+                    a[i], b[i] = a_i, b_i
+            else:
+                a, b = stacked
+            return _Numpy.feasible_block(a, b)
+        # a large grid (the optima): a running bound, no stack of hundreds of MB
+        low, high = np.full(shape, -np.inf), np.full(shape, np.inf)
+        infeasible = np.zeros(shape, dtype=bool)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # (as below)
+            for a_i, b_i in constraints:
+                a_i, b_i = np.asarray(a_i, dtype=float), np.asarray(b_i, dtype=float)
+                ratio = -a_i / b_i
+                np.maximum(low, np.where(b_i > 0, ratio, -np.inf), out=low)
+                np.minimum(high, np.where(b_i < 0, ratio, np.inf), out=high)
+                infeasible |= (b_i == 0) & (a_i < 0)
+        return np.where(infeasible, np.inf, low), np.where(infeasible, -np.inf, high)
+
+    @staticmethod
+    def feasible_block(a, b):
+        """:meth:`feasible_interval` of constraints stacked along the first axis of ``a``, ``b``.
+
+        The bounds are the same whatever the constraints' order (a maximum, a minimum, an any).
+        """
         # a coefficient b of ~1e-311 overflows a / b to inf, which is the right bound
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            if size <= 1 << 17:  # a batch of environments: all constraints in one stack
-                if stacked is None:
-                    a = np.empty((len(constraints), *shape))
-                    b = np.empty((len(constraints), *shape))
-                    for i, (a_i, b_i) in enumerate(constraints):
-                        a[i], b[i] = a_i, b_i
-                else:
-                    a, b = stacked
-                ratio = -a / b
-                low = np.where(b > 0, ratio, -np.inf).max(axis=0)
-                high = np.where(b < 0, ratio, np.inf).min(axis=0)
-                infeasible = ((b == 0) & (a < 0)).any(axis=0)
-            else:  # a large grid (the optima): a running bound, no stack of hundreds of MB
-                low, high = np.full(shape, -np.inf), np.full(shape, np.inf)
-                infeasible = np.zeros(shape, dtype=bool)
-                for a_i, b_i in constraints:
-                    a_i, b_i = np.asarray(a_i, dtype=float), np.asarray(b_i, dtype=float)
-                    ratio = -a_i / b_i
-                    np.maximum(low, np.where(b_i > 0, ratio, -np.inf), out=low)
-                    np.minimum(high, np.where(b_i < 0, ratio, np.inf), out=high)
-                    infeasible |= (b_i == 0) & (a_i < 0)
+            ratio = -a / b
+            low = np.where(b > 0, ratio, -np.inf).max(axis=0)
+            high = np.where(b < 0, ratio, np.inf).min(axis=0)
+        free = b == 0  # a constraint P does not enter: infeasible where its a < 0
+        if not np.count_nonzero(free):  # (none, as a rule: five operations saved)
+            return low, high
+        infeasible = (free & (a < 0)).any(axis=0)
         return np.where(infeasible, np.inf, low), np.where(infeasible, -np.inf, high)
 
     @staticmethod

@@ -540,6 +540,38 @@ def contact_conditions(normal, shear, torque, mu, a) -> tuple:
     return conditions, (normal_a, slip_a, shear_g, twist_a, torque_g)
 
 
+def write_contact_conditions(a, b, normal, shear, torque, mu, mu_m) -> tuple:
+    """Write :func:`contact_conditions` but ``N >= 0`` of p contacts stacked, into ``a``, ``b``.
+
+    The batch form: ``normal``, ``shear``, ``torque`` are ``(under the weight, per newton)``
+    pairs of ``(p, N)`` blocks (or what broadcasts to them), ``mu`` the friction coefficient and
+    ``mu_m = (3 pi / 16) mu a`` the torsional one; ``a``, ``b`` ``(4 p, N)`` rows of the
+    constraints' stacks (slip, twist, each sign). The same operations on the same numbers as
+    :func:`contact_conditions`, a call per block instead of per contact. Returns the loads at
+    rest ``(mu N, mu_m N)`` for :func:`_grip_slack`.
+    """
+    normal_a, normal_b = normal
+    shear_g, shear_1 = shear
+    torque_g, torque_1 = torque
+    p = len(a) // 4
+    slip_a, slip_b = mu * normal_a, mu * normal_b
+    twist_a, twist_b = mu_m * normal_a, mu_m * normal_b
+    np.subtract(slip_a, shear_g, out=a[:p])
+    np.subtract(slip_b, shear_1, out=b[:p])
+    np.subtract(twist_a, torque_g, out=a[p : 2 * p])
+    np.subtract(twist_b, torque_1, out=b[p : 2 * p])
+    np.add(slip_a, shear_g, out=a[2 * p : 3 * p])
+    np.add(slip_b, shear_1, out=b[2 * p : 3 * p])
+    np.add(twist_a, torque_g, out=a[3 * p :])
+    np.add(twist_b, torque_1, out=b[3 * p :])
+    return slip_a, twist_a
+
+
+def is_batch(values, shape: tuple) -> bool:
+    """Whether ``values`` are floats and arrays of the one-dimensional ``shape`` (a batch's)."""
+    return len(shape) == 1 and all(getattr(v, "shape", ()) in ((), shape) for v in values)
+
+
 def _grip_slack(normal, friction, shear, twist_friction, torque, xp):
     """Return a contact's least margin: normal force, slip and twist slip (>= 0: it holds).
 

@@ -290,6 +290,12 @@ def radial_interval(entries, radial, weight, direction, tol_rotation, xp=NUMPY) 
     k_n2, k_t2, k_m2, f_2, _, a_2 = others
     # per fingertip: K_t, K_m, a, the normal force (under the weight, per newton), e_t (alike)
     n_g, n_2, n_3 = k_n2 * sdz_g, -k_n2 * (cdx_1 + sdz_1), -k_n2 * (cdx_1 - sdz_1)
+    inputs = (f_1, f_2, k_n1, k_t1, k_m1, a_1, k_t2, k_m2, a_2, mu, n_2, n_3, dt_1, dx_1)
+    if xp is not SCALAR and common.is_batch(inputs, np.shape(dz_g)):
+        return _radial_interval_stacked(
+            (dz_g, dt_g, rt_g, cdz_g, n_g), (dx_1, dz_1, dt_1, rt_1, sdx_1, shear_2, n_2, n_3),
+            first, others, tol_rotation,
+        )  # fmt: skip
     pads = (
         (k_t1, k_m1, a_1, (f_1 + 0.0 * dz_g, k_n1 * dx_1), (rt_g - dz_g, rt_1 - dz_1)),
         (k_t2, k_m2, a_2, (f_2 - n_g, n_2), (cdz_g + rt_g, shear_2 - sdx_1)),
@@ -303,6 +309,56 @@ def radial_interval(entries, radial, weight, direction, tol_rotation, xp=NUMPY) 
         slack = common._grip_slack(*at_rest, xp)
         margin = slack if margin is None else xp.minimum(margin, slack)
     low, high = xp.feasible_interval(constraints)
+    return low, high, (0.0 * dz_g, dz_g, dt_g), (dx_1, dz_1, dt_1), 1.0 * (margin >= 0)
+
+
+def _radial_interval_stacked(under_weight, per_newton, first, others, tol_rotation) -> tuple:
+    """:func:`radial_interval`'s conditions for a batch of grasps, the three fingertips stacked.
+
+    The same operations on the same numbers as its loop over the fingertips, each on a
+    ``(3, N)`` block instead of three ``(N,)`` arrays, written straight into the constraints'
+    ``(17, N)`` stacks (the feasible interval does not depend on their order): half the numpy
+    calls of the loop, on the insertion's hot path (measured: 113-123 us against 133-149 for
+    the ~140 insertions of a step at x1024). Bitwise the loop's numbers.
+    """
+    dz_g, dt_g, rt_g, cdz_g, n_g = under_weight
+    dx_1, dz_1, dt_1, rt_1, sdx_1, shear_2, n_2, n_3 = per_newton
+    k_n1, k_t1, k_m1, f_1, mu, a_1 = first
+    _, k_t2, k_m2, f_2, _, a_2 = others
+    a, b = np.empty((2, 17, len(dz_g)))  # the constraints a + b P >= 0: rotation, then 5 x 3
+    np.subtract(tol_rotation, dt_g, out=a[0])
+    np.negative(dt_1, out=b[0])
+    np.add(tol_rotation, dt_g, out=a[1])
+    b[1] = dt_1
+    normal_a, normal_b = a[2:5], b[2:5]  # N >= 0 of fingertips 1, 2, 3
+    np.multiply(0.0, dz_g, out=normal_a[0])
+    normal_a[0] += f_1
+    np.subtract(f_2, n_g, out=normal_a[1])
+    np.add(f_2, n_g, out=normal_a[2])
+    np.multiply(k_n1, dx_1, out=normal_b[0])
+    normal_b[1], normal_b[2] = n_2, n_3
+    pads = np.empty((5, 3, len(dz_g)))  # K_t, K_m, a, e_t under the weight and per newton
+    k_t, k_m, radius, e_t_g, e_t_1 = pads
+    k_t[0], k_m[0], radius[0] = k_t1, k_m1, a_1
+    k_t[1:], k_m[1:], radius[1:] = k_t2, k_m2, a_2
+    np.subtract(rt_g, dz_g, out=e_t_g[0])
+    np.add(cdz_g, rt_g, out=e_t_g[1])
+    e_t_g[2] = e_t_g[1]
+    np.subtract(rt_1, dz_1, out=e_t_1[0])
+    np.subtract(shear_2, sdx_1, out=e_t_1[1])
+    np.add(shear_2, sdx_1, out=e_t_1[2])
+    shear_g, torque_g = k_t * e_t_g, k_m * dt_g
+    slip_a, twist_a = common.write_contact_conditions(
+        a[5:],
+        b[5:],
+        (normal_a, normal_b),
+        (shear_g, k_t * e_t_1),
+        (torque_g, k_m * dt_1),
+        mu,
+        common.TORSION_FRICTION_FACTOR * mu * radius,
+    )
+    margin = common._grip_slack(normal_a, slip_a, shear_g, twist_a, torque_g, NUMPY).min(axis=0)
+    low, high = NUMPY.feasible_block(a, b)
     return low, high, (0.0 * dz_g, dz_g, dt_g), (dx_1, dz_1, dt_1), 1.0 * (margin >= 0)
 
 

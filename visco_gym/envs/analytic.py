@@ -425,12 +425,15 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         # cost a cache miss per number, ~35 us a Tactile Regrasp step at x1024)
         rows = envs * ahead + episodes % ahead
         if queue is None:  # shaped by the first draw
-            wide = {key: np.shape(v)[1:] for key, v in state.items() if np.ndim(v) == 2}
+            wide = {key: v for key, v in state.items() if np.ndim(v) == 2}
             narrow = tuple(key for key in state if key not in wide)
             queue = self._queue = {
                 "narrow": narrow,  # the state's columns, after the parameters'
                 "columns": np.empty((n * ahead, len(self._param_keys) + len(narrow))),
-                "wide": {key: np.empty((n * ahead, *shape)) for key, shape in wide.items()},
+                "wide": {
+                    key: np.empty((n * ahead, *v.shape[1:]), dtype=v.dtype)
+                    for key, v in wide.items()
+                },
                 "obs": np.empty((n * ahead, episode_obs.shape[1]), dtype=episode_obs.dtype),
             }
         values = [*(params[key] for key in self._param_keys), *(state[k] for k in queue["narrow"])]

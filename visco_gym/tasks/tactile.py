@@ -157,10 +157,15 @@ class Sensor:
         self._gains = (*self._gain, self._time_gain)  # the time's too, after the readings'
 
     def empty(self, like) -> dict:
-        """Return the state entry of no reading: every entry -1."""
+        """Return the state entry of no reading: every entry -1.
+
+        A batch's history is float32: it holds observation entries, each the float32 its
+        normalization shows in the observation (the single environment's floats cast the same),
+        and a step copies it twice (the push, the observation) at half the bytes.
+        """
         if isinstance(like, float):
             return {"history": [-1.0] * self.width}
-        return {"history": np.full((np.size(like), self.width), -1.0)}
+        return {"history": np.full((np.size(like), self.width), -1.0, dtype=np.float32)}
 
     def read(self, true: list, params: dict, tick, xp=NUMPY):
         """Return the readings of the true values (:attr:`fields` order but the time).

@@ -537,8 +537,11 @@ class TactileRegraspTask(Task):
         """Return the progress entries, then the reading history."""
         progress = [state[key] for key in PROGRESS]
         if xp is not SCALAR and all(type(v) is np.ndarray and v.ndim == 1 for v in progress):
-            # a batch: the five entries as one block of columns, the same operations
-            block = 2.0 * np.array(progress) / self._progress_scale - 1.0
+            # a batch: the five entries as one block of columns, the same operations in place
+            block = np.array(progress)
+            block *= 2.0
+            block /= self._progress_scale
+            block -= 1.0
             return [block.T, *self.sensor.observe(state, xp)]
         scales = self._progress_scale_list
         return [

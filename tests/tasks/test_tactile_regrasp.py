@@ -518,6 +518,35 @@ def test_radial_interval_equals_the_general_survival_interval():
             same(one[k], other[k])
 
 
+def test_pad_shear_equals_the_general_solve():
+    """Fingertip 1's shear reading in closed form (``pad_shear``) against the general planar
+    solve of the weight and the pad's deformation, over grid angles, ages, masses and moves
+    (fingertips 2-3 pressing with a fraction of the force), on arrays and on floats."""
+    from visco_gym.model.backend import SCALAR
+    from visco_gym.model.grasp import planar_solve
+    from visco_gym.tasks import common
+
+    params = dict(_params(2))
+    rng = np.random.default_rng(4)
+    n = 400
+    index = rng.integers(0, len(TASK.thetas), n).astype(float)
+    t_t = rng.uniform(0.0, 4.0, n)
+    t_n = t_t + rng.uniform(0.0, 10.0, n)
+    fraction = rng.choice([1.0, 0.6, 1.3], n)
+    params["mass"] = rng.uniform(0.05, 1.0, n)
+    entries, contacts = TASK.grasp(params, index, fraction, t_n, t_t, NUMPY)
+    got = TASK.pad_shear(params, entries, contacts)
+    general = planar_entries((c[:7] for c in contacts), NUMPY)
+    d_g = planar_solve(general, (0.0, -params["mass"] * GRAVITY, 0.0), xp=NUMPY)
+    want = common._deformation(*contacts[0][:4], d_g)[1]
+    assert (want > 0).all()  # the object sags: fingertip 1 deflects along +t
+    assert_equal_to_rounding(got, want, rtol=1e-12)
+    for i in range(0, n, 40):  # one episode's floats
+        one = {k: v if np.ndim(v) == 0 else float(v[i]) for k, v in params.items()}
+        e, c = TASK.grasp(one, float(index[i]), float(fraction[i]), t_n[i], t_t[i], SCALAR)
+        assert math.isclose(TASK.pad_shear(one, e, c, SCALAR), want[i], rel_tol=1e-12)
+
+
 def test_a_non_finite_correction_is_an_error_and_one_beyond_its_range_its_end():
     """``unit_action`` with a NaN correction returned a NaN action before."""
     task = TactileRegraspTask()

@@ -57,7 +57,7 @@ from ..constants import GRAVITY
 from ..model import Material
 from ..model.backend import NUMPY, SCALAR
 from ..model.contact import contact_radius_from_g, stiffness_from_contact_radius
-from ..model.grasp import planar_metrics, planar_solve
+from ..model.grasp import planar_metrics
 from . import common, regrasp, tactile
 from .base import StepResult, Task, TaskSpec
 from .config import Param
@@ -681,12 +681,18 @@ class TactileRegraspTask(Task):
         return pad_1[7] / pad_1[4] - params["initial_indentation"]
 
     def pad_shear(self, params: dict, entries, contacts, xp=NUMPY):
-        """Return fingertip 1's tangential deflection under the weight (m, positive: sagging)."""
-        weight = (0.0, -params["mass"] * GRAVITY, 0.0)
-        d_g = planar_solve(entries, weight, xp=xp)
-        x, z, nx, nz = contacts[0][:4]
-        # the pad's tangent is (-n_z, n_x) = (0, -1): a sagging object deflects it positively
-        return common._deformation(x, z, nx, nz, d_g)[1]
+        """Return fingertip 1's tangential deflection under the weight (m, positive: sagging).
+
+        ``entries``: the grasp's :func:`radial_entries` (``K_xz = K_x theta = 0``), so the
+        weight ``W`` moves the object in the ``(z, theta)`` block alone, ``d_z = -W K_theta
+        theta / D`` and ``d_theta = W K_z theta / D`` (``D = K_zz K_theta theta - K_z theta^2``),
+        and fingertip 1 at ``(r, 0)``, normal ``-x``, deflects along its tangent ``(0, -1)`` by
+        ``r d_theta - d_z = W (r K_z theta + K_theta theta) / D`` (:func:`radial_interval`'s
+        ``e_t``): the general solve written out, a third of its operations.
+        """
+        _, _, _, k_zz, k_zt, k_tt = entries
+        radius = contacts[0][0]
+        return params["mass"] * GRAVITY * (radius * k_zt + k_tt) / (k_zz * k_tt - k_zt * k_zt)
 
     def clearance_interval(self, params: dict, entries, contacts, planned=(0.0, 0.0), xp=NUMPY):
         """Return the press magnitudes (N) whose insertion succeeds, and more.
@@ -859,7 +865,8 @@ class TactileRegraspTask(Task):
         if self.move_steps <= 0:  # regrasp.duration 0: no regrasp (a factor 0, else 1, before)
             regrasp = 0.0 * regrasp
         wait = preloading - lift
-        insert = lifted * xp.maximum(go, 1.0 * (held >= (self.max_hold_steps - 0.5) * self.dt))
+        # (a flag into the maximum as it is: the same 0 or 1, one operation less)
+        insert = lifted * xp.maximum(go, held >= (self.max_hold_steps - 0.5) * self.dt)
         hold = lifted - insert
         regrasping = regrasp > 0
         move_next = xp.where(regrasping, 1.0 * self.move_steps, move_left)

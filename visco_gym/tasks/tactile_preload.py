@@ -329,11 +329,10 @@ class TactilePreloadTask(Task):
         preload, held = state["preload"], state["held"]
         preloading = (1.0 - close) * (1.0 - lifted)
         # half an interval short of the limit: the sums of intervals carry rounding
-        lift = preloading * xp.maximum(
-            go, 1.0 * (preload >= (self.max_preload_steps - 0.5) * self.dt)
-        )
+        # (a flag into the maximum as it is: the same 0 or 1, one operation less)
+        lift = preloading * xp.maximum(go, preload >= (self.max_preload_steps - 0.5) * self.dt)
         wait = preloading - lift
-        carry = lifted * xp.maximum(go, 1.0 * (held >= (self.max_hold_steps - 0.5) * self.dt))
+        carry = lifted * xp.maximum(go, held >= (self.max_hold_steps - 0.5) * self.dt)
         hold = lifted - carry
         transport_time = common.from_unit(unit_action[1], bounds["transport_time"])
         correction = common.from_unit(unit_action[2], bounds["correction"])

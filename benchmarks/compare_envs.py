@@ -11,6 +11,12 @@ are noisy: read the paired ratios, not the absolute numbers.
 (``time.process_time``) of 20 seeded episodes with random actions, ``--rounds`` pairs: the CPU
 time of the process is far less sensitive than the wall clock to what else the machine runs.
 
+``--cpu`` times the analytic ids by *CPU* time instead: steps per CPU second of one
+environment (three runs of 2000 steps) and env-steps per CPU second at x1024 in both autoreset
+modes (three runs of 100 steps after 100), the best run of each, every round in a fresh process
+per tree; the paired ratios of ``--rounds`` rounds (12 or more on these machines: a neighbour's
+load still reaches a process's CPU time through the shared caches and clock).
+
 ``--instructions`` counts instructions instead (valgrind's callgrind, ``PYTHONHASHSEED=0``): each
 workload (2000 single steps, 40 steps of 1024 vector environments, 3 or 2 seeded PyBullet
 episodes) minus the same process without the work. Counts do not depend on the machine's load;
@@ -21,8 +27,10 @@ Tactile Preload: 341.1 to 346.9 million). Both trees' modules are compiled to by
 Run:  git worktree add /tmp/previous HEAD~1
       python benchmarks/compare_envs.py --against /tmp/previous [--rounds 3] [--json out.json]
       python benchmarks/compare_envs.py --against /tmp/previous --focus visco_gym/Regrasp-v0
+      python benchmarks/compare_envs.py --against /tmp/previous --cpu --rounds 12 [--only Tactile]
       python benchmarks/compare_envs.py --against /tmp/previous --instructions [--only vector]
-(``--only TEXT``: the workloads whose name holds the text, e.g. ``vector`` or ``Tactile``)
+(``--only TEXT``: the workloads, or with ``--cpu`` the ids, whose name holds the text, e.g.
+``vector`` or ``Tactile``)
 """
 
 from __future__ import annotations
@@ -87,6 +95,36 @@ elif kind == "single":
         *_, done, cut, _ = env.step(a)
         if done or cut:
             env.reset()
+elif kind == "cpu":  # steps per CPU second, single and x1024 in both modes, best of three
+    rates = {}
+    for mode in ("NextStep", "SameStep"):
+        env = gym.make_vec(
+            env_id, num_envs=1024, vectorization_mode="vector_entry_point", autoreset_mode=mode
+        )
+        actions = rng.uniform(-1, 1, (4 * n, *env.action_space.shape)).astype(np.float32)
+        env.reset(seed=0)
+        for a in actions[:n]:
+            env.step(a)
+        times = []
+        for part in range(1, 4):
+            start = time.process_time()
+            for a in actions[part * n : (part + 1) * n]:
+                env.step(a)
+            times.append(time.process_time() - start)
+        rates[f"vector x1024 {mode} env-steps/CPU-s"] = 1024 * n / min(times)
+    env = gym.make(env_id)
+    actions = rng.uniform(-1, 1, (60 * n, *env.action_space.shape)).astype(np.float32)
+    env.reset(seed=0)
+    times = []
+    for part in range(3):
+        start = time.process_time()
+        for a in actions[part * 20 * n : (part + 1) * 20 * n]:
+            *_, done, cut, _ = env.step(a)
+            if done or cut:
+                env.reset()
+        times.append(time.process_time() - start)
+    rates["single steps/CPU-s"] = 20 * n / min(times)
+    print(";".join(f"{key}={value}" for key, value in rates.items()))
 else:  # "fast-forward" or "full stepping", "... cpu": print episodes per CPU second
     env = gym.make(env_id, timing={"fast_forward": kind.startswith("fast-forward")})
     episodes(env, [99])
@@ -178,6 +216,28 @@ def _focus(tree: Path, env_id: str, fast_forward: bool) -> float:
     return float(done.stdout.split()[-1])
 
 
+ANALYTIC_IDS = (
+    "visco_gym/PreloadAnalytic-v0",
+    "visco_gym/RegraspAnalytic-v0",
+    "visco_gym/TactilePreloadAnalytic-v0",
+    "visco_gym/TactileRegraspAnalytic-v0",
+)
+
+
+def _cpu_rates(tree: Path, env_id: str) -> dict[str, float]:
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    done = subprocess.run(
+        [sys.executable, "-c", WORKLOAD, "cpu", env_id, "100"],
+        cwd=tree,
+        env=env,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    items = (item.split("=") for item in done.stdout.strip().splitlines()[-1].split(";"))
+    return {f"{env_id} {key}": float(value) for key, value in items}
+
+
 def _flatten(results: dict) -> dict[str, float]:
     flat = {}
     for env_id, values in results.items():
@@ -202,14 +262,18 @@ def main(argv=None) -> dict:
     parser.add_argument(
         "--instructions", action="store_true", help="count instructions (callgrind, see above)"
     )
-    parser.add_argument("--only", help="with --instructions: the workloads whose name holds this")
+    parser.add_argument("--cpu", action="store_true", help="time by CPU time (see above)")
+    parser.add_argument(
+        "--only", help="with --instructions or --cpu: the workloads (ids) whose name holds this"
+    )
     args = parser.parse_args(argv)
-    if args.only is not None and not args.instructions:
-        parser.error("--only selects the workloads of --instructions")
-    if args.only is not None and not any(
-        args.only in _workload_name(*workload) for workload in WORKLOADS
-    ):
-        parser.error(f"--only: no workload's name holds {args.only!r}")
+    if args.only is not None and not (args.instructions or args.cpu):
+        parser.error("--only selects the workloads of --instructions or the ids of --cpu")
+    if args.cpu and (args.instructions or args.focus):
+        parser.error("--cpu times the analytic ids: not with --instructions or --focus")
+    names = ANALYTIC_IDS if args.cpu else [_workload_name(*workload) for workload in WORKLOADS]
+    if args.only is not None and not any(args.only in name for name in names):
+        parser.error(f"--only: no {'id' if args.cpu else 'workload'}'s name holds {args.only!r}")
     if args.instructions:  # "ratio" is here / other: < 1 means fewer instructions here
         out = _count_all(args.against.resolve(), args.only)
         if args.json:
@@ -218,6 +282,11 @@ def main(argv=None) -> dict:
     here, other = [], []
     for i in range(args.rounds):
         print(f"round {i + 1}/{args.rounds}", file=sys.stderr, flush=True)
+        if args.cpu:
+            ids = [i for i in ANALYTIC_IDS if args.only is None or args.only in i]
+            for tree, store in ((HERE, here), (args.against.resolve(), other)):
+                store.append({k: v for env_id in ids for k, v in _cpu_rates(tree, env_id).items()})
+            continue
         if args.focus:
             for tree, store in ((HERE, here), (args.against.resolve(), other)):
                 store.append(

@@ -166,8 +166,8 @@ MUTATIONS = (
     Mutation(
         "the hidden stiffness scale enters the contact radius as s^(+1/3)",
         "visco_gym/tasks/tactile.py",
-        "a = contact_radius_from_g(material, creep, force, radius, g_n, xp) / cbrt",
-        "a = contact_radius_from_g(material, creep, force, radius, g_n, xp) * cbrt",
+        "a = contact_radius_from_g(material, creep, force / scale, radius, g_n, xp)",
+        "a = contact_radius_from_g(material, creep, force * scale, radius, g_n, xp)",
         ("tests/tasks/test_tactile_preload.py",),
     ),
     Mutation(

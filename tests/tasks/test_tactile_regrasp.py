@@ -461,6 +461,16 @@ def test_radial_entries_equal_the_contacts_general_entries(fraction):
             assert np.allclose(got, want, rtol=1e-12, atol=0.0)
 
 
+def _random_plans(seed: int, n: int) -> tuple:
+    """An episode's parameters and ``n`` random grid angles and ages ``(t_n, t_t)`` (s), with
+    the generator that drew them."""
+    rng = np.random.default_rng(seed)
+    index = rng.integers(0, len(TASK.thetas), n).astype(float)
+    t_t = rng.uniform(0.0, 4.0, n)
+    t_n = t_t + rng.uniform(0.0, 10.0, n)
+    return dict(_params(2)), index, t_n, t_t, rng
+
+
 def test_radial_interval_equals_the_general_survival_interval():
     """The insertion's closed form (tactile_regrasp.radial_interval) against the general
     survival_interval of the same three contacts: arrays over every grid angle, ages and
@@ -469,12 +479,8 @@ def test_radial_interval_equals_the_general_survival_interval():
     from visco_gym.tasks import common
     from visco_gym.tasks.tactile_regrasp import radial_interval
 
-    params = dict(_params(2))
-    rng = np.random.default_rng(3)
     n = 600
-    index = rng.integers(0, len(TASK.thetas), n).astype(float)
-    t_t = rng.uniform(0.0, 4.0, n)
-    t_n = t_t + rng.uniform(0.0, 10.0, n)
+    params, index, t_n, t_t, rng = _random_plans(3, n)
     psi = rng.uniform(-math.pi, math.pi, n)
     params["friction"] = rng.uniform(0.05, 1.0, n)  # slippery ones drop it: empty intervals
     tol = TASK.config["placement"]["rotation"]
@@ -526,12 +532,8 @@ def test_pad_shear_equals_the_general_solve():
     from visco_gym.model.grasp import planar_solve
     from visco_gym.tasks import common
 
-    params = dict(_params(2))
-    rng = np.random.default_rng(4)
     n = 400
-    index = rng.integers(0, len(TASK.thetas), n).astype(float)
-    t_t = rng.uniform(0.0, 4.0, n)
-    t_n = t_t + rng.uniform(0.0, 10.0, n)
+    params, index, t_n, t_t, rng = _random_plans(4, n)
     fraction = rng.choice([1.0, 0.6, 1.3], n)
     params["mass"] = rng.uniform(0.05, 1.0, n)
     entries, contacts = TASK.grasp(params, index, fraction, t_n, t_t, NUMPY)

@@ -202,18 +202,22 @@ def _count_all(other: Path, only: str | None = None) -> dict:
     return out
 
 
-def _focus(tree: Path, env_id: str, fast_forward: bool) -> float:
-    env = {**os.environ, "PYTHONPATH": str(tree)}
-    kind = "fast-forward cpu" if fast_forward else "full stepping cpu"
+def _workload_output(tree: Path, kind: str, env_id: str, n: int) -> str:
+    """Run one :data:`WORKLOAD` with ``tree`` first on the path; return its last output line."""
     done = subprocess.run(
-        [sys.executable, "-c", WORKLOAD, kind, env_id, "20"],
+        [sys.executable, "-c", WORKLOAD, kind, env_id, str(n)],
         cwd=tree,
-        env=env,
+        env={**os.environ, "PYTHONPATH": str(tree)},
         check=True,
         capture_output=True,
         text=True,
     )
-    return float(done.stdout.split()[-1])
+    return done.stdout.strip().splitlines()[-1]
+
+
+def _focus(tree: Path, env_id: str, fast_forward: bool) -> float:
+    kind = "fast-forward cpu" if fast_forward else "full stepping cpu"
+    return float(_workload_output(tree, kind, env_id, 20))
 
 
 ANALYTIC_IDS = (
@@ -225,16 +229,7 @@ ANALYTIC_IDS = (
 
 
 def _cpu_rates(tree: Path, env_id: str) -> dict[str, float]:
-    env = {**os.environ, "PYTHONPATH": str(tree)}
-    done = subprocess.run(
-        [sys.executable, "-c", WORKLOAD, "cpu", env_id, "100"],
-        cwd=tree,
-        env=env,
-        check=True,
-        capture_output=True,
-        text=True,
-    )
-    items = (item.split("=") for item in done.stdout.strip().splitlines()[-1].split(";"))
+    items = (item.split("=") for item in _workload_output(tree, "cpu", env_id, 100).split(";"))
     return {f"{env_id} {key}": float(value) for key, value in items}
 
 

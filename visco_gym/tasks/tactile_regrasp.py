@@ -290,8 +290,9 @@ def radial_interval(entries, radial, weight, direction, tol_rotation, xp=NUMPY) 
     k_n2, k_t2, k_m2, f_2, _, a_2 = others
     # per fingertip: K_t, K_m, a, the normal force (under the weight, per newton), e_t (alike)
     n_g, n_2, n_3 = k_n2 * sdz_g, -k_n2 * (cdx_1 + sdz_1), -k_n2 * (cdx_1 - sdz_1)
-    inputs = (f_1, f_2, k_n1, k_t1, k_m1, a_1, k_t2, k_m2, a_2, mu, n_2, n_3, dt_1, dx_1)
-    if xp is not SCALAR and common.is_batch(inputs, np.shape(dz_g)):
+    if xp is not SCALAR and common.is_batch(
+        (f_1, f_2, k_n1, k_t1, k_m1, a_1, k_t2, k_m2, a_2, mu, n_2, n_3, dt_1, dx_1), np.shape(dz_g)
+    ):
         return _radial_interval_stacked(
             (dz_g, dt_g, rt_g, cdz_g, n_g), (dx_1, dz_1, dt_1, rt_1, sdx_1, shear_2, n_2, n_3),
             first, others, tol_rotation,

@@ -240,6 +240,26 @@ def test_native_vector_env_equals_single_envs(env_id, overrides, mode):
             assert np.allclose(got, values[mask], rtol=1e-12, atol=1e-12), (key, got, values)
 
 
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_a_vector_env_draws_ahead_what_its_task_asks_and_refuses_a_queue_of_none(
+    env_id, monkeypatch
+):
+    """The restart queue's depth is the task's ``episodes_ahead`` (a performance setting: the
+    episodes are the same whatever it is, see the test below): a positive number for every
+    batch size, and a task that asks for no episode ahead (or not an integer) gets a
+    ValueError naming its method and the value, not a division by zero at the first restart."""
+    for n in (1, 7, 256, 1024, 2048, 10_000):
+        vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
+        ahead = vec.unwrapped._ahead
+        assert ahead == vec.unwrapped.task.episodes_ahead(n)
+        assert isinstance(ahead, int) and 1 <= ahead <= 64, (n, ahead)
+    task_class = type(vec.unwrapped.task)
+    for bad in (0, -3, 2.5, True):
+        monkeypatch.setattr(task_class, "episodes_ahead", lambda self, num_envs, v=bad: v)
+        with pytest.raises(ValueError, match=rf"episodes_ahead\(4\) must be a positive.*{bad!r}"):
+            gym.make_vec(env_id, num_envs=4, vectorization_mode="vector_entry_point")
+
+
 @pytest.mark.parametrize(("ahead", "direct"), [(1, None), (3, None), (None, None), (3, 2)])
 @pytest.mark.parametrize("env_id", ANALYTIC_IDS)
 def test_the_episodes_a_vector_env_draws_ahead_are_the_single_envs_episodes(

@@ -254,16 +254,6 @@ class AnalyticEnv(TaskEnv):
         return self._frame(self.task, *self._shown)
 
 
-def _episodes_ahead(num_envs: int) -> int:
-    """Episodes a native vector environment draws ahead per environment (its restart queue).
-
-    About 4096 episodes in all, between 4 and 64 each: a draw's fixed cost is spread over
-    several steps, and a draw stays small enough for the CPU's cache (measured: 16k episodes
-    of Tactile Preload at once cost 4x as much per episode as 4000).
-    """
-    return max(4, min(64, (1 << 12) // num_envs))
-
-
 # Restarts at once that a native vector environment draws directly, not from its queue. The
 # queue pays where a draw's fixed cost (~0.1 ms Tactile Preload, ~0.35 ms Tactile Regrasp)
 # outweighs its copies: measured at x1024, Tactile Regrasp's ~150 restarts a step gain ~7 %,
@@ -378,7 +368,12 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._params: dict | None = None
         self._state: dict | None = None
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
-        self._ahead = _episodes_ahead(self.num_envs)
+        self._ahead = self.task.episodes_ahead(self.num_envs)
+        if isinstance(self._ahead, bool) or not isinstance(self._ahead, int) or self._ahead < 1:
+            raise ValueError(
+                f"{type(self.task).__name__}.episodes_ahead({self.num_envs}) must be a positive "
+                f"integer (the episodes each environment draws ahead), got {self._ahead!r}"
+            )
         self._queue: dict | None = None  # the episodes drawn ahead (_refill), per reset
         self._block_free = False  # whether no info returned holds the parameters' block
         # the state entries whose arrays no one else holds: a restart writes into them

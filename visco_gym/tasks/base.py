@@ -111,6 +111,20 @@ class Task(abc.ABC):
             if len(self.materials) > 1:  # one uniform more per episode draws its material
                 self.random_slots = type(self).random_slots + 1
 
+    # --- a native vector environment's restarts ---------------------------------------------------
+    def episodes_ahead(self, num_envs: int) -> int:
+        """Return the episodes per environment a native vector environment draws ahead.
+
+        Its restarts take their episodes from a queue refilled in one batch draw every few
+        steps (:class:`~visco_gym.envs.analytic.AnalyticVectorEnv`); a performance setting
+        only, since an episode is the same whenever it is drawn. By default about 4096
+        episodes in all, between 4 and 64 each: a draw's fixed cost is spread over several
+        steps, and a draw stays small enough for the CPU's cache (measured: 16k episodes of
+        Tactile Preload at once cost 4x as much per episode as 4000). A task whose draw is
+        cheap to start may keep fewer (Tactile Preload).
+        """
+        return max(4, min(64, (1 << 12) // num_envs))
+
     # --- materials drawn per episode ------------------------------------------------------------
     def draw_material(self, params: dict, u) -> None:
         """Put the episode's material in ``params`` (``material_index``), from the last uniform.

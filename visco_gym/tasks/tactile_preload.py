@@ -313,6 +313,17 @@ class TactilePreloadTask(Task):
                 reading["time"] = snapped
         return readings
 
+    def episodes_ahead(self, num_envs: int) -> int:
+        """Return the episodes per environment a native vector environment draws ahead.
+
+        About 3072 in all, between 2 and 64 each: its draw is cheap to start (~0.1 ms) and its
+        batch's temporaries are what cost, so smaller, more frequent draws pay. Measured
+        against the default's 4 (in one process, alternated chunks of 50 steps, the same
+        episodes): x1.04-1.06 at x1024 (3 each), x1.08 at x2048 (2 each); Tactile Regrasp,
+        whose draw costs ~0.35 ms to start, loses 2-5 % so (it keeps the default).
+        """
+        return max(2, min(64, 3072 // num_envs))
+
     # --- one step -------------------------------------------------------------------------------
     def decide(self, params: dict, state: dict, unit_action, xp=NUMPY) -> TactilePreloadDecision:
         """Return what a decision does: close, wait or lift, hold or carry."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pickle
+import re
 import warnings
 
 import gymnasium as gym
@@ -254,9 +255,13 @@ def test_a_vector_env_draws_ahead_what_its_task_asks_and_refuses_a_queue_of_none
         assert ahead == vec.unwrapped.task.episodes_ahead(n)
         assert isinstance(ahead, int) and 1 <= ahead <= 64, (n, ahead)
     task_class = type(vec.unwrapped.task)
-    for bad in (0, -3, 2.5, True):
+    monkeypatch.setattr(task_class, "episodes_ahead", lambda self, num_envs: np.int64(2))
+    vec = gym.make_vec(env_id, num_envs=4, vectorization_mode="vector_entry_point")
+    assert vec.unwrapped._ahead == 2 and type(vec.unwrapped._ahead) is int  # numpy's too
+    for bad in (0, -3, 2.5, True, np.int64(0)):
         monkeypatch.setattr(task_class, "episodes_ahead", lambda self, num_envs, v=bad: v)
-        with pytest.raises(ValueError, match=rf"episodes_ahead\(4\) must be a positive.*{bad!r}"):
+        pattern = rf"episodes_ahead\(4\) must be a positive.*{re.escape(repr(bad))}"
+        with pytest.raises(ValueError, match=pattern):
             gym.make_vec(env_id, num_envs=4, vectorization_mode="vector_entry_point")
 
 

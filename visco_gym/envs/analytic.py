@@ -368,12 +368,13 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._params: dict | None = None
         self._state: dict | None = None
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
-        self._ahead = self.task.episodes_ahead(self.num_envs)
-        if isinstance(self._ahead, bool) or not isinstance(self._ahead, int) or self._ahead < 1:
+        ahead = self.task.episodes_ahead(self.num_envs)
+        if isinstance(ahead, bool) or not isinstance(ahead, int | np.integer) or ahead < 1:
             raise ValueError(
                 f"{type(self.task).__name__}.episodes_ahead({self.num_envs}) must be a positive "
-                f"integer (the episodes each environment draws ahead), got {self._ahead!r}"
+                f"integer (the episodes each environment draws ahead), got {ahead!r}"
             )
+        self._ahead = int(ahead)
         self._queue: dict | None = None  # the episodes drawn ahead (_refill), per reset
         self._block_free = False  # whether no info returned holds the parameters' block
         # the state entries whose arrays no one else holds: a restart writes into them

@@ -69,6 +69,14 @@ def _pick(index: np.ndarray, values: list):
     return out
 
 
+def episodes_ahead_of(num_envs: int, in_all: int = 4096, least: int = 4) -> int:
+    """Return about ``in_all`` episodes spread over ``num_envs``, ``least`` to 64 each.
+
+    The rule of :meth:`Task.episodes_ahead` (a native vector environment's restart queue).
+    """
+    return max(least, min(64, in_all // num_envs))
+
+
 class Task(abc.ABC):
     """A time-aware grasping task: configuration, sampling, observation, decisions, scoring.
 
@@ -123,7 +131,7 @@ class Task(abc.ABC):
         Tactile Preload at once cost 4x as much per episode as 4000). A task whose draw is
         cheap to start may keep fewer (Tactile Preload).
         """
-        return max(4, min(64, (1 << 12) // num_envs))
+        return episodes_ahead_of(num_envs)
 
     # --- materials drawn per episode ------------------------------------------------------------
     def draw_material(self, params: dict, u) -> None:

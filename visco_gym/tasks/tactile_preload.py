@@ -52,7 +52,7 @@ from ..constants import GRAVITY
 from ..model.backend import NUMPY, SCALAR
 from ..model.grasp import planar_metrics
 from . import common, tactile
-from .base import StepResult, Task, TaskSpec
+from .base import StepResult, Task, TaskSpec, episodes_ahead_of
 from .config import Param
 from .rng import stream_key
 
@@ -322,7 +322,7 @@ class TactilePreloadTask(Task):
         episodes): x1.04-1.06 at x1024 (3 each), x1.08 at x2048 (2 each); Tactile Regrasp,
         whose draw costs ~0.35 ms to start, loses 2-5 % so (it keeps the default).
         """
-        return max(2, min(64, 3072 // num_envs))
+        return episodes_ahead_of(num_envs, in_all=3072, least=2)
 
     # --- one step -------------------------------------------------------------------------------
     def decide(self, params: dict, state: dict, unit_action, xp=NUMPY) -> TactilePreloadDecision:

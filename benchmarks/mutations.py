@@ -246,6 +246,24 @@ MUTATIONS = (
         ),
     ),
     Mutation(
+        "a single environment's prepared noise one reading late",
+        "visco_gym/tasks/tactile.py",
+        "                z = prepared[start : start + count]\n",
+        "                z = prepared[start + count : start + 2 * count]\n",
+        ("tests/tasks/test_tactile_preload.py::test_prepared_noise_is_the_noise_a_reading_draws",),
+    ),
+    Mutation(
+        "a single environment's block of episodes drawn from the block's second episode on",
+        "visco_gym/envs/analytic.py",
+        "            counters = np.arange(first, first + size, dtype=np.uint64)\n",
+        "            counters = np.arange(first + 1, first + 1 + size, dtype=np.uint64)\n",
+        (
+            "tests/envs/test_analytic_envs.py::"
+            "test_a_single_env_draws_its_episodes_in_doubling_blocks_and_they_are_the_scalar_draws",
+            "tests/envs/test_golden.py",
+        ),
+    ),
+    Mutation(
         "a batch's sensor-noise deviates with half the variance (-log u instead of -2 log u)",
         "visco_gym/tasks/rng.py",
         "    radius *= -2.0\n",

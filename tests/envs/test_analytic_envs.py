@@ -258,11 +258,72 @@ def test_a_vector_env_draws_ahead_what_its_task_asks_and_refuses_a_queue_of_none
     monkeypatch.setattr(task_class, "episodes_ahead", lambda self, num_envs: np.int64(2))
     vec = gym.make_vec(env_id, num_envs=4, vectorization_mode="vector_entry_point")
     assert vec.unwrapped._ahead == 2 and type(vec.unwrapped._ahead) is int  # numpy's too
+    assert gym.make(env_id).unwrapped._draw_limit == 2  # a single env's blocks grow to it
     for bad in (0, -3, 2.5, True, np.int64(0)):
         monkeypatch.setattr(task_class, "episodes_ahead", lambda self, num_envs, v=bad: v)
         pattern = rf"episodes_ahead\(4\) must be a positive.*{re.escape(repr(bad))}"
         with pytest.raises(ValueError, match=pattern):
             gym.make_vec(env_id, num_envs=4, vectorization_mode="vector_entry_point")
+        pattern = rf"episodes_ahead\(1\) must be a positive.*{re.escape(repr(bad))}"
+        with pytest.raises(ValueError, match=pattern):
+            gym.make(env_id)
+
+
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_a_single_env_draws_its_episodes_in_doubling_blocks_and_they_are_the_scalar_draws(
+    env_id, monkeypatch
+):
+    """A single environment draws its episodes in blocks (``next_episode``: one numpy pass
+    for a block's uniforms, then ``prepare_episodes``): every episode is the one the scalar
+    counter-based draw gives for its key and counter, bitwise, through the doubling blocks, a
+    new seed mid-block and a first unseeded reset; the blocks double from one after a seed up
+    to the task's ``episodes_ahead(1)``, so an environment reseeded at every reset never draws
+    a block (each episode costs one scalar draw, as before blocks)."""
+    from visco_gym.tasks.rng import uniforms_scalar
+
+    env = gym.make(env_id)
+    task = env.unwrapped.task
+    blocks = []
+    prepare = type(task).prepare_episodes
+    monkeypatch.setattr(
+        type(task),
+        "prepare_episodes",
+        lambda self, episodes: (blocks.append(len(episodes)), prepare(self, episodes))[1],
+    )
+
+    def expect(key, episode):
+        assert env.unwrapped.params == task.sample(uniforms_scalar(key, episode, task.random_slots))
+
+    env.reset(seed=11)
+    expect(11, 0)
+    for episode in range(1, 200):
+        env.reset()
+        expect(11, episode)
+    size, doubling = 1, []
+    while sum(doubling) < 199:  # the blocks after the first episode's: 2, 4, ... up to the limit
+        size = min(2 * size, task.episodes_ahead(1))
+        doubling.append(size)
+    assert blocks == doubling
+    blocks.clear()
+    env.reset(seed=11)  # a seed mid-block: its episodes again, from a block of one
+    expect(11, 0)
+    for episode in range(1, 5):
+        env.reset()
+        expect(11, episode)
+    assert blocks == [2, 4]
+    blocks.clear()
+    for seed in range(30):  # reseeded every episode: one scalar draw each, no block
+        env.reset(seed=seed)
+        expect(seed, 0)
+    assert blocks == []
+    fresh = gym.make(env_id)
+    fresh.reset()  # unseeded: a key from np_random, its episodes counted from 0
+    key = fresh.unwrapped._key
+    for episode in range(1, 10):
+        fresh.reset()
+        assert fresh.unwrapped.params == task.sample(
+            uniforms_scalar(key, episode, task.random_slots)
+        )
 
 
 @pytest.mark.parametrize(("ahead", "direct"), [(1, None), (3, None), (None, None), (3, 2)])

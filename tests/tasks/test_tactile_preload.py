@@ -17,7 +17,7 @@ from visco_gym.model import Material, planar_grasp_stiffness
 from visco_gym.model.backend import NUMPY, SCALAR
 from visco_gym.model.contact import contact_stiffness, hertz_radius
 from visco_gym.tasks.rng import uniforms_scalar
-from visco_gym.tasks.tactile import QUANTITIES, ideal_sensor
+from visco_gym.tasks.tactile import PREPARED_READINGS, QUANTITIES, ideal_sensor
 from visco_gym.tasks.tactile_preload import RANDOM_SLOTS, TactilePreloadTask
 
 ENV_ID = "visco_gym/TactilePreloadAnalytic-v0"
@@ -110,6 +110,34 @@ def test_sensor_noise_has_the_configured_spread_and_quantum():
         assert abs(np.mean(errors[q])) < 4 * sigma / math.sqrt(len(errors[q])), q
         quanta = np.asarray(readings[q]) / sensor[q]["resolution"]
         assert np.allclose(quanta, np.round(quanta), atol=1e-6), q
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [{}, {"sensor.radius.resolution": 0.0, "sensor.force.noise": 0.0}, ideal_sensor()],
+    ids=["default", "partly-quantized-and-noisy", "ideal"],
+)
+def test_prepared_noise_is_the_noise_a_reading_draws(overrides):
+    """A single environment prepares the noise of its episodes' first readings in one numpy
+    pass (``prepare_episodes``, ``Sensor.prepare``); a reading then takes its deviates from
+    there. A prepared sensor reads what an unprepared one does (whose readings draw their
+    deviates one reading at a time, ``normals_scalar``) at every tick, within the prepared
+    readings and beyond them, for episodes prepared and not; a noiseless sensor reads the
+    true values."""
+    task, unprepared = TactilePreloadTask(**overrides), TactilePreloadTask(**overrides)
+    episodes = [_params(seed, task) for seed in range(6)]
+    task.prepare_episodes(episodes[:4])  # the last two episodes are not prepared
+    true = [1.1e-4, 1.2e-4, 2.1e-3, 2.2e-3, 3.1e-5, 3.2e-5, 5.1, 5.2]  # READING_FIELDS
+    noise = {q: task.config["sensor"][q]["noise"] for q in QUANTITIES}
+    for params in episodes:
+        for tick in range(PREPARED_READINGS + 3):
+            reading = task.sensor.read(true, params, float(tick), SCALAR)
+            expected = unprepared.sensor.read(true, params, float(tick), SCALAR)
+            assert reading == pytest.approx(expected, rel=1e-12, abs=0.0), (tick, reading)
+            if not any(noise.values()):
+                assert reading == true
+            else:  # the noise is there: a reading differs from the truth
+                assert reading != true
 
 
 def test_the_hidden_material_is_never_observed():

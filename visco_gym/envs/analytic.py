@@ -106,6 +106,17 @@ def column_bounds(space: gym.spaces.Box) -> tuple[np.ndarray, np.ndarray]:
     return tuple(np.asarray(b, dtype=np.float64).reshape(-1, 1) for b in (space.low, space.high))
 
 
+def episodes_ahead(task, num_envs: int) -> int:
+    """Return ``task.episodes_ahead(num_envs)``, checked to be a positive integer."""
+    ahead = task.episodes_ahead(num_envs)
+    if isinstance(ahead, bool) or not isinstance(ahead, int | np.integer) or ahead < 1:
+        raise ValueError(
+            f"{type(task).__name__}.episodes_ahead({num_envs}) must be a positive "
+            f"integer (the episodes each environment draws ahead), got {ahead!r}"
+        )
+    return int(ahead)
+
+
 class TaskEnv(gym.Env):
     """One episode of a task at a time: what every single environment shares.
 
@@ -143,6 +154,8 @@ class TaskEnv(gym.Env):
         self._action_checks = (space.shape, space.low.tolist(), space.high.tolist())
         self._key: int | None = None
         self._episode = -1
+        self._draw_limit = episodes_ahead(self.task, 1)
+        self._drawn: tuple[int, list] | None = None  # (first episode, parameters): next_episode
         self._params: dict | None = None
         self._state: dict | None = None
         self._episode_obs: list = []
@@ -164,15 +177,36 @@ class TaskEnv(gym.Env):
         A seed restarts the sequence; the first unseeded reset draws a key from ``np_random``.
         Every single environment samples episodes this way, so analytic and simulated
         environments seeded alike play the same tasks.
+
+        Episodes are drawn in blocks that double from one after a seed (or a new key) up to
+        the task's :meth:`~visco_gym.tasks.base.Task.episodes_ahead` of one environment: the
+        uniforms of a block in one numpy pass (:func:`~visco_gym.tasks.rng.uniforms_columns`,
+        bitwise :func:`~visco_gym.tasks.rng.uniforms_scalar`'s), each episode sampled as one,
+        and the block handed to :meth:`~visco_gym.tasks.base.Task.prepare_episodes` (the
+        tactile tasks' sensor noise: their single steps x1.11-1.18). The doubling keeps a
+        reset that reseeds every episode as cheap as one draw.
         """
         if seed is not None:
-            self._key, self._episode = int(seed), 0
+            self._key, self._episode, self._drawn = int(seed), 0, None
         elif self._key is None:
-            self._key, self._episode = seed_from_generator(self.np_random), 0
+            self._key, self._episode, self._drawn = seed_from_generator(self.np_random), 0, None
         else:
             self._episode += 1
-        u = uniforms_scalar(self._key, self._episode, self.task.random_slots)
-        return self.task.sample(u)
+        first, episodes = self._drawn or (0, ())
+        if self._episode < first + len(episodes):
+            return episodes[self._episode - first]
+        task, first = self.task, self._episode
+        size = min(2 * len(episodes), self._draw_limit) if episodes else 1
+        if size == 1:  # one episode: plain floats cost less than numpy
+            episodes = [task.sample(uniforms_scalar(self._key, first, task.random_slots))]
+        else:
+            keys = np.full(size, self._key, dtype=np.uint64)
+            counters = np.arange(first, first + size, dtype=np.uint64)
+            u = uniforms_columns(keys, counters, task.random_slots).T.tolist()
+            episodes = [task.sample(row) for row in u]
+            task.prepare_episodes(episodes)
+        self._drawn = (first, episodes)
+        return episodes[0]
 
     def _observation(self) -> np.ndarray:
         # Values lie in [-1, 1] up to float64 rounding, which the float32 cast absorbs.
@@ -368,13 +402,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._params: dict | None = None
         self._state: dict | None = None
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
-        ahead = self.task.episodes_ahead(self.num_envs)
-        if isinstance(ahead, bool) or not isinstance(ahead, int | np.integer) or ahead < 1:
-            raise ValueError(
-                f"{type(self.task).__name__}.episodes_ahead({self.num_envs}) must be a positive "
-                f"integer (the episodes each environment draws ahead), got {ahead!r}"
-            )
-        self._ahead = int(ahead)
+        self._ahead = episodes_ahead(self.task, self.num_envs)
         self._queue: dict | None = None  # the episodes drawn ahead (_refill), per reset
         self._block_free = False  # whether no info returned holds the parameters' block
         # the state entries whose arrays no one else holds: a restart writes into them

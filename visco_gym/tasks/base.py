@@ -121,17 +121,30 @@ class Task(abc.ABC):
 
     # --- a native vector environment's restarts ---------------------------------------------------
     def episodes_ahead(self, num_envs: int) -> int:
-        """Return the episodes per environment a native vector environment draws ahead.
+        """Return the episodes per environment an environment draws ahead.
 
-        Its restarts take their episodes from a queue refilled in one batch draw every few
-        steps (:class:`~visco_gym.envs.analytic.AnalyticVectorEnv`); a performance setting
-        only, since an episode is the same whenever it is drawn. By default about 4096
-        episodes in all, between 4 and 64 each: a draw's fixed cost is spread over several
-        steps, and a draw stays small enough for the CPU's cache (measured: 16k episodes of
-        Tactile Preload at once cost 4x as much per episode as 4000). A task whose draw is
-        cheap to start may keep fewer (Tactile Preload).
+        A native vector environment's restarts take their episodes from a queue refilled in
+        one batch draw every few steps (:class:`~visco_gym.envs.analytic.AnalyticVectorEnv`);
+        a single environment (``num_envs`` 1) draws its episodes in blocks that double from
+        one after a seed up to this many (:meth:`~visco_gym.envs.analytic.TaskEnv.next_episode`).
+        A performance setting only, since an episode is the same whenever it is drawn. By
+        default about 4096 episodes in all, between 4 and 64 each: a draw's fixed cost is
+        spread over several steps, and a draw stays small enough for the CPU's cache
+        (measured: 16k episodes of Tactile Preload at once cost 4x as much per episode as
+        4000). A task whose draw is cheap to start may keep fewer (Tactile Preload).
         """
         return episodes_ahead_of(num_envs)
+
+    def prepare_episodes(self, episodes: list[dict]) -> None:
+        """Prepare episodes a single environment has drawn ahead, before the first starts.
+
+        ``episodes``: their parameters (:meth:`sample`), in order. A hook for per-episode work
+        that costs less in one batch than episode by episode (the tactile tasks compute their
+        readings' noise here, :meth:`~visco_gym.tasks.tactile.Sensor.prepare`); it must not
+        change what an episode is, and an episode may start without it (a block of one, after
+        a seed). By default nothing.
+        """
+        return None  # (a hook with a default, not an abstract method)
 
     # --- materials drawn per episode ------------------------------------------------------------
     def draw_material(self, params: dict, u) -> None:

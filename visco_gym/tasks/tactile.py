@@ -42,6 +42,10 @@ def reading_fields(pads: int = 2) -> tuple[str, ...]:
 
 READING_FIELDS = reading_fields(2)  # a two-finger gripper's (pad 1, pad 2)
 NOISE_PER_READING = len(READING_FIELDS) - 1
+# The readings of an episode whose noise a single environment prepares when it draws the
+# episode (Sensor.prepare): random actions end an episode within 5-7 readings, a policy that
+# waits for the creep takes more; later readings draw theirs when they come.
+PREPARED_READINGS = 16
 
 
 def hidden_material_schema() -> dict:
@@ -155,6 +159,7 @@ class Sensor:
         self._gain_column = np.array(self._gain)[:, None]
         self._time_gain = 2.0 / (time_span + interval)
         self._gains = (*self._gain, self._time_gain)  # the time's too, after the readings'
+        self._prepared: dict = {}  # noise key -> the deviates of its first readings (prepare)
 
     def empty(self, like) -> dict:
         """Return the state entry of no reading: every entry -1.
@@ -176,7 +181,14 @@ class Sensor:
         """
         count = self.deviates_per_reading
         if xp is SCALAR:
-            z = deviates(params, tick, xp, count)
+            if not self._noisy:  # no deviate enters a reading
+                z = (0.0,) * count
+            elif (prepared := self._prepared.get(params["noise_key"])) is not None and (
+                0 <= (start := int(tick * count)) <= len(prepared) - count
+            ):
+                z = prepared[start : start + count]
+            else:
+                z = deviates(params, tick, xp, count)
             if self._noisy_all and self._quantized_all:  # the default sensor: one comprehension
                 # (z may hold one spare deviate of a Box-Muller pair: zip stops at the fields)
                 return [
@@ -214,6 +226,27 @@ class Sensor:
         elif self._quantized_any:
             values = np.where(quantum > 0, quantum * np.round(values / self._safe_quantum), values)
         return values
+
+    def prepare(self, noise_keys: list) -> None:
+        """Compute the noise of the first readings of episodes about to start, in one pass.
+
+        ``noise_keys``: the episodes' ``params["noise_key"]``. A single environment draws its
+        episodes in blocks (:meth:`~visco_gym.envs.analytic.TaskEnv.next_episode`) and hands
+        their keys here through :meth:`~visco_gym.tasks.base.Task.prepare_episodes`: the
+        deviates of their first :data:`PREPARED_READINGS` readings in one numpy pass, where
+        each reading otherwise costs ~8 us of Python (Box-Muller on Python ints). The deviates
+        are a pure function of the key and the reading, so a prepared one is the one
+        :func:`deviates` computes (:func:`~visco_gym.tasks.rng.normals_columns`: bitwise where
+        numpy's ``log`` and ``cos`` are the C library's, within an ulp elsewhere), whoever
+        prepared it; a later reading is computed when it comes. Forgets the block before.
+        """
+        if not self._noisy or not noise_keys:
+            self._prepared = {}
+            return
+        keys = np.asarray(noise_keys, dtype=np.float64).astype(np.uint64)
+        count = self.deviates_per_reading * PREPARED_READINGS
+        rows = normals_columns(keys, np.zeros(len(keys), dtype=np.uint64), count).T.tolist()
+        self._prepared = dict(zip(noise_keys, rows, strict=True))
 
     def normalized(self, reading: list, t, xp=NUMPY):
         """Return the observation entries of a reading (values then time ``t``), saturated.
@@ -303,6 +336,19 @@ class Sensor:
                 }
             )
         return out
+
+
+class Sensed:
+    """A task with a tactile :class:`Sensor` (``self.sensor``): what the tactile tasks share.
+
+    A mixin before :class:`~visco_gym.tasks.base.Task` in a task's bases.
+    """
+
+    sensor: Sensor
+
+    def prepare_episodes(self, episodes: list[dict]) -> None:
+        """Compute the noise of the episodes' first readings at once (:meth:`Sensor.prepare`)."""
+        self.sensor.prepare([params["noise_key"] for params in episodes])
 
 
 def deviates(params: dict, tick, xp=NUMPY, count: int = NOISE_PER_READING):

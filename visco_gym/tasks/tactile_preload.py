@@ -200,7 +200,7 @@ class TactilePreloadDecision(TypedDict):
     crush_cost: float
 
 
-class TactilePreloadTask(Task):
+class TactilePreloadTask(tactile.Sensed, Task):
     """Definition of the Tactile Preload task (hidden pads, touch, lift and placement)."""
 
     name = "tactile_preload"

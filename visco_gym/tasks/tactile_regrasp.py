@@ -363,7 +363,7 @@ def _radial_interval_stacked(under_weight, per_newton, first, others, tol_rotati
     return low, high, (0.0 * dz_g, dz_g, dt_g), (dx_1, dz_1, dt_1), 1.0 * (margin >= 0)
 
 
-class TactileRegraspTask(Task):
+class TactileRegraspTask(tactile.Sensed, Task):
     """Definition of the Tactile Regrasp task (hidden fingertip 1, touch, regrasp, insertion)."""
 
     name = "tactile_regrasp"

@@ -7,7 +7,8 @@ its functions set in place of the current ones while that environment steps), in
 chunks of ``--chunk`` steps, ``--rounds`` pairs of chunks. Reported: whether both give the same
 observations, rewards and ``info`` arrays over the first 150 steps, the CPU time per step of
 each (medians) and the median of the paired ratios, ``rev / this tree`` (> 1: faster here),
-with its quartiles.
+with its quartiles. ``--single``: single environments (``gymnasium.make``, a finished
+episode reset at once, as ``bench_envs.py`` steps them) instead, in chunks of 1000 steps.
 
 Alternating in one process keeps both sides under the same load at a fine grain: on these
 shared machines a null comparison (no function changed) gives x1.00 with quartiles of +-2 %,
@@ -17,7 +18,7 @@ revision has (both sides use this tree's), and changes outside the named functio
 
 Run:  python benchmarks/ab_functions.py --env visco_gym/TactilePreloadAnalytic-v0
       --functions visco_gym.tasks.common:mirror_pads_interval,visco_gym.tasks.tactile:deviates
-      [--rev HEAD] [--mode SameStep] [--num-envs 1024] [--rounds 40] [--chunk 40]
+      [--rev HEAD] [--mode SameStep] [--num-envs 1024] [--rounds 40] [--chunk 40] [--single]
 """
 
 from __future__ import annotations
@@ -92,12 +93,28 @@ def _use(slots, side: int) -> None:
 
 def _same(ours, theirs) -> bool:
     for a, b in zip(ours, theirs, strict=True):
-        arrays = [k for k, v in a[4].items() if isinstance(v, np.ndarray)]
         if not (np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])):
             return False
-        if not all(np.array_equal(a[4][k], b[4][k]) for k in arrays):
+        if a[4].keys() != b[4].keys():
             return False
+        for key, value in a[4].items():  # arrays (a vector step's), numbers (a single one's)
+            if isinstance(value, np.ndarray | float | int) and not np.array_equal(value, b[4][key]):
+                return False
     return True
+
+
+def _stepper(env, single: bool):
+    """Return a step function: a single environment's resets a finished episode at once."""
+    if not single:
+        return env.step
+
+    def step(action):
+        out = env.step(action)
+        if out[2] or out[3]:
+            env.reset()
+        return out
+
+    return step
 
 
 def main(argv=None) -> None:
@@ -108,26 +125,35 @@ def main(argv=None) -> None:
     parser.add_argument("--mode", default="SameStep", choices=["SameStep", "NextStep"])
     parser.add_argument("--num-envs", type=int, default=1024)
     parser.add_argument("--rounds", type=int, default=40)
-    parser.add_argument("--chunk", type=int, default=40)
+    parser.add_argument("--chunk", type=int, help="steps a chunk (default 40; 1000 single)")
+    parser.add_argument("--single", action="store_true", help="single environments instead")
     args = parser.parse_args(argv)
+    if args.chunk is None:
+        args.chunk = 1000 if args.single else 40
+    if args.chunk < 1 or args.rounds < 1:
+        raise SystemExit(f"--chunk and --rounds must be positive, got {args.chunk}, {args.rounds}")
     slots = _slots(args.functions, args.rev)
     envs = []
     for _ in range(2):
-        env = gym.make_vec(
-            args.env,
-            num_envs=args.num_envs,
-            vectorization_mode="vector_entry_point",
-            autoreset_mode=args.mode,
-        )
+        if args.single:
+            env = gym.make(args.env)
+        else:
+            env = gym.make_vec(
+                args.env,
+                num_envs=args.num_envs,
+                vectorization_mode="vector_entry_point",
+                autoreset_mode=args.mode,
+            )
         env.reset(seed=0)
         envs.append(env)
+    steppers = [_stepper(env, args.single) for env in envs]
     steps = CHECKED_STEPS + args.rounds * args.chunk
     shape = (steps, *envs[0].action_space.shape)
     actions = np.random.default_rng(0).uniform(-1, 1, shape).astype(np.float32)
     outputs = []
-    for side, env in enumerate(envs):
+    for side, step in enumerate(steppers):
         _use(slots, side)
-        outputs.append([env.step(a) for a in actions[:CHECKED_STEPS]])
+        outputs.append([step(a) for a in actions[:CHECKED_STEPS]])
     print(f"same observations, rewards and info arrays over {CHECKED_STEPS} steps:", end=" ")
     print("yes" if _same(*outputs) else "NO")
     times: list[list[float]] = [[], []]
@@ -137,16 +163,18 @@ def main(argv=None) -> None:
         for side in (0, 1) if r % 2 else (1, 0):  # each side first in every other round
             _use(slots, side)
             begin = time.process_time()
+            step = steppers[side]
             for a in chunk:
-                envs[side].step(a)
+                step(a)
             times[side].append((time.process_time() - begin) / len(chunk) * 1e6)
         start += args.chunk
     _use(slots, 0)
     ratios = np.array(times[1]) / np.array(times[0])
     q1, q3 = np.percentile(ratios, [25, 75])
+    batch = "single" if args.single else f"x{args.num_envs} {args.mode}"
     print(
-        f"{args.env} x{args.num_envs} {args.mode}: {np.median(times[0]):.0f} us a step here, "
-        f"{np.median(times[1]):.0f} us at {args.rev}; paired ratio {args.rev} / here "
+        f"{args.env} {batch}: {np.median(times[0]):.1f} us a step here, "
+        f"{np.median(times[1]):.1f} us at {args.rev}; paired ratio {args.rev} / here "
         f"x{np.median(ratios):.3f} (quartiles {q1:.3f}-{q3:.3f}, {args.rounds} rounds)"
     )
 

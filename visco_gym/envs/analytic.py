@@ -183,7 +183,7 @@ class TaskEnv(gym.Env):
         uniforms of a block in one numpy pass (:func:`~visco_gym.tasks.rng.uniforms_columns`,
         bitwise :func:`~visco_gym.tasks.rng.uniforms_scalar`'s), each episode sampled as one,
         and the block handed to :meth:`~visco_gym.tasks.base.Task.prepare_episodes` (the
-        tactile tasks' sensor noise: their single steps x1.11-1.18). The doubling keeps a
+        tactile tasks' sensor noise: their single steps x1.12-1.17). The doubling keeps a
         reset that reseeds every episode as cheap as one draw.
         """
         if seed is not None:

@@ -119,7 +119,7 @@ class Task(abc.ABC):
             if len(self.materials) > 1:  # one uniform more per episode draws its material
                 self.random_slots = type(self).random_slots + 1
 
-    # --- a native vector environment's restarts ---------------------------------------------------
+    # --- episodes drawn ahead (a vector environment's restarts, a single one's blocks) ----------
     def episodes_ahead(self, num_envs: int) -> int:
         """Return the episodes per environment an environment draws ahead.
 

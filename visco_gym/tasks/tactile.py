@@ -176,8 +176,8 @@ class Sensor:
         """Return the readings of the true values (:attr:`fields` order but the time).
 
         Each value plus its noise times a standard normal deviate of the episode's stream at
-        reading ``tick``, quantized to the resolution. A list of floats for one episode; for a
-        batch one array, a row per field.
+        reading ``tick``, quantized to the resolution. A list of floats for one episode (its
+        deviates :meth:`prepare`-d if they were); for a batch one array, a row per field.
         """
         count = self.deviates_per_reading
         if xp is SCALAR:

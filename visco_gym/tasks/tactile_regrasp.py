@@ -536,8 +536,12 @@ class TactileRegraspTask(tactile.Sensed, Task):
 
     def observe_state(self, state: dict, xp=NUMPY) -> list:
         """Return the progress entries, then the reading history."""
+        if xp is SCALAR:  # one episode: one comprehension (half the time of the general case)
+            pairs = zip(PROGRESS, self._progress_scale_list, strict=True)
+            entries = [2.0 * state[key] / scale - 1.0 for key, scale in pairs]
+            return entries + self.sensor.observe(state, xp)
         progress = [state[key] for key in PROGRESS]
-        if xp is not SCALAR and all(type(v) is np.ndarray and v.ndim == 1 for v in progress):
+        if all(type(v) is np.ndarray and v.ndim == 1 for v in progress):
             # a batch: the five entries as one block of columns, the same operations in place
             block = np.array(progress)
             block *= 2.0

@@ -72,7 +72,8 @@ def _pick(index: np.ndarray, values: list):
 def episodes_ahead_of(num_envs: int, in_all: int = 4096, least: int = 4) -> int:
     """Return about ``in_all`` episodes spread over ``num_envs``, ``least`` to 64 each.
 
-    The rule of :meth:`Task.episodes_ahead` (a native vector environment's restart queue).
+    The rule of :meth:`Task.episodes_ahead` (a native vector environment's restart queue, a
+    single environment's largest block).
     """
     return max(least, min(64, in_all // num_envs))
 

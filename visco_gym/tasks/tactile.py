@@ -243,10 +243,10 @@ class Sensor:
         if not self._noisy or not noise_keys:
             self._prepared = {}
             return
-        keys = np.asarray(noise_keys, dtype=np.float64).astype(np.uint64)
-        count = self.deviates_per_reading * PREPARED_READINGS
-        rows = normals_columns(keys, np.zeros(len(keys), dtype=np.uint64), count).T.tolist()
-        self._prepared = dict(zip(noise_keys, rows, strict=True))
+        # the block as one batch's readings 0 .. PREPARED_READINGS - 1, a row per episode
+        block = {"noise_key": np.asarray(noise_keys, dtype=np.float64)}
+        columns = deviates(block, 0.0, NUMPY, self.deviates_per_reading * PREPARED_READINGS)
+        self._prepared = dict(zip(noise_keys, columns.T.tolist(), strict=True))
 
     def normalized(self, reading: list, t, xp=NUMPY):
         """Return the observation entries of a reading (values then time ``t``), saturated.

@@ -314,13 +314,14 @@ class TactilePreloadTask(tactile.Sensed, Task):
         return readings
 
     def episodes_ahead(self, num_envs: int) -> int:
-        """Return the episodes per environment a native vector environment draws ahead.
+        """Return the episodes per environment an environment draws ahead.
 
-        About 3072 in all, between 2 and 64 each: its draw is cheap to start (~0.1 ms) and its
-        batch's temporaries are what cost, so smaller, more frequent draws pay. Measured
-        against the default's 4 (in one process, alternated chunks of 50 steps, the same
-        episodes): x1.04-1.06 at x1024 (3 each), x1.08 at x2048 (2 each); Tactile Regrasp,
-        whose draw costs ~0.35 ms to start, loses 2-5 % so (it keeps the default).
+        About 3072 in all, between 2 and 64 each (a single environment's blocks grow to 64):
+        its draw is cheap to start (~0.1 ms) and its batch's temporaries are what cost, so
+        smaller, more frequent draws pay. Measured against the default's 4 (in one process,
+        alternated chunks of 50 steps, the same episodes): x1.04-1.06 at x1024 (3 each),
+        x1.08 at x2048 (2 each); Tactile Regrasp, whose draw costs ~0.35 ms to start, loses
+        2-5 % so (it keeps the default).
         """
         return episodes_ahead_of(num_envs, in_all=3072, least=2)
 

@@ -187,11 +187,21 @@ class Task(abc.ABC):
         """
         materials = getattr(self, "materials", ())
         index = params.get("material_index") if len(materials) > 1 else None
-        if index is None:  # one material, or parameters of no episode (the reference grasp)
-            return compute(self.material)
-        if np.ndim(index) == 0:
-            return compute(materials[int(index)])
+        if index is None or np.ndim(index) == 0:  # one material, or one episode's
+            return compute(self.episode_material(params))
         return _pick(np.asarray(index), [compute(m) for m in materials])
+
+    def episode_material(self, params: dict):
+        """Return one episode's material (:meth:`draw_material`): a single environment's.
+
+        The nominal (first) material for a task of one material and for parameters without an
+        index (the reference grasp's). A scalar step's kernels call it directly, where
+        :meth:`by_material` would build a closure per call (~1 us of a ~50 us step).
+        """
+        materials = getattr(self, "materials", ())
+        if len(materials) > 1 and (index := params.get("material_index")) is not None:
+            return materials[int(index)]
+        return self.material
 
     # --- episodes -------------------------------------------------------------------------------
     @abc.abstractmethod

@@ -341,14 +341,39 @@ class Sensor:
 class Sensed:
     """A task with a tactile :class:`Sensor` (``self.sensor``): what the tactile tasks share.
 
-    A mixin before :class:`~visco_gym.tasks.base.Task` in a task's bases.
+    A mixin before :class:`~visco_gym.tasks.base.Task` in a task's bases; the task sets
+    ``sensor`` and its creep definition ``creep``.
     """
 
     sensor: Sensor
+    creep: str
 
     def prepare_episodes(self, episodes: list[dict]) -> None:
         """Compute the noise of the episodes' first readings at once (:meth:`Sensor.prepare`)."""
         self.sensor.prepare([params["noise_key"] for params in episodes])
+
+    def hidden_pad(self, params: dict, force, t_n, t_t, radius, xp=NUMPY) -> tuple:
+        """Return ``(a, K_n, K_t, K_m)`` of the episode's sensed pad at ages ``t_n``, ``t_t`` (s).
+
+        The effect function at the ages over the episode's time scale (Eq. 11; ``g(0) = 1``),
+        the moduli times its stiffness scale (:func:`pad_contact`); ``force`` (N) and the
+        effective ``radius`` (m) as the task has them. One episode takes its material at once
+        (:meth:`~visco_gym.tasks.base.Task.episode_material`: no closure, ~1 us of a ~50 us
+        step); a batch evaluates each material of a list and picks each episode's.
+        """
+        creep, gamma, scale = self.creep, params["time_scale"], params["stiffness_scale"]
+        if xp is SCALAR:
+            m = self.episode_material(params)
+            g_n = 1.0 if t_n == 0 else m.g_kernel(t_n / gamma, creep, xp)
+            g_t = 1.0 if t_t == 0 else m.g_kernel(t_t / gamma, creep, xp)
+            return pad_contact(m, creep, force, radius, g_n, g_t, scale, xp)
+        ages = reduced_ages(t_n, t_t, gamma)  # both ages in one pass
+
+        def law(m):
+            g_n, g_t = m.g_kernel(ages, creep, xp)
+            return pad_contact(m, creep, force, radius, g_n, g_t, scale, xp)
+
+        return self.by_material(params, law)
 
 
 def deviates(params: dict, tick, xp=NUMPY, count: int = NOISE_PER_READING):

@@ -384,20 +384,7 @@ class TactilePreloadTask(tactile.Sensed, Task):
 
     def pad(self, params: dict, force, t_n, t_t, xp=NUMPY):
         """Return ``(a, K_n, K_t, K_m)`` of a pad at ages ``t_n``, ``t_t`` (s) of the episode."""
-        creep, gamma = self.creep, params["time_scale"]
-        radius, scale = self.effective_radius(params), params["stiffness_scale"]
-        if xp is SCALAR:  # one episode: its material at once (no closure, as below)
-            m = self.episode_material(params)
-            g_n = m.g_kernel(t_n / gamma, creep, xp)
-            g_t = 1.0 if t_t == 0 else m.g_kernel(t_t / gamma, creep, xp)
-            return tactile.pad_contact(m, creep, force, radius, g_n, g_t, scale, xp)
-        ages = tactile.reduced_ages(t_n, t_t, gamma)  # both ages in one pass
-
-        def law(m):  # each material of a list (a batch's episodes draw theirs)
-            g_n, g_t = m.g_kernel(ages, creep, xp)
-            return tactile.pad_contact(m, creep, force, radius, g_n, g_t, scale, xp)
-
-        return self.by_material(params, law)
+        return self.hidden_pad(params, force, t_n, t_t, self.effective_radius(params), xp)
 
     def grasp(self, params: dict, offset, force, t_n, t_t, xp=NUMPY):
         """Return the planar entries and contacts of the two-finger grasp at the ages."""

@@ -619,20 +619,7 @@ class TactileRegraspTask(tactile.Sensed, Task):
 
     def pad(self, params: dict, force, t_n, t_t, xp=NUMPY):
         """Return ``(a, K_n, K_t, K_m)`` of fingertip 1's pad at ages ``t_n``, ``t_t`` (s)."""
-        creep, gamma = self.creep, params["time_scale"]
-        radius, scale = params["effective_radius"], params["stiffness_scale"]
-        if xp is SCALAR:  # one episode: its material at once (no closure, as below)
-            m = self.episode_material(params)
-            g_n = 1.0 if t_n == 0 else m.g_kernel(t_n / gamma, creep, xp)
-            g_t = 1.0 if t_t == 0 else m.g_kernel(t_t / gamma, creep, xp)
-            return tactile.pad_contact(m, creep, force, radius, g_n, g_t, scale, xp)
-        ages = tactile.reduced_ages(t_n, t_t, gamma)  # both ages in one pass
-
-        def law(m):  # each material of a list (a batch's episodes draw theirs)
-            g_n, g_t = m.g_kernel(ages, creep, xp)
-            return tactile.pad_contact(m, creep, force, radius, g_n, g_t, scale, xp)
-
-        return self.by_material(params, law)
+        return self.hidden_pad(params, force, t_n, t_t, params["effective_radius"], xp)
 
     def elastic_pad(self, params: dict, force, xp=NUMPY):
         """Return ``(a, K_n, K_t, K_m)`` of an elastic fingertip 2-3 at normal force ``force``."""

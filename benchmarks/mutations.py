@@ -293,6 +293,13 @@ MUTATIONS = (
             "tests/test_parallel.py::test_embedded_ray_starts_its_own_instance_beside_a_cluster_on_this_machine",
         ),
     ),
+    Mutation(
+        "one episode's material: the nominal one whatever the episode drew",
+        "visco_gym/tasks/base.py",
+        "            return materials[int(index)]\n",
+        "            return self.material\n",
+        ("tests/materials/test_material_lists.py",),
+    ),
 )
 
 

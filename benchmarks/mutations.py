@@ -300,6 +300,24 @@ MUTATIONS = (
         "            return self.material\n",
         ("tests/materials/test_material_lists.py",),
     ),
+    Mutation(
+        "Regrasp's single blocks drawn on numpy (its int delay becomes a float)",
+        "visco_gym/tasks/regrasp.py",
+        "    # (not batch_starts: its delay, an int of steps, is a float in a batch)\n",
+        "    batch_starts = True\n",
+        (
+            "tests/envs/test_analytic_envs.py::test_a_single_env_draws_its_episodes_in_doubling_blocks_and_they_are_the_scalar_draws",
+        ),
+    ),
+    Mutation(
+        "a block's episodes start from its first episode's state",
+        "visco_gym/envs/analytic.py",
+        "            return episodes[i], None if starts is None else starts[i]\n",
+        "            return episodes[i], None if starts is None else starts[0]\n",
+        (
+            "tests/envs/test_analytic_envs.py::test_a_single_env_draws_its_episodes_in_doubling_blocks_and_they_are_the_scalar_draws",
+        ),
+    ),
 )
 
 

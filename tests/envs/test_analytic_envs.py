@@ -13,6 +13,7 @@ import pytest
 import visco_gym
 from visco_gym.envs import analytic
 from visco_gym.model.backend import NUMPY, SCALAR
+from visco_gym.tasks.base import BATCH_BLOCK
 
 from .contract import (
     check_env_without_warnings,
@@ -247,13 +248,16 @@ def test_a_vector_env_draws_ahead_what_its_task_asks_and_refuses_a_queue_of_none
 ):
     """The restart queue's depth is the task's ``episodes_ahead`` (a performance setting: the
     episodes are the same whatever it is, see the test below): a positive number for every
-    batch size, and a task that asks for no episode ahead (or not an integer) gets a
-    ValueError naming its method and the value, not a division by zero at the first restart."""
+    batch size, at most 64 for a batch and BATCH_BLOCK for one environment, and a task that
+    asks for no episode ahead (or not an integer) gets a ValueError naming its method and the
+    value, not a division by zero at the first restart."""
     for n in (1, 7, 256, 1024, 2048, 10_000):
         vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
         ahead = vec.unwrapped._ahead
         assert ahead == vec.unwrapped.task.episodes_ahead(n)
-        assert isinstance(ahead, int) and 1 <= ahead <= 64, (n, ahead)
+        # (one environment: a single environment's blocks, up to BATCH_BLOCK for batch starts)
+        limit = BATCH_BLOCK if n == 1 else 64
+        assert isinstance(ahead, int) and 1 <= ahead <= limit, (n, ahead)
     task_class = type(vec.unwrapped.task)
     monkeypatch.setattr(task_class, "episodes_ahead", lambda self, num_envs: np.int64(2))
     vec = gym.make_vec(env_id, num_envs=4, vectorization_mode="vector_entry_point")
@@ -274,11 +278,13 @@ def test_a_single_env_draws_its_episodes_in_doubling_blocks_and_they_are_the_sca
     env_id, monkeypatch
 ):
     """A single environment draws its episodes in blocks (``next_episode``: one numpy pass
-    for a block's uniforms, then ``prepare_episodes``): every episode is the one the scalar
-    counter-based draw gives for its key and counter, bitwise, through the doubling blocks, a
-    new seed mid-block and a first unseeded reset; the blocks double from one after a seed up
-    to the task's ``episodes_ahead(1)``, so an environment reseeded at every reset never draws
-    a block (each episode costs one scalar draw, as before blocks)."""
+    for a block's uniforms, then ``prepare_episodes``; a block of ``BATCH_STARTS`` or more of
+    a task with ``batch_starts`` drawn whole on numpy, its initial states and observations
+    too): every episode is the one the scalar counter-based draw gives for its key and
+    counter, bitwise and of the same types, through the doubling blocks, a new seed mid-block
+    and a first unseeded reset; the blocks double from one after a seed up to the task's
+    ``episodes_ahead(1)``, so an environment reseeded at every reset never draws a block (each
+    episode costs one scalar draw, as before blocks)."""
     from visco_gym.tasks.rng import uniforms_scalar
 
     env = gym.make(env_id)
@@ -292,18 +298,39 @@ def test_a_single_env_draws_its_episodes_in_doubling_blocks_and_they_are_the_sca
     )
 
     def expect(key, episode):
-        assert env.unwrapped.params == task.sample(uniforms_scalar(key, episode, task.random_slots))
+        """The episode under way is the scalar draw's: its parameters, initial state and
+        episode observation, each value of the same type (an int stays an int) and number
+        (a reading history as the float32 observation entries it shows)."""
+        base = env.unwrapped
+        params = task.sample(uniforms_scalar(key, episode, task.random_slots))
+        observed = task.observe_episode(params, SCALAR)
+        starts = (
+            (params, base.params),
+            (task.initial_state(params, SCALAR), base.state),
+            (dict(enumerate(observed)), dict(enumerate(base._episode_obs))),
+        )
+        for want, got in starts:
+            assert list(got) == list(want), (key, episode)
+            for name, value in want.items():
+                if name == "history":
+                    assert [type(v) for v in got[name]] == [type(v) for v in value]
+                    assert np.array_equal(np.float32(got[name]), np.float32(value))
+                else:
+                    assert type(got[name]) is type(value) and got[name] == value, (name, episode)
 
     env.reset(seed=11)
     expect(11, 0)
-    for episode in range(1, 200):
+    played = 2 * task.episodes_ahead(1) + 64  # through the largest block, and into the next
+    for episode in range(1, played):
         env.reset()
         expect(11, episode)
     size, doubling = 1, []
-    while sum(doubling) < 199:  # the blocks after the first episode's: 2, 4, ... up to the limit
+    while sum(doubling) < played - 1:  # the blocks after the first episode's: 2, 4, ...
         size = min(2 * size, task.episodes_ahead(1))
         doubling.append(size)
     assert blocks == doubling
+    if task.batch_starts:  # the built-in tasks but Regrasp: their large blocks on numpy
+        assert max(blocks) >= analytic.BATCH_STARTS
     blocks.clear()
     env.reset(seed=11)  # a seed mid-block: its episodes again, from a block of one
     expect(11, 0)

@@ -155,7 +155,8 @@ class TaskEnv(gym.Env):
         self._key: int | None = None
         self._episode = -1
         self._draw_limit = episodes_ahead(self.task, 1)
-        self._drawn: tuple[int, list] | None = None  # (first episode, parameters): next_episode
+        # (first episode, parameters, starts or None): the block next_episode drew
+        self._drawn: tuple[int, list, list | None] | None = None
         self._params: dict | None = None
         self._state: dict | None = None
         self._episode_obs: list = []
@@ -183,8 +184,20 @@ class TaskEnv(gym.Env):
         uniforms of a block in one numpy pass (:func:`~visco_gym.tasks.rng.uniforms_columns`,
         bitwise :func:`~visco_gym.tasks.rng.uniforms_scalar`'s), each episode sampled as one,
         and the block handed to :meth:`~visco_gym.tasks.base.Task.prepare_episodes` (the
-        tactile tasks' sensor noise: their single steps x1.12-1.17). The doubling keeps a
-        reset that reseeds every episode as cheap as one draw.
+        tactile tasks' sensor noise: their single steps x1.12-1.17). A block of
+        :data:`BATCH_STARTS` or more of a task with
+        :attr:`~visco_gym.tasks.base.Task.batch_starts` is drawn as a native vector
+        environment draws its episodes (:func:`batch_starts`: their initial states and
+        observations too). The doubling keeps a reset that reseeds every episode as cheap as
+        one draw.
+        """
+        return self._next_start(seed)[0]
+
+    def _next_start(self, seed: int | None) -> tuple[dict, tuple | None]:
+        """Return :meth:`next_episode`'s parameters and the episode's start, if drawn.
+
+        The start is ``(initial state, episode observation)`` where the block drew them
+        (:func:`batch_starts`), None where the reset computes them.
         """
         if seed is not None:
             self._key, self._episode, self._drawn = int(seed), 0, None
@@ -192,21 +205,26 @@ class TaskEnv(gym.Env):
             self._key, self._episode, self._drawn = seed_from_generator(self.np_random), 0, None
         else:
             self._episode += 1
-        first, episodes = self._drawn or (0, ())
+        first, episodes, starts = self._drawn or (0, (), None)
         if self._episode < first + len(episodes):
-            return episodes[self._episode - first]
+            i = self._episode - first
+            return episodes[i], None if starts is None else starts[i]
         task, first = self.task, self._episode
         size = min(2 * len(episodes), self._draw_limit) if episodes else 1
+        starts = None
         if size == 1:  # one episode: plain floats cost less than numpy
             episodes = [task.sample(uniforms_scalar(self._key, first, task.random_slots))]
         else:
             keys = np.full(size, self._key, dtype=np.uint64)
             counters = np.arange(first, first + size, dtype=np.uint64)
-            u = uniforms_columns(keys, counters, task.random_slots).T.tolist()
-            episodes = [task.sample(row) for row in u]
+            u = uniforms_columns(keys, counters, task.random_slots)
+            if size >= BATCH_STARTS and task.batch_starts:
+                episodes, starts = batch_starts(task, u)
+            else:
+                episodes = [task.sample(row) for row in u.T.tolist()]
             task.prepare_episodes(episodes)
-        self._drawn = (first, episodes)
-        return episodes[0]
+        self._drawn = (first, episodes, starts)
+        return episodes[0], None if starts is None else starts[0]
 
     def _observation(self) -> np.ndarray:
         # Values lie in [-1, 1] up to float64 rounding, which the float32 cast absorbs.
@@ -225,9 +243,12 @@ class TaskEnv(gym.Env):
         if seed is not None:
             check_seed(seed)  # before Gymnasium's reset: a bad seed changes nothing
         super().reset(seed=seed)
-        self._params = self.next_episode(seed)
-        self._state = self.task.initial_state(self._params, SCALAR)
-        self._episode_obs = self.task.observe_episode(self._params, SCALAR)
+        self._params, start = self._next_start(seed)
+        if start is None:
+            self._state = self.task.initial_state(self._params, SCALAR)
+            self._episode_obs = self.task.observe_episode(self._params, SCALAR)
+        else:  # drawn with its block (each start is its episode's own, used once)
+            self._state, self._episode_obs = start
         self.begin(self._params)
         self._obs = self._observation()
         return self._obs.copy(), {"task": dict(self._params)}
@@ -249,6 +270,55 @@ class TaskEnv(gym.Env):
         if terminated or truncated:
             self._params = None  # a finished episode takes no more steps
         return self._obs.copy(), float(reward), bool(terminated), bool(truncated), info
+
+
+# A single environment's block of at least this many episodes is drawn on numpy, as a native
+# vector environment draws its episodes (for a task with ``batch_starts``): the draw's ~100
+# numpy calls cost more than drawing 16 episodes one by one (measured: Tactile Regrasp 27 us
+# an episode either way at 16, 15 against 25 at 32, 10 against 23 at 64; Preload 16 against
+# 15 at 32, 10 against 14 at 64), less beyond.
+BATCH_STARTS = 32
+
+
+def batch_starts(task, u: np.ndarray) -> tuple[list[dict], list[tuple[dict, list]]]:
+    """Return a block of episodes drawn on numpy, as Python floats: ``(parameters, starts)``.
+
+    ``u``: the block's uniforms, a row per slot (:func:`~visco_gym.tasks.rng.uniforms_columns`).
+    The task's batch path (``sample``, ``initial_state`` and ``observe_episode`` on numpy, what
+    :meth:`AnalyticVectorEnv._draw` computes) split into one episode's floats each: its
+    parameters, and its start ``(initial state, episode observation)``. For a task whose
+    batch path computes the same numbers as one episode at a time
+    (:attr:`~visco_gym.tasks.base.Task.batch_starts`); a reading history arrives as its
+    float32 observation entries (what the observation shows of it).
+    """
+    size = u.shape[1]
+    params = task.sample(u)
+    state = task.initial_state(params, NUMPY)
+    observed = task.observe_episode(params, NUMPY)
+    episodes = _episode_rows(params, size)
+    states = _episode_rows(state, size)
+    if observed:
+        rows = np.empty((len(observed), size))
+        for row, column in zip(rows, observed, strict=True):
+            row[...] = column
+        obs = rows.T.tolist()
+    else:
+        obs = [[] for _ in range(size)]
+    return episodes, list(zip(states, obs, strict=True))
+
+
+def _episode_rows(values: dict, size: int) -> list[dict]:
+    """Split a batch's entries (a value, or a row per episode) into ``size`` dicts of floats."""
+    columns = []
+    for value in values.values():
+        block = np.asarray(value, dtype=float)
+        if block.ndim < 2:  # one float per episode (a constant broadcast)
+            block = np.broadcast_to(block, (size,))
+        columns.append(block.tolist())
+    if not columns:  # (an empty state: zip would give no rows at all)
+        return [{} for _ in range(size)]
+    keys = list(values)
+    return [dict(zip(keys, row, strict=True)) for row in zip(*columns, strict=True)]
 
 
 def next_episode(env: TaskEnv, seed: int | None) -> dict:

@@ -69,6 +69,12 @@ def _pick(index: np.ndarray, values: list):
     return out
 
 
+# A single environment's largest block of episodes drawn on numpy (Task.batch_starts): per
+# episode, Tactile Regrasp's draw cost 9.9 us at 64, 7.0 at 128, 5.9 at 256 (22-27 one by one),
+# Preload's 4.4, 2.9 and 2.3 (6.5); a block of 256 takes ~2 ms once every 256 episodes.
+BATCH_BLOCK = 256
+
+
 def episodes_ahead_of(num_envs: int, in_all: int = 4096, least: int = 4) -> int:
     """Return about ``in_all`` episodes spread over ``num_envs``, ``least`` to 64 each.
 
@@ -107,6 +113,12 @@ class Task(abc.ABC):
     name: ClassVar[str]
     schema: ClassVar[dict]
     random_slots: ClassVar[int]
+    #: Whether a single environment may draw a large block of episodes on numpy, as a native
+    #: vector environment draws them (:func:`~visco_gym.envs.analytic.batch_starts`): true
+    #: where :meth:`sample`, :meth:`initial_state` and :meth:`observe_episode` give the same
+    #: numbers on a batch as one episode at a time (the built-in tasks, tested), False by
+    #: default (a new task's two paths may differ; its single environments then draw one by one).
+    batch_starts: ClassVar[bool] = False
     observation_space: spaces.Box
     action_space: spaces.Box
     reference: tuple
@@ -132,8 +144,12 @@ class Task(abc.ABC):
         default about 4096 episodes in all, between 4 and 64 each: a draw's fixed cost is
         spread over several steps, and a draw stays small enough for the CPU's cache
         (measured: 16k episodes of Tactile Preload at once cost 4x as much per episode as
-        4000). A task whose draw is cheap to start may keep fewer (Tactile Preload).
+        4000). A task whose draw is cheap to start may keep fewer (Tactile Preload). A single
+        environment of a task with :attr:`batch_starts` draws blocks of up to
+        :data:`BATCH_BLOCK` on numpy (its draw's ~100 calls spread over more episodes).
         """
+        if num_envs == 1 and self.batch_starts:
+            return BATCH_BLOCK
         return episodes_ahead_of(num_envs)
 
     def prepare_episodes(self, episodes: list[dict]) -> None:

@@ -116,6 +116,7 @@ class PreloadTask(Task):
     name = "preload"
     schema = SCHEMA
     random_slots = RANDOM_SLOTS
+    batch_starts = True  # its batch draw is one episode's, bitwise (test_analytic_envs)
 
     def __init__(self, config=None, **overrides):
         super().__init__(config, **overrides)

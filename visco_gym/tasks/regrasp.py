@@ -198,6 +198,7 @@ class RegraspTask(Task):
     name = "regrasp"
     schema = SCHEMA
     random_slots = RANDOM_SLOTS
+    # (not batch_starts: its delay, an int of steps, is a float in a batch)
 
     def __init__(self, config=None, **overrides):
         super().__init__(config, **overrides)

@@ -206,6 +206,7 @@ class TactilePreloadTask(tactile.Sensed, Task):
     name = "tactile_preload"
     schema = SCHEMA
     random_slots = RANDOM_SLOTS
+    batch_starts = True  # its batch draw is one episode's, bitwise (test_analytic_envs)
 
     def __init__(self, config=None, **overrides):
         super().__init__(config, **overrides)
@@ -316,13 +317,15 @@ class TactilePreloadTask(tactile.Sensed, Task):
     def episodes_ahead(self, num_envs: int) -> int:
         """Return the episodes per environment an environment draws ahead.
 
-        About 3072 in all, between 2 and 64 each (a single environment's blocks grow to 64):
+        About 3072 in all, between 2 and 64 each (a single environment's blocks as by default):
         its draw is cheap to start (~0.1 ms) and its batch's temporaries are what cost, so
         smaller, more frequent draws pay. Measured against the default's 4 (in one process,
         alternated chunks of 50 steps, the same episodes): x1.04-1.06 at x1024 (3 each),
         x1.08 at x2048 (2 each); Tactile Regrasp, whose draw costs ~0.35 ms to start, loses
         2-5 % so (it keeps the default).
         """
+        if num_envs == 1:  # a single environment's blocks: the default's
+            return super().episodes_ahead(num_envs)
         return episodes_ahead_of(num_envs, in_all=3072, least=2)
 
     # --- one step -------------------------------------------------------------------------------

@@ -369,6 +369,7 @@ class TactileRegraspTask(tactile.Sensed, Task):
     name = "tactile_regrasp"
     schema = SCHEMA
     random_slots = RANDOM_SLOTS
+    batch_starts = True  # its batch draw is one episode's, bitwise (test_analytic_envs)
 
     def __init__(self, config=None, **overrides):
         super().__init__(config, **overrides)

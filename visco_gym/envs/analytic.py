@@ -9,9 +9,11 @@ records (:mod:`visco_gym.registration`).
 
 Random numbers are counter-based (:mod:`visco_gym.tasks.rng`): the vector environment seeded
 with ``s`` plays the episodes of single environments seeded with ``s, s + 1, ...``, the random
-numbers bitwise and the physics within float64 rounding (the single environments compute with
+numbers bitwise and the physics within float64 rounding (the single environments step with
 the C library's ``math``, the vector one with numpy, whose SIMD ``exp`` and ``cbrt`` differ
-from it by an ulp on some CPUs, e.g. with AVX-512; the float32 observations agree bitwise).
+from it by an ulp on some CPUs, e.g. with AVX-512; the float32 observations agree bitwise). A
+single environment starts the episodes of a large block as the vector one does
+(:func:`batch_starts`), for the tasks whose batch draw is one episode's.
 """
 
 from __future__ import annotations
@@ -288,8 +290,11 @@ def batch_starts(task, u: np.ndarray) -> tuple[list[dict], list[tuple[dict, list
     :meth:`AnalyticVectorEnv._draw` computes) split into one episode's floats each: its
     parameters, and its start ``(initial state, episode observation)``. For a task whose
     batch path computes the same numbers as one episode at a time
-    (:attr:`~visco_gym.tasks.base.Task.batch_starts`); a reading history arrives as its
-    float32 observation entries (what the observation shows of it).
+    (:attr:`~visco_gym.tasks.base.Task.batch_starts`: bitwise where numpy's ``pow``, ``log``
+    and ``cbrt`` are the C library's, as on AVX2 machines; within an ulp where numpy has SIMD
+    versions, e.g. with AVX-512, as between the single and the vector environments); a
+    reading history arrives as its float32 observation entries (what the observation shows
+    of it).
     """
     size = u.shape[1]
     params = task.sample(u)

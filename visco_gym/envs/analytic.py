@@ -13,7 +13,7 @@ numbers bitwise and the physics within float64 rounding (the single environments
 the C library's ``math``, the vector one with numpy, whose SIMD ``exp`` and ``cbrt`` differ
 from it by an ulp on some CPUs, e.g. with AVX-512; the float32 observations agree bitwise). A
 single environment starts the episodes of a large block as the vector one does
-(:func:`batch_starts`), for the tasks whose batch draw is one episode's.
+(:func:`block_starts`), for the tasks whose batch draw is one episode's.
 """
 
 from __future__ import annotations
@@ -189,7 +189,7 @@ class TaskEnv(gym.Env):
         tactile tasks' sensor noise: their single steps x1.12-1.17). A block of
         :data:`BATCH_STARTS` or more of a task with
         :attr:`~visco_gym.tasks.base.Task.batch_starts` is drawn as a native vector
-        environment draws its episodes (:func:`batch_starts`: their initial states and
+        environment draws its episodes (:func:`block_starts`: their initial states and
         observations too). The doubling keeps a reset that reseeds every episode as cheap as
         one draw.
         """
@@ -199,7 +199,7 @@ class TaskEnv(gym.Env):
         """Return :meth:`next_episode`'s parameters and the episode's start, if drawn.
 
         The start is ``(initial state, episode observation)`` where the block drew them
-        (:func:`batch_starts`), None where the reset computes them.
+        (:func:`block_starts`), None where the reset computes them.
         """
         if seed is not None:
             self._key, self._episode, self._drawn = int(seed), 0, None
@@ -221,7 +221,7 @@ class TaskEnv(gym.Env):
             counters = np.arange(first, first + size, dtype=np.uint64)
             u = uniforms_columns(keys, counters, task.random_slots)
             if size >= BATCH_STARTS and task.batch_starts:
-                episodes, starts = batch_starts(task, u)
+                episodes, starts = block_starts(task, u)
             else:
                 episodes = [task.sample(row) for row in u.T.tolist()]
             task.prepare_episodes(episodes)
@@ -275,14 +275,15 @@ class TaskEnv(gym.Env):
 
 
 # A single environment's block of at least this many episodes is drawn on numpy, as a native
-# vector environment draws its episodes (for a task with ``batch_starts``): the draw's ~100
-# numpy calls cost more than drawing 16 episodes one by one (measured: Tactile Regrasp 27 us
-# an episode either way at 16, 15 against 25 at 32, 10 against 23 at 64; Preload 16 against
-# 15 at 32, 10 against 14 at 64), less beyond.
+# vector environment draws its episodes (for a task with ``batch_starts``): below it the
+# draw's ~100 numpy calls cost about as much as drawing the episodes one by one, or more
+# (measured per episode, on numpy against one by one: Tactile Regrasp 27 against 28 us at 16,
+# 15 against 25 at 32, 10 against 23 at 64; Tactile Preload 15 against 18 at 16, 9 against 15
+# at 32; Preload 29 against 18 at 16, 16 against 15 at 32, 10 against 14 at 64).
 BATCH_STARTS = 32
 
 
-def batch_starts(task, u: np.ndarray) -> tuple[list[dict], list[tuple[dict, list]]]:
+def block_starts(task, u: np.ndarray) -> tuple[list[dict], list[tuple[dict, list]]]:
     """Return a block of episodes drawn on numpy, as Python floats: ``(parameters, starts)``.
 
     ``u``: the block's uniforms, a row per slot (:func:`~visco_gym.tasks.rng.uniforms_columns`).

@@ -114,7 +114,7 @@ class Task(abc.ABC):
     schema: ClassVar[dict]
     random_slots: ClassVar[int]
     #: Whether a single environment may draw a large block of episodes on numpy, as a native
-    #: vector environment draws them (:func:`~visco_gym.envs.analytic.batch_starts`): true
+    #: vector environment draws them (:func:`~visco_gym.envs.analytic.block_starts`): true
     #: where :meth:`sample`, :meth:`initial_state` and :meth:`observe_episode` give the same
     #: numbers on a batch as one episode at a time (the built-in tasks, tested), False by
     #: default (a new task's two paths may differ; its single environments then draw one by one).

@@ -102,6 +102,9 @@ class Task(abc.ABC):
         The config schema (:class:`~visco_gym.tasks.config.Param` leaves).
     random_slots : int
         How many uniforms :meth:`sample` takes per episode.
+    batch_starts : bool
+        Whether a single environment may start its large blocks of episodes on numpy (the
+        batch path gives one episode's numbers and types); False by default.
     config : dict
         The resolved, validated config.
     observation_space, action_space : gymnasium.spaces.Box

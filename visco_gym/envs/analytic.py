@@ -274,6 +274,14 @@ class TaskEnv(gym.Env):
         return self._obs.copy(), float(reward), bool(terminated), bool(truncated), info
 
 
+def _rows(values, size: int) -> np.ndarray:
+    """Return ``values`` (arrays of ``size`` or floats, which broadcast) as the rows of a block."""
+    block = np.empty((len(values), size))
+    for row, value in zip(block, values, strict=True):
+        row[...] = value
+    return block
+
+
 # A single environment's block of at least this many episodes is drawn on numpy, as a native
 # vector environment draws its episodes (for a task with ``batch_starts``): below it the
 # draw's ~100 numpy calls cost about as much as drawing the episodes one by one, or more
@@ -303,13 +311,7 @@ def block_starts(task, u: np.ndarray) -> tuple[list[dict], list[tuple[dict, list
     observed = task.observe_episode(params, NUMPY)
     episodes = _episode_rows(params, size)
     states = _episode_rows(state, size)
-    if observed:
-        rows = np.empty((len(observed), size))
-        for row, column in zip(rows, observed, strict=True):
-            row[...] = column
-        obs = rows.T.tolist()
-    else:
-        obs = [[] for _ in range(size)]
+    obs = _rows(observed, size).T.tolist() if observed else [[] for _ in range(size)]
     return episodes, list(zip(states, obs, strict=True))
 
 
@@ -537,10 +539,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
                 "obs": np.empty((n * ahead, episode_obs.shape[1]), dtype=episode_obs.dtype),
             }
         values = [*(params[key] for key in self._param_keys), *(state[k] for k in queue["narrow"])]
-        drawn = np.empty((len(values), len(rows)))  # floats among them broadcast, row by row
-        for row, value in zip(drawn, values, strict=True):
-            row[...] = value
-        queue["columns"][rows] = drawn.T
+        queue["columns"][rows] = _rows(values, len(rows)).T  # (floats among them broadcast)
         for key, block in queue["wide"].items():
             block[rows] = state[key]
         queue["obs"][rows] = episode_obs
@@ -690,10 +689,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         self._hashed = seed_bases(self._keys)  # each restart draws from its env's hashed seed
         params, state, episode_obs = self._draw(np.arange(self.num_envs), self._episodes)
         self._param_keys = tuple(params)
-        block = np.empty((len(params), self.num_envs))
-        for row, value in zip(block, params.values(), strict=True):
-            row[...] = value
-        self._set_params(block)
+        self._set_params(_rows(list(params.values()), self.num_envs))
         self._block_free = False  # the info below holds it
         self._state = {k: _batched(v, self.num_envs) for k, v in state.items()}
         self._own = set(self._state)  # copies of the draw's

@@ -318,6 +318,20 @@ MUTATIONS = (
             "tests/envs/test_analytic_envs.py::test_a_single_env_draws_its_episodes_in_doubling_blocks_and_they_are_the_scalar_draws",
         ),
     ),
+    Mutation(
+        "the scalar maximum: the second of two equal numbers (a signed zero flips)",
+        "visco_gym/model/backend.py",
+        "    return y if y > x else x\n",
+        "    return x if x > y else y\n",
+        ("tests/model/test_backends.py",),
+    ),
+    Mutation(
+        "one episode's feasible interval keeps the loosest upper bound",
+        "visco_gym/model/backend.py",
+        "if (bound := a / -b) < high:",
+        "if (bound := a / -b) > high:",
+        ("tests/model/test_backends.py",),
+    ),
 )
 
 

@@ -148,3 +148,17 @@ def test_feasible_interval_of_a_batch_equals_each_environment_alone(seed, layout
         assert (low[j], high[j]) == expected, j
         _check_bounds(a[:, j], b[:, j], low[j], high[j])
     assert (low <= high).any()  # the bounds' check ran
+
+
+SIGNED = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([0.0, -0.0, 1, True])
+)
+
+
+@given(SIGNED, SIGNED)
+def test_scalar_minimum_and_maximum_are_the_builtins(x, y):
+    """The scalar backend's minimum and maximum return the very object the builtins min and max
+    return for two numbers: the first unless the second is strictly smaller (larger), so NaN
+    and the signs of zeros come out as with the builtins."""
+    assert SCALAR.minimum(x, y) is min(x, y)
+    assert SCALAR.maximum(x, y) is max(x, y)

@@ -17,6 +17,17 @@ def _scalar_cbrt(x: float) -> float:
     return math.copysign(abs(x) ** (1.0 / 3.0), x)
 
 
+# The builtins' results for two numbers, NaN and signed zeros alike (``max(x, y)`` is ``x``
+# unless ``y > x``), without their generic calls: ~50 ns against ~140 on Python 3.11, and a
+# single environment's step takes 5-10 of them.
+def _scalar_maximum(x, y):
+    return y if y > x else x
+
+
+def _scalar_minimum(x, y):
+    return y if y < x else x
+
+
 class _Scalar:
     """Plain-float versions of the few functions the kernels need."""
 
@@ -26,8 +37,8 @@ class _Scalar:
     cbrt = staticmethod(getattr(math, "cbrt", _scalar_cbrt))
     hypot = staticmethod(math.hypot)
     abs = staticmethod(abs)
-    minimum = staticmethod(min)
-    maximum = staticmethod(max)
+    minimum = staticmethod(_scalar_minimum)
+    maximum = staticmethod(_scalar_maximum)
     cos = staticmethod(math.cos)
     sin = staticmethod(math.sin)
     log = staticmethod(math.log)
@@ -51,11 +62,13 @@ class _Scalar:
     def feasible_interval(constraints):
         """Return the s with ``a + b s >= 0`` for all ``(a, b)``: (low, high), empty if low>high."""
         low, high = -math.inf, math.inf
-        for a, b in constraints:
+        for a, b in constraints:  # (comparisons: the builtins max and min cost twice as much)
             if b > 0:
-                low = max(low, -a / b)
+                if (bound := -a / b) > low:
+                    low = bound
             elif b < 0:
-                high = min(high, a / -b)
+                if (bound := a / -b) < high:
+                    high = bound
             elif a < 0:
                 return math.inf, -math.inf
         return low, high

@@ -332,6 +332,13 @@ MUTATIONS = (
         "if (bound := a / -b) > high:",
         ("tests/model/test_backends.py",),
     ),
+    Mutation(
+        "a reset hands out the environment's own observation array",
+        "visco_gym/envs/analytic.py",
+        '        return self._obs.copy(), {"task": dict(self._params)}\n',
+        '        return self._obs, {"task": dict(self._params)}\n',
+        ("tests/envs/test_analytic_envs.py::test_the_caller_owns_every_observation_it_is_handed",),
+    ),
 )
 
 

@@ -79,6 +79,28 @@ def test_same_seed_same_rollout_bitwise(env_id):
     assert not np.array_equal(a[0], c[0])
 
 
+@pytest.mark.parametrize("env_id", ANALYTIC_IDS)
+def test_the_caller_owns_every_observation_it_is_handed(env_id):
+    """Writing into each observation a reset or a step returns changes nothing the environment
+    returns later: the rollout stays an untouched twin's, value for value."""
+    rng = np.random.default_rng(5)
+    untouched, scribbled = gym.make(env_id), gym.make(env_id)
+    kept, obs = untouched.reset(seed=9)[0], scribbled.reset(seed=9)[0]
+    for _ in range(40):
+        assert np.array_equal(obs, kept)
+        obs[...] = (
+            7.0  # the caller's to write into (no observation can read 7: they lie in [-1, 1])
+        )
+        action = rng.uniform(-1, 1, untouched.action_space.shape).astype(np.float32)
+        a, b = untouched.step(action), scribbled.step(action)
+        assert a[1:4] == b[1:4]
+        kept, obs = a[0], b[0]
+        if a[2] or a[3]:
+            assert np.array_equal(obs, kept)
+            obs[...] = 7.0
+            kept, obs = untouched.reset()[0], scribbled.reset()[0]
+
+
 def _play_on(env, actions) -> list[tuple]:
     """Step through ``actions``, resetting (unseeded) after each episode's end."""
     out = []

@@ -268,10 +268,13 @@ class TaskEnv(gym.Env):
         info["action_clipped"] = bool(clipped)
         self._state = state
         if len(self._obs) > len(self._episode_obs):  # the observation shows progress
-            self._obs = self._observation()
+            # a new array, handed out as it is: the next step makes another
+            self._obs = obs = self._observation()
+        else:  # the episode's observation again: a copy, as the caller may write into it
+            obs = self._obs.copy()
         if terminated or truncated:
             self._params = None  # a finished episode takes no more steps
-        return self._obs.copy(), float(reward), bool(terminated), bool(truncated), info
+        return obs, float(reward), bool(terminated), bool(truncated), info
 
 
 def _rows(values, size: int) -> np.ndarray:

@@ -339,6 +339,15 @@ MUTATIONS = (
         '        return self._obs, {"task": dict(self._params)}\n',
         ("tests/envs/test_analytic_envs.py::test_the_caller_owns_every_observation_it_is_handed",),
     ),
+    Mutation(
+        "the sensor reads a true list of any length (cut to the fields silently)",
+        "visco_gym/tasks/tactile.py",
+        "        if len(true) != len(self._noise):\n",
+        "        if False:\n",
+        (
+            "tests/tasks/test_tactile_preload.py::test_a_reading_of_the_wrong_size_is_an_error_naming_the_fields",
+        ),
+    ),
 )
 
 

@@ -431,6 +431,17 @@ def test_readings_map_onto_the_sensor_range_and_saturate_beyond_it():
     assert np.array_equal(batch, np.array(rows))
 
 
+@pytest.mark.parametrize("size", [7, 9])
+def test_a_reading_of_the_wrong_size_is_an_error_naming_the_fields(size):
+    """The sensor reads one value per field (its history's layout): a true list of another
+    length is a ValueError naming the fields and the length, for one episode and a batch
+    alike (it was cut to the shorter silently, or misread by the fields after it)."""
+    params = TASK.sample(uniforms_scalar(0, 0, RANDOM_SLOTS))
+    for true, xp in (([1e-4] * size, SCALAR), ([np.full(3, 1e-4)] * size, NUMPY)):
+        with pytest.raises(ValueError, match=rf"reading field .*indentation_1.*got {size}"):
+            TASK.sensor.read(true, params, 0.0, xp)
+
+
 def test_decoding_a_wrong_observation_and_a_non_finite_decision_are_errors():
     """``decode_readings`` of an observation that is not one environment's (a batch, a short
     one) or not finite named the observation only by an IndexError or a float conversion

@@ -329,7 +329,9 @@ def _episode_rows(values: dict, size: int) -> list[dict]:
     if not columns:  # (an empty state: zip would give no rows at all)
         return [{} for _ in range(size)]
     keys = list(values)
-    return [dict(zip(keys, row, strict=True)) for row in zip(*columns, strict=True)]
+    rows = zip(*columns, strict=True)  # each row as long as the keys, so no strict= per row
+    # (a keyword costs zip ~0.3 us on Python 3.11, see Sensor.read; here once an episode)
+    return [dict(zip(keys, row)) for row in rows]  # noqa: B905
 
 
 def next_episode(env: TaskEnv, seed: int | None) -> dict:

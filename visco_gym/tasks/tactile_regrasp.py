@@ -538,7 +538,7 @@ class TactileRegraspTask(tactile.Sensed, Task):
     def observe_state(self, state: dict, xp=NUMPY) -> list:
         """Return the progress entries, then the reading history."""
         if xp is SCALAR:  # one episode: one comprehension (half the time of the general case)
-            pairs = zip(PROGRESS, self._progress_scale_list, strict=True)
+            pairs = zip(PROGRESS, self._progress_scale_list)  # noqa: B905 (Sensor.read)
             entries = [2.0 * state[key] / scale - 1.0 for key, scale in pairs]
             return entries + self.sensor.observe(state, xp)
         progress = [state[key] for key in PROGRESS]

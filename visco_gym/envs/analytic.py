@@ -323,7 +323,7 @@ def _episode_rows(values: dict, size: int) -> list[dict]:
     columns = []
     for value in values.values():
         block = np.asarray(value, dtype=float)
-        if block.ndim < 2:  # one float per episode (a constant broadcast)
+        if block.ndim < 2 and block.shape != (size,):  # a constant: broadcast (a view, ~3 us)
             block = np.broadcast_to(block, (size,))
         columns.append(block.tolist())
     if not columns:  # (an empty state: zip would give no rows at all)

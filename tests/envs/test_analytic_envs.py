@@ -88,9 +88,8 @@ def test_the_caller_owns_every_observation_it_is_handed(env_id):
     kept, obs = untouched.reset(seed=9)[0], scribbled.reset(seed=9)[0]
     for _ in range(40):
         assert np.array_equal(obs, kept)
-        obs[...] = (
-            7.0  # the caller's to write into (no observation can read 7: they lie in [-1, 1])
-        )
+        # the caller's to write into (no observation reads 7: they lie in [-1, 1])
+        obs[...] = 7.0
         action = rng.uniform(-1, 1, untouched.action_space.shape).astype(np.float32)
         a, b = untouched.step(action), scribbled.step(action)
         assert a[1:4] == b[1:4]

@@ -105,8 +105,8 @@ def _same(ours, theirs) -> bool:
 
 def _stepper(env, single: bool):
     """Return a step function: a single environment's resets a finished episode at once."""
-    if not single:
-        return env.step
+    if not single:  # looked up at each call: a swapped step method takes effect
+        return lambda action: env.step(action)
 
     def step(action):
         out = env.step(action)

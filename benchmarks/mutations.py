@@ -97,6 +97,13 @@ MUTATIONS = (
         ("tests/envs/test_analytic_envs.py",),
     ),
     Mutation(
+        "a SameStep restart hands out another restarted episode's first observation",
+        "visco_gym/envs/analytic.py",
+        'start = queue["start"].take(rows, axis=0) if "start" in queue else None',
+        'start = queue["start"].take(rows[::-1], axis=0) if "start" in queue else None',
+        ("tests/envs/test_analytic_envs.py::test_native_vector_env_equals_single_envs",),
+    ),
+    Mutation(
         "a vector env's restart writes into the parameters a reset's info holds",
         "visco_gym/envs/analytic.py",
         "self._block_free = False  # the info below holds it",

@@ -512,7 +512,9 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         same for 50 episodes as for 1000 (measured: Tactile Regrasp 0.39 and 0.96 ms), and
         its restarts took a quarter of a Tactile Regrasp step at x1024. Each episode is drawn
         once; the environments ``restarting`` need their current episode, the others the one
-        after it.
+        after it. In ``SameStep`` the queue also holds each episode's first observation, which
+        a restart hands out as it is: computed with the draw's batch, not for the few
+        restarted rows of each step (x1.007-1.010 at x1024, ``benchmarks/ab_functions.py``).
         """
         n, ahead = self.num_envs, self._ahead
         # episode counters as intp here (uint64 arithmetic is slower; 2**63 episodes are
@@ -543,19 +545,24 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
                 },
                 "obs": np.empty((n * ahead, episode_obs.shape[1]), dtype=episode_obs.dtype),
             }
+            if self.autoreset_mode == AutoresetMode.SAME_STEP:
+                queue["start"] = np.empty((n * ahead, self._obs_size), dtype=np.float32)
         values = [*(params[key] for key in self._param_keys), *(state[k] for k in queue["narrow"])]
         queue["columns"][rows] = _rows(values, len(rows)).T  # (floats among them broadcast)
         for key, block in queue["wide"].items():
             block[rows] = state[key]
         queue["obs"][rows] = episode_obs
+        if "start" in queue:
+            queue["start"][rows] = self._assemble(state, episode_obs)
         queue["end"] = needed + ahead
 
-    def _take(self, index: np.ndarray) -> tuple[dict, dict, np.ndarray, np.ndarray | None]:
+    def _take(self, index: np.ndarray) -> tuple:
         """Return the current episodes of the environments ``index`` from the queue.
 
-        ``(params, initial state, episode observation rows, the parameters' block)``: the
-        block is the parameters as the rows of one array (what a restart writes in one call,
-        where a list of them costs ~9 us more), None for a direct draw.
+        ``(params, initial state, episode observation rows, the parameters' block, first
+        observations)``: the block is the parameters as the rows of one array (what a restart
+        writes in one call, where a list of them costs ~9 us more), the first observations
+        the rows the queue holds in ``SameStep``; each None for a direct draw.
 
         A batch of :data:`DIRECT_DRAW` restarts or more is drawn as it is: it spreads the
         draw's fixed cost itself, and the queue's copies would only add to it (the queue
@@ -563,7 +570,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         """
         episodes = self._episodes[index]
         if len(index) >= DIRECT_DRAW:
-            return (*self._draw(index, episodes), None)
+            return (*self._draw(index, episodes), None, None)
         counters = episodes.astype(np.intp)
         if self._queue is None or np.count_nonzero(counters >= self._queue["end"][index]):
             self._refill(index)
@@ -576,14 +583,16 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         state = {
             key: wide[key].take(rows, axis=0) if key in wide else narrow[key] for key in self._state
         }
-        return params, state, queue["obs"].take(rows, axis=0), columns[:n_params]
+        start = queue["start"].take(rows, axis=0) if "start" in queue else None
+        return params, state, queue["obs"].take(rows, axis=0), columns[:n_params], start
 
-    def _restart(self, index: np.ndarray) -> dict:
+    def _restart(self, index: np.ndarray) -> tuple[dict, np.ndarray | None]:
         """Start new episodes in the environments ``index`` (their counters advanced already).
 
-        Returns their initial state (the rows ``index`` of the new state).
+        Returns their initial state (the rows ``index`` of the new state) and their first
+        observations if the queue holds them (else None).
         """
-        params, state, episode_obs, taken = self._take(index)
+        params, state, episode_obs, taken, start = self._take(index)
         # The parameters are the rows of one block: one write for all of them, in place unless
         # an ``info`` returned holds the block (a reset's does), then into a copy.
         if self._block_free:
@@ -610,7 +619,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
                 self._state[key] = column
                 self._own.add(key)
         self._episode_obs[index] = episode_obs
-        return state
+        return state, start
 
     def _set_params(self, block: np.ndarray) -> None:
         """Keep the episodes' parameters: ``block`` has a row per key of :attr:`_param_keys`."""
@@ -635,11 +644,13 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         state is ``state`` (as a restart returns it).
         """
         if index is None:
-            state, episode_obs = self._state, self._episode_obs
-        else:
-            if state is None:
-                state = {key: value[index] for key, value in self._state.items()}
-            episode_obs = self._episode_obs[index]
+            return self._assemble(self._state, self._episode_obs)
+        if state is None:
+            state = {key: value[index] for key, value in self._state.items()}
+        return self._assemble(state, self._episode_obs[index])
+
+    def _assemble(self, state: dict, episode_obs: np.ndarray) -> np.ndarray:
+        """Return the observations of episodes in ``state`` with their episode entries."""
         progress = self.task.observe_state(state, NUMPY)
         obs = np.empty((len(episode_obs), self._obs_size), dtype=np.float32)
         i = 0
@@ -716,7 +727,7 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
         if restarting:  # NEXT_STEP: these envs start their next episode instead of stepping
             index = resetting.nonzero()[0]
             self._episodes[index] += np.uint64(1)
-            started = self._restart(index)
+            started, _ = self._restart(index)
         before = self._state
         state, reward, terminated, truncated, info = self.task.transition(
             self._params, before, tuple(unit), NUMPY
@@ -761,9 +772,9 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             info["final_obs"], info["_final_obs"] = obs, done
             index = done.nonzero()[0]
             self._episodes[index] += np.uint64(1)
-            started = self._restart(index)
+            started, start = self._restart(index)
             obs = obs.copy()  # the restarted environments' rows anew, the others' as they were
-            obs[index] = self._observation(index, started)
+            obs[index] = self._observation(index, started) if start is None else start
             self._autoreset[:] = False
         else:
             self._autoreset = done

@@ -23,29 +23,8 @@ _TO_UNIT = 2.0**-53
 _TWO_PI = 2.0 * math.pi
 _TO_UNIT_32 = 2.0**-32
 _LOW_32 = (1 << 32) - 1
-
-
-def _constant(value, dtype) -> np.ndarray:
-    """Return ``value`` as a read-only 0-d array of ``dtype``: an operand of the array paths.
-
-    A ufunc converts a Python or numpy scalar operand into an array at every call; a 0-d
-    array it takes as it is, the same numbers ~0.25 us sooner (measured on numpy 2.4 at 1024
-    elements: ``a * 2.0`` 1.03 us, ``a * z`` 0.74 us): the noise of a step at x1024 takes ~7 %
-    less time so. Only with operands of the same dtype: a 0-d array is not a "weak" scalar
-    (NEP 50), so a float32 operand would be promoted.
-    """
-    array = np.array(value, dtype=dtype)
-    array.flags.writeable = False
-    return array
-
-
-_GOLDEN_U64, _M1_U64, _M2_U64 = (_constant(k, np.uint64) for k in (_GOLDEN, _M1, _M2))
-_S11, _S27, _S30, _S31, _S32 = (_constant(k, np.uint64) for k in (11, 27, 30, 31, 32))
-_TWO_U64, _LOW_32_U64 = _constant(2, np.uint64), _constant(_LOW_32, np.uint64)
-_ONE, _MINUS_TWO, _TWO_31 = (_constant(v, np.float64) for v in (1.0, -2.0, 2.0**31))
-_TO_UNIT_F64, _TO_UNIT_32_F64 = _constant(_TO_UNIT, np.float64), _constant(_TO_UNIT_32, np.float64)
-# 2 pi u2 in one product: scaling by 2**-32 is exact, so (low 2**-32) 2 pi = low (2 pi 2**-32)
-_ANGLE_PER_LOW = _constant(_TWO_PI * _TO_UNIT_32, np.float64)
+_GOLDEN_U64, _M1_U64, _M2_U64 = np.uint64(_GOLDEN), np.uint64(_M1), np.uint64(_M2)
+_S11, _S27, _S30, _S31, _S32 = (np.uint64(k) for k in (11, 27, 30, 31, 32))
 
 
 def _splitmix64_int(x: int) -> int:
@@ -107,7 +86,7 @@ def uniforms_columns(
     _splitmix64_array(bits, out=bits)
     bits >>= _S11
     out = bits.astype(np.float64)
-    out *= _TO_UNIT_F64
+    out *= _TO_UNIT
     return out
 
 
@@ -184,26 +163,27 @@ def normals_columns(keys: np.ndarray, start, count: int) -> np.ndarray:
     last bit.
     """
     keys = np.asarray(keys, dtype=np.uint64)
-    first = keys + np.asarray(start, dtype=np.uint64) // _TWO_U64
+    first = keys + np.asarray(start, dtype=np.uint64) // np.uint64(2)
     bits = first + np.arange(count // 2, dtype=np.uint64).reshape(-1, *([1] * first.ndim))
     _splitmix64_array(bits, out=bits)
-    low = bits & _LOW_32_U64
+    low = bits & np.uint64(_LOW_32)
     bits >>= _S32
     radius = bits.astype(np.float64)
-    radius *= _TO_UNIT_32_F64
-    np.subtract(_ONE, radius, out=radius)
+    radius *= _TO_UNIT_32
+    np.subtract(1.0, radius, out=radius)
     np.log(radius, out=radius)
-    radius *= _MINUS_TWO
+    radius *= -2.0
     np.sqrt(radius, out=radius)
     u2 = low.astype(np.float64)
-    cos = u2 * _ANGLE_PER_LOW  # 2 pi u2 (see _ANGLE_PER_LOW)
+    # 2 pi u2 in one product: scaling by 2**-32 is exact, so (low 2**-32) 2 pi = low (2 pi 2**-32)
+    cos = u2 * (_TWO_PI * _TO_UNIT_32)
     np.cos(cos, out=cos)
     sin = cos * cos
-    np.subtract(_ONE, sin, out=sin)  # >= 0 exactly: |cos| <= 1 rounds to a square <= 1
+    np.subtract(1.0, sin, out=sin)  # >= 0 exactly: |cos| <= 1 rounds to a square <= 1
     np.sqrt(sin, out=sin)
     # u2 >= 0.5: the lower half of the circle, sine negative (0.5 - u2 carries that sign, as
     # 2**31 - low does; at u2 = 0.5 the sine is zero either way)
-    np.subtract(_TWO_31, u2, out=u2)
+    np.subtract(2.0**31, u2, out=u2)
     np.copysign(sin, u2, out=sin)
     out = np.empty((count, *first.shape))
     np.multiply(radius, cos, out=out[0::2])

@@ -556,7 +556,9 @@ class AnalyticVectorEnv(gym.vector.VectorEnv):
             queue["start"][rows] = self._assemble(state, episode_obs)
         queue["end"] = needed + ahead
 
-    def _take(self, index: np.ndarray) -> tuple:
+    def _take(
+        self, index: np.ndarray
+    ) -> tuple[dict, dict, np.ndarray, np.ndarray | None, np.ndarray | None]:
         """Return the current episodes of the environments ``index`` from the queue.
 
         ``(params, initial state, episode observation rows, the parameters' block, first

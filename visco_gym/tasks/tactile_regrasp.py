@@ -761,7 +761,9 @@ class TactileRegraspTask(tactile.Sensed, Task):
                         return math.inf, -math.inf
                     continue
                 f_1, f_2 = (-tol - a) / b, (tol - a) / b
-                low, high = max(low, min(f_1, f_2)), min(high, max(f_1, f_2))
+                # the scalar backend's: the builtins' results, without their generic calls
+                lo, hi = SCALAR.minimum(f_1, f_2), SCALAR.maximum(f_1, f_2)
+                low, high = SCALAR.maximum(low, lo), SCALAR.minimum(high, hi)
             return low, high
 
         def window(a, b):  # the press fractions f with |a + b f| <= tol

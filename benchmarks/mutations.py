@@ -192,6 +192,26 @@ MUTATIONS = (
         ("tests/tasks/test_tactile_preload.py",),
     ),
     Mutation(
+        "the plan searches' pattern search left out (the gradient refinement alone)",
+        "visco_gym/optimum/tactile_preload.py",
+        "ZOOM_LEVELS = 12",
+        "ZOOM_LEVELS = 0",
+        (
+            "tests/optimum/test_tactile_preload_references.py::"
+            "test_clairvoyant_plan_is_the_brute_force_optimum_where_it_lies_on_a_kink",
+        ),
+    ),
+    Mutation(
+        "the blind plan searched from 3 starts (its prior average has many local optima)",
+        "visco_gym/optimum/tactile_preload.py",
+        "BLIND_STARTS = 10",
+        "BLIND_STARTS = 3",
+        (
+            "tests/optimum/test_tactile_preload_references.py::"
+            "test_blind_plan_is_the_brute_force_optimum_of_its_prior_average",
+        ),
+    ),
+    Mutation(
         "the material fit never estimates the time scale",
         "visco_gym/optimum/tactile_preload.py",
         "identified = time_identified(readings) and g_high > g_low",

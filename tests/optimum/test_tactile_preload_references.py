@@ -14,7 +14,7 @@ import visco_gym  # noqa: F401  (registers the ids)
 from visco_gym.evaluation import compare_references
 from visco_gym.optimum import tactile_preload as optimum
 from visco_gym.tasks.rng import uniforms_scalar
-from visco_gym.tasks.tactile import ideal_sensor
+from visco_gym.tasks.tactile import ideal_sensor, prior_nodes
 from visco_gym.tasks.tactile_preload import RANDOM_SLOTS, TactilePreloadTask
 
 pytestmark = pytest.mark.heavy(100)  # seconds under -n 2: run first (tests/conftest.py)
@@ -37,6 +37,23 @@ def _brute_force(params, steps, offsets, forces, times, corrections=None):
         return TASK.plan_value(params, x, f, k, t)
     c = np.asarray(corrections)
     return TASK.plan_value(params, x[..., None], f[..., None], k[..., None], t[..., None], c)
+
+
+@pytest.mark.parametrize("seed", [3_000_027, 3_000_038])
+def test_clairvoyant_plan_is_the_brute_force_optimum_where_it_lies_on_a_kink(seed):
+    """Two default tasks (of the references' seeds) whose best plan lies on a kink of the
+    survival probability: a gradient refinement alone stopped 1.2e-3 and 3.8e-3 below the
+    brute-force grid's best; the pattern search reaches it within 1e-3 (6e-4 on 40 tasks)."""
+    params = _params(seed)
+    plan = optimum.clairvoyant_plan(TASK, params)
+    brute = _brute_force(
+        params,
+        np.arange(TASK.max_preload_steps + 1),
+        np.linspace(-0.02, 0.02, 9),
+        np.linspace(1.0, 15.0, 57),
+        np.linspace(0.3, 3.0, 91),
+    )
+    assert plan.value >= brute.max() - 1e-3, (plan, brute.max())
 
 
 @pytest.mark.parametrize("seed", [0, 7, 11])
@@ -99,6 +116,29 @@ def test_blind_plan_is_the_brute_force_optimum_over_the_prior(seed):
         )
         best = max(best, float(values.mean(axis=0).max()))
     assert ours >= best - 0.02, (blind, ours, best)
+
+
+@pytest.mark.parametrize("seed", [3_000_005, 3_000_008])
+def test_blind_plan_is_the_brute_force_optimum_of_its_prior_average(seed):
+    """The blind plan's own objective (the prior's quadrature) on a fine grid near its preload
+    step: two default tasks where 3 starts of the search lay 4.9e-3 and 7.0e-3 below it."""
+    params = _params(seed)
+    blind = optimum.blind_plan(TASK, params)
+    s, g, w = prior_nodes(TASK)
+    lead = (slice(None),) + (None,) * 4
+    materials = optimum.with_material(optimum.observed_part(params), s[lead], g[lead])
+    best = -np.inf
+    for steps in range(max(blind.preload_steps - 2, 0), blind.preload_steps + 3):
+        values = TASK.plan_value(
+            materials,
+            np.linspace(-0.02, 0.02, 9)[:, None, None, None],
+            np.linspace(1.0, 15.0, 22)[None, :, None, None],
+            steps * TASK.dt,
+            np.geomspace(0.3, 3.0, 25)[None, None, :, None],
+            np.linspace(*TASK.action_bounds["correction"], 31)[None, None, None, :],
+        )
+        best = max(best, float(np.tensordot(w, values, axes=1).max()))
+    assert blind.value >= best - 2e-3, (blind, best)
 
 
 @pytest.mark.parametrize("seed", range(10))

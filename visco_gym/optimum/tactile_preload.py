@@ -29,6 +29,7 @@ quadrature in the logs of the stiffness and time scales.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -49,6 +50,10 @@ from ._differences import batched_forward_differences
 GRID = {"offset": 5, "force": 15, "transport_time": 16}
 FD_STEP = 1e-7  # the refinement's finite-difference step, in coordinates scaled to [0, 1]
 BLIND_GRID = {"offset": 3, "force": 8, "transport_time": 10, "correction": 13}
+# The blind plan's starts: its value is a prior average of kinked values, with many local
+# optima (on 12 default tasks the best of 3 starts lay up to 7.0e-3 below a brute-force grid
+# of the same average, of 10 starts 3.6e-3; the plan costs ~2.3x as long)
+BLIND_STARTS = 10
 
 
 @dataclass(frozen=True)
@@ -137,15 +142,44 @@ def grid_values(
     return np.concatenate(parts), axes
 
 
+ZOOM_POINTS = 5  # nodes per coordinate of the pattern search's box (its centre among them)
+ZOOM_LEVELS = 12  # halvings of the box: from a grid cell either side to ~1/4000 of one
+
+
+def _zoom(values_at, x, steps: int, value: float, box: np.ndarray, cells: np.ndarray) -> tuple:
+    """Return the best point and value of a pattern search from ``x`` at a preload step.
+
+    Each level evaluates a box of :data:`ZOOM_POINTS` nodes per coordinate around the best
+    point so far (``cells`` either side at the first level, clipped to ``box``) in one
+    broadcast call, moves to its best node if that is better, and halves the box. Unlike a
+    gradient, a box sees past the kinks of the survival probability (where the carry's
+    clearance or a contact condition starts to bind), along which the best plans lie.
+    """
+    offsets = np.array(list(itertools.product(np.linspace(-1.0, 1.0, ZOOM_POINTS), repeat=len(x))))
+    width = np.asarray(cells, dtype=float)
+    for _ in range(ZOOM_LEVELS):
+        nodes = np.clip(x + offsets * width, box[:, 0], box[:, 1])
+        node_values = values_at(nodes, steps)
+        i = int(np.argmax(node_values))
+        if node_values[i] > value + 1e-12:
+            x, value = nodes[i], float(node_values[i])
+        width = 0.5 * width
+    return x, value
+
+
 def _refine(task, params, axes, values, weights=None, starts=3) -> TactilePreloadPlan:
     """Polish the best grid nodes in their continuous coordinates at their preload step.
 
     ``values`` has the layout of :func:`grid_values` (its materials already averaged with
-    ``weights`` when ``params`` holds candidates). Returns the best plan found, the grid's
-    nodes included.
+    ``weights`` when ``params`` holds candidates). From each of the ``starts`` best nodes:
+    L-BFGS-B, then a pattern search (:func:`_zoom`) from the better of the node and its
+    result, which follows the kinks where the gradient stops (on 40 default tasks the best
+    plan of the L-BFGS-B refinement alone lay up to 3.8e-3 below a brute-force grid's, with
+    it at most 6e-4). Returns the best plan found, the grid's nodes included.
     """
     names = [n for n in COORDINATES if n in axes]
     box = np.array([task.action_bounds[n] for n in names], dtype=float)
+    cells = (box[:, 1] - box[:, 0]) / np.maximum([len(axes[n]) - 1 for n in names], 1)
     scale = np.where(box[:, 1] > box[:, 0], box[:, 1] - box[:, 0], 1.0)
     lower, upper = box[:, 0] / scale, box[:, 1] / scale
 
@@ -185,7 +219,10 @@ def _refine(task, params, axes, values, weights=None, starts=3) -> TactilePreloa
         refined = np.clip(res.x * scale, box[:, 0], box[:, 1])
         # the value at the point returned (L-BFGS-B's res.fun may belong to another iterate)
         refined_value = float(values_at(refined[None, :], steps)[0])
-        for x, v in ((x0, float(flat[index])), (refined, refined_value)):
+        start = (x0, float(flat[index]))
+        if refined_value > start[1] + 1e-12:
+            start = (refined, refined_value)
+        for x, v in (start, _zoom(values_at, start[0], steps, start[1], box, cells)):
             if best is None or v > best.value + 1e-12:
                 best = _plan(task, params, dict(zip(names, x, strict=True)), steps, v)
     return best
@@ -255,7 +292,9 @@ def prior_analysis(
 
     blind_grid = {**BLIND_GRID, **(blind_grid or {})}
     values, axes = grid_values(task, candidates(len(blind_grid) + 1), blind_grid, lead=1)
-    blind = _refine(task, materials, axes, np.tensordot(w, values, axes=1), weights=w)
+    blind = _refine(
+        task, materials, axes, np.tensordot(w, values, axes=1), weights=w, starts=BLIND_STARTS
+    )
     grid = {**GRID, **(grid or {})}
     values, axes = grid_values(task, candidates(len(grid) + 1), grid, lead=1)
     adaptive = np.tensordot(w, values.max(axis=(1, 4)), axes=1)  # (X, F)

@@ -23,7 +23,7 @@ from importlib.metadata import entry_points
 from .registration import TASKS, env_ids, register_task, spec_of
 from .tasks import BUILTIN
 
-__version__ = "0.13.16"
+__version__ = "0.13.17"
 
 for _spec in BUILTIN:
     register_task(_spec)

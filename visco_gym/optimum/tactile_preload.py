@@ -23,8 +23,11 @@ Each search is a grid over the plan (every preload step, offsets, forces, transp
 for the blind plan corrections) followed by a bounded local refinement of the continuous
 coordinates (``scipy.optimize.minimize``, L-BFGS-B) from the best nodes, its forward
 differences evaluated in one broadcast call (scipy's own would call the value once per
-coordinate: five times the calls, each as dear); the prior is a tensor Gauss-Legendre
-quadrature in the logs of the stiffness and time scales.
+coordinate: five times the calls, each as dear), then a pattern search from each refined
+start (:func:`_zoom`): the best plans lie on kinks of the survival probability, where a gradient
+stops. The blind plan starts from more nodes (:data:`BLIND_STARTS`): its prior average of
+kinked values has many local optima. The prior is a tensor Gauss-Legendre quadrature in the
+logs of the stiffness and time scales.
 """
 
 from __future__ import annotations

@@ -39,6 +39,20 @@ def _brute_force(params, steps, offsets, forces, times, corrections=None):
     return TASK.plan_value(params, x[..., None], f[..., None], k[..., None], t[..., None], c)
 
 
+def _fine_grid_best(params) -> float:
+    """The best plan value on a fine brute-force grid: every preload step, 9 offsets, 57
+    forces, 91 transport times (each plan with its best correction)."""
+    return float(
+        _brute_force(
+            params,
+            np.arange(TASK.max_preload_steps + 1),
+            np.linspace(-0.02, 0.02, 9),
+            np.linspace(1.0, 15.0, 57),
+            np.linspace(0.3, 3.0, 91),
+        ).max()
+    )
+
+
 @pytest.mark.parametrize("seed", [3_000_027, 3_000_038])
 def test_clairvoyant_plan_is_the_brute_force_optimum_where_it_lies_on_a_kink(seed):
     """Two default tasks (of the references' seeds) whose best plan lies on a kink of the
@@ -46,14 +60,8 @@ def test_clairvoyant_plan_is_the_brute_force_optimum_where_it_lies_on_a_kink(see
     brute-force grid's best; the pattern search reaches it within 1e-3 (6e-4 on 40 tasks)."""
     params = _params(seed)
     plan = optimum.clairvoyant_plan(TASK, params)
-    brute = _brute_force(
-        params,
-        np.arange(TASK.max_preload_steps + 1),
-        np.linspace(-0.02, 0.02, 9),
-        np.linspace(1.0, 15.0, 57),
-        np.linspace(0.3, 3.0, 91),
-    )
-    assert plan.value >= brute.max() - 1e-3, (plan, brute.max())
+    best = _fine_grid_best(params)
+    assert plan.value >= best - 1e-3, (plan, best)
 
 
 @pytest.mark.parametrize("seed", [0, 7, 11])
@@ -71,14 +79,8 @@ def test_clairvoyant_plan_is_the_brute_force_optimum_on_pinned_materials(seed):
             plan.correction,
         )
         assert float(value) == pytest.approx(plan.value, abs=1e-9)  # the plan is what it says
-        brute = _brute_force(
-            pinned,
-            np.arange(TASK.max_preload_steps + 1),
-            np.linspace(-0.02, 0.02, 9),
-            np.linspace(1.0, 15.0, 57),
-            np.linspace(0.3, 3.0, 91),
-        )
-        assert plan.value >= brute.max() - 2e-3, (s, gamma, plan, brute.max())
+        best = _fine_grid_best(pinned)
+        assert plan.value >= best - 2e-3, (s, gamma, plan, best)
 
 
 @pytest.mark.parametrize("seed", [3, 8])
@@ -121,7 +123,8 @@ def test_blind_plan_is_the_brute_force_optimum_over_the_prior(seed):
 @pytest.mark.parametrize("seed", [3_000_005, 3_000_008])
 def test_blind_plan_is_the_brute_force_optimum_of_its_prior_average(seed):
     """The blind plan's own objective (the prior's quadrature) on a fine grid near its preload
-    step: two default tasks where 3 starts of the search lay 4.9e-3 and 7.0e-3 below it."""
+    step: two default tasks where a finer grid beat the search before 0.13.17 by 2.1e-2 and
+    7.0e-3, and 3 starts with the pattern search by 4.9e-3 and 7.0e-3."""
     params = _params(seed)
     blind = optimum.blind_plan(TASK, params)
     s, g, w = prior_nodes(TASK)

@@ -54,8 +54,8 @@ GRID = {"offset": 5, "force": 15, "transport_time": 16}
 FD_STEP = 1e-7  # the refinement's finite-difference step, in coordinates scaled to [0, 1]
 BLIND_GRID = {"offset": 3, "force": 8, "transport_time": 10, "correction": 13}
 # The blind plan's starts: its value is a prior average of kinked values, with many local
-# optima (on 12 default tasks the best of 3 starts lay up to 7.0e-3 below a brute-force grid
-# of the same average, of 10 starts 3.6e-3; the plan costs ~2.3x as long)
+# optima (on 12 default tasks the best of 3 starts, pattern search included, lay up to 7.0e-3
+# below a brute-force grid of the same average, of 10 starts 3.6e-3, at ~2.3x the time)
 BLIND_STARTS = 10
 
 

@@ -280,39 +280,63 @@ class PriorAnalysis:
     adaptive_value: float  # the prior average of the material's best continuation
 
 
-def prior_analysis(
-    task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES, grid=None, blind_grid=None
-) -> PriorAnalysis:
-    """Return the blind plan and the adaptive pose of an episode (observed quantities only)."""
-    task.require_one_material("the blind optimum")
+def _prior_candidates(task: TactilePreloadTask, params: dict, nodes, what: str) -> tuple:
+    """Return the prior's materials, its candidates for a grid of ``ndim`` axes, its weights."""
+    task.require_one_material(what)
     observed = observed_part(params)
     s, g, w = prior_nodes(task, nodes)
-    materials = with_material(observed, s, g)
 
     def candidates(ndim):
         shape = (-1,) + (1,) * ndim
         return with_material(observed, s.reshape(shape), g.reshape(shape))
 
+    return with_material(observed, s, g), candidates, w
+
+
+def _blind(task: TactilePreloadTask, params: dict, nodes, blind_grid=None) -> TactilePreloadPlan:
+    materials, candidates, w = _prior_candidates(task, params, nodes, "the blind optimum")
     blind_grid = {**BLIND_GRID, **(blind_grid or {})}
     values, axes = grid_values(task, candidates(len(blind_grid) + 1), blind_grid, lead=1)
-    blind = _refine(
+    return _refine(
         task, materials, axes, np.tensordot(w, values, axes=1), weights=w, starts=BLIND_STARTS
     )
+
+
+def adaptive_pose(
+    task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES, grid=None
+) -> tuple[float, float, float]:
+    """Return the adaptive pose ``(offset, force, value)`` of an episode.
+
+    The pose (m) and force (N) whose prior-averaged value (the ``value``) is best when the rest
+    of the plan is adapted to the material: what estimate-then-act decides at the close, before
+    the first reading. Observed quantities only.
+    """
+    _, candidates, w = _prior_candidates(task, params, nodes, "the adaptive pose")
     grid = {**GRID, **(grid or {})}
     values, axes = grid_values(task, candidates(len(grid) + 1), grid, lead=1)
     adaptive = np.tensordot(w, values.max(axis=(1, 4)), axes=1)  # (X, F)
     i, j = np.unravel_index(np.argmax(adaptive), adaptive.shape)
+    return float(axes["offset"][i]), float(axes["force"][j]), float(adaptive[i, j])
+
+
+def prior_analysis(
+    task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES, grid=None, blind_grid=None
+) -> PriorAnalysis:
+    """Return the blind plan and the adaptive pose of an episode (observed quantities only)."""
     return PriorAnalysis(
-        blind, float(axes["offset"][i]), float(axes["force"][j]), float(adaptive[i, j])
+        _blind(task, params, nodes, blind_grid), *adaptive_pose(task, params, nodes, grid)
     )
 
 
 def blind_plan(task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES) -> TactilePreloadPlan:
     """Return the best plan for the material prior, without touch (observed quantities only)."""
-    return prior_analysis(task, params, nodes).blind
+    return _blind(task, params, nodes)
 
 
+# The two parts of a prior analysis cached apart: estimate-then-act needs only the pose, whose
+# grid costs a fraction of the blind plan's search (~0.45 s against ~1.6 s a task)
 _PRIOR_CACHE: dict = {}
+_POSE_CACHE: dict = {}
 
 
 def cached_prior_analysis(task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES):
@@ -322,8 +346,15 @@ def cached_prior_analysis(task: TactilePreloadTask, params: dict, nodes=PRIOR_NO
     (a noise sweep) share the entries (:func:`~visco_gym.tasks.tactile.prior_cached`).
     """
     observed = observed_part(params)
+    blind = prior_cached(_PRIOR_CACHE, task, observed, nodes, lambda: _blind(task, params, nodes))
+    return PriorAnalysis(blind, *cached_adaptive_pose(task, params, nodes))
+
+
+def cached_adaptive_pose(task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES) -> tuple:
+    """:func:`adaptive_pose`, cached as :func:`cached_prior_analysis` is."""
+    observed = observed_part(params)
     return prior_cached(
-        _PRIOR_CACHE, task, observed, nodes, lambda: prior_analysis(task, params, nodes)
+        _POSE_CACHE, task, observed, nodes, lambda: adaptive_pose(task, params, nodes)
     )
 
 

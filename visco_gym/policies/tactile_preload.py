@@ -140,7 +140,7 @@ class EstimateThenAct(Policy):
     """Fit the material to the readings by maximum likelihood; act as the clairvoyant would.
 
     Only the observed quantities and the observations are used. At the close: the adaptive
-    pose and force (:class:`~visco_gym.optimum.tactile_preload.PriorAnalysis`); at each later
+    pose and force (:func:`~visco_gym.optimum.tactile_preload.adaptive_pose`); at each later
     decision the fit of every reading so far (:func:`~visco_gym.optimum.tactile_preload.
     fit_material`) and the clairvoyant's best continuation for it. While the readings do not
     identify the time scale (all at t = 0) the continuation averages its prior.
@@ -152,8 +152,7 @@ class EstimateThenAct(Policy):
         """Take the episode's observed quantities and the adaptive pose."""
         super().reset(env, obs, info)
         self.observed = optimum.observed_part(info["task"])
-        prior = optimum.cached_prior_analysis(self.task, self.observed)
-        self.offset, self.force = prior.offset, prior.force
+        self.offset, self.force, _ = optimum.cached_adaptive_pose(self.task, self.observed)
         self.readings: list[dict] = []
         self.estimates: list[tuple[float, float]] = []
         self.lift_time: float | None = None

@@ -334,8 +334,9 @@ def blind_plan(task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES) -> Tac
 
 
 # The two parts of a prior analysis cached apart: estimate-then-act needs only the pose, whose
-# grid costs a fraction of the blind plan's search (~0.45 s against ~1.6 s a task)
-_PRIOR_CACHE: dict = {}
+# grid costs a fraction of the blind plan's search (~0.45 s against ~1.6 s a task), the blind
+# policy only the plan
+_BLIND_CACHE: dict = {}
 _POSE_CACHE: dict = {}
 
 
@@ -345,9 +346,17 @@ def cached_prior_analysis(task: TactilePreloadTask, params: dict, nodes=PRIOR_NO
     The sensor does not enter the prior analysis, so tasks that differ only in their sensor
     (a noise sweep) share the entries (:func:`~visco_gym.tasks.tactile.prior_cached`).
     """
+    return PriorAnalysis(
+        cached_blind_plan(task, params, nodes), *cached_adaptive_pose(task, params, nodes)
+    )
+
+
+def cached_blind_plan(
+    task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES
+) -> TactilePreloadPlan:
+    """:func:`blind_plan`, cached as :func:`cached_prior_analysis` is."""
     observed = observed_part(params)
-    blind = prior_cached(_PRIOR_CACHE, task, observed, nodes, lambda: _blind(task, params, nodes))
-    return PriorAnalysis(blind, *cached_adaptive_pose(task, params, nodes))
+    return prior_cached(_BLIND_CACHE, task, observed, nodes, lambda: _blind(task, params, nodes))
 
 
 def cached_adaptive_pose(task: TactilePreloadTask, params: dict, nodes=PRIOR_NODES) -> tuple:

@@ -63,7 +63,7 @@ class Blind(PlanPolicy):
 
     def plan(self, env, info):
         """Return the blind plan."""
-        return optimum.cached_prior_analysis(self.task, info["task"]).blind
+        return optimum.cached_blind_plan(self.task, info["task"])
 
 
 def _heuristic_grasp(task: TactilePreloadTask, params: dict) -> tuple[float, float, float]:

@@ -185,6 +185,13 @@ MUTATIONS = (
         ("tests/tasks/test_tactile_preload.py",),
     ),
     Mutation(
+        "the placed load tested against the survived interval's lower end only",
+        "visco_gym/tasks/tactile_preload.py",
+        "inside = 1.0 * (load >= low) * (load <= high)",
+        "inside = 1.0 * (load >= low)",
+        ("tests/tasks/test_tactile_preload.py",),
+    ),
+    Mutation(
         "the placement correction raises the fixture instead of lowering it",
         "visco_gym/tasks/tactile_preload.py",
         "low, high, d_g, _, holds = interval(-correction, with_holds=True)",

@@ -498,7 +498,28 @@ class TactilePreloadTask(tactile.Sensed, Task):
         shear = lifted * params["mass"] * GRAVITY / (2.0 * k_t)
         true = [indentation, indentation, a, a, shear, shear, force, force]  # READING_FIELDS
         reading = self.sensor.read(true, params, decision["state"]["step"] - 1.0, xp)
+        outcome = self._placement_outcome(params, decision, (k_n, k_t, k_m, a), xp)
+        return {
+            "G1": g1,
+            "G2": g2,
+            "G3": g3,
+            "K_n": k_n,
+            "K_t": k_t,
+            "contact_radius": a,
+            "reading": reading,
+            "time": t,
+            **outcome,
+        }
 
+    def _placement_outcome(self, params: dict, decision: dict, pads: tuple, xp=NUMPY) -> dict:
+        """Return the placement's outcome where ``decision`` carries, its fill elsewhere.
+
+        ``pads``: the pads' ``(K_n, K_t, K_m, a)`` at the reading after the decision, which
+        are the placement's (its ages are the reading's). The :meth:`placement` test runs only
+        for the carrying environments of a batch (:func:`~visco_gym.tasks.common.where_needed`).
+        """
+        k_n, k_t, k_m, a = pads
+        offset, force = decision["offset"], decision["force"]
         spread = self.config["transport"]["spread"]
         success = self.config["reward"]["success"]
 
@@ -543,18 +564,7 @@ class TactilePreloadTask(tactile.Sensed, Task):
             "placement_high": 0.0,
             "sag": 0.0,
         }
-        outcome = common.where_needed(carry, play, fill, xp)
-        return {
-            "G1": g1,
-            "G2": g2,
-            "G3": g3,
-            "K_n": k_n,
-            "K_t": k_t,
-            "contact_radius": a,
-            "reading": reading,
-            "time": t,
-            **outcome,
-        }
+        return common.where_needed(decision["carry"], play, fill, xp)
 
     def score(self, params: dict, decision: dict, measured: dict, xp=NUMPY) -> StepResult:
         """Return the decision's reward terms; the new reading joins the history."""

@@ -243,6 +243,13 @@ MUTATIONS = (
         ("tests/tasks/test_tactile_regrasp.py",),
     ),
     Mutation(
+        "the realized press tested against the admitted fractions' lower end only",
+        "visco_gym/tasks/tactile_regrasp.py",
+        '"inserted": terms["holds"] * (f >= low) * (f <= high),',
+        '"inserted": terms["holds"] * (f >= low),',
+        ("tests/tasks/test_tactile_regrasp.py",),
+    ),
+    Mutation(
         "the lift may wait past the preload limit",
         "visco_gym/optimum/tactile_regrasp.py",
         "latest = np.maximum(task.max_preload_steps, earliest)",

@@ -302,6 +302,65 @@ def test_success_probability_is_the_share_of_presses_that_succeed(seed):
         assert probability == pytest.approx(share, abs=1e-3)
 
 
+def test_an_insertion_succeeds_for_the_presses_the_direct_test_admits():
+    """The step's outcome: with the episode's realized press fraction replaced by 2000 others
+    and the same decision measured again, ``inserted`` is 1 exactly for the presses that the
+    direct form of the test admits (:meth:`clearance_interval`: the general survival interval
+    with the clearance, another path than the step's windows in press fractions) while the
+    grasp holds, and ``expected_success`` is their share that insert; three plans on each of
+    six tasks, most of them inserting some of the presses and not others."""
+    from visco_gym.model.backend import SCALAR
+
+    spread = TASK.config["insertion"]["spread"]
+    success = TASK.config["reward"]["success"]
+    tol = TASK.config["placement"]["translation"]
+    cut = 0
+    for seed in range(6):
+        params, rng = _params(seed), np.random.default_rng(seed)
+        index = int(params["initial_index"])
+        for _ in range(3):
+            waits, holds = int(rng.integers(0, 8)), int(rng.integers(0, 4))
+            t_t = holds * TASK.dt + params["transport"]
+            t_n = waits * TASK.dt + t_t
+            terms = TASK.insertion_terms(params, index, t_n, t_t)
+            # off the best correction along one axis: windows that cut the presses' range
+            miss = np.zeros(2)
+            miss[rng.integers(0, 2)] = rng.choice([-1.0, 1.0]) * rng.uniform(0.3, 1.5) * tol
+            correction = tuple(
+                float(c) + m for c, m in zip(TASK.best_correction(terms), miss, strict=True)
+            )
+            commands = [KEEP] * waits + [LIFT] + [KEEP] * holds
+            state = TASK.initial_state(params, SCALAR)
+            for command, c in [*((k, (0.0, 0.0)) for k in commands), (LIFT, correction)]:
+                unit = TASK.unit_action(command, None, c).tolist()
+                decision = TASK.decide(params, state, unit, SCALAR)
+                measured = TASK.measure(params, decision, SCALAR)
+                state, _, terminated, _, info = TASK.score(params, decision, measured, SCALAR)
+            assert terminated and info["preload"] == pytest.approx(waits * TASK.dt)
+            c_x, c_z = info["correction_x"], info["correction_z"]
+            entries, contacts = TASK.grasp(params, index, 1.0, t_n, t_t, NUMPY)
+            drift = float(TASK.drift(params, contacts))
+            low, high, _, _, held = TASK.clearance_interval(
+                params, entries, contacts, (c_x - drift, c_z)
+            )
+            fractions = 1.0 - spread * (np.arange(2000) + 0.5) / 2000
+            inserted = np.array(
+                [
+                    TASK.measure({**params, "press_fraction": f}, decision, SCALAR)["inserted"]
+                    for f in fractions
+                ]
+            )
+            presses = fractions * params["press"]
+            direct = float(held) * ((presses >= float(low)) & (presses <= float(high)))
+            clear = np.abs(presses - float(low)) > 1e-9 * presses
+            clear &= np.abs(presses - float(high)) > 1e-9 * presses
+            assert np.array_equal(inserted[clear], direct[clear])
+            assert info["expected_success"] == pytest.approx(success * np.mean(inserted), abs=1e-3)
+            assert info["success"] == success * measured["inserted"]
+            cut += 0 < np.mean(inserted) < 1
+    assert cut >= 10  # 13 of the 18 when written
+
+
 def test_admitted_fractions_of_a_batch_are_each_episodes():
     """The array path (windows of every episode at once) against the scalar one, episode by
     episode, with presses that move an axis either way and ones that do not move it (b = 0:

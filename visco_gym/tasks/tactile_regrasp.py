@@ -911,6 +911,29 @@ class TactileRegraspTask(tactile.Sensed, Task):
         true = [force_1 / k_n, a, shear, force_1]
         reading = self.sensor.read(true, params, state["step"], xp)
         drift = self.drift(params, contacts)
+        outcome = self._insertion_outcome(params, decision, entries, contacts, drift, xp)
+        return {
+            "G1": g1,
+            "G2": g2,
+            "G3": g3,
+            "K_n": k_n,
+            "K_t": k_t,
+            "contact_radius": a,
+            "drift": drift,
+            "reading": reading,
+            "time": t,
+            **outcome,
+        }
+
+    def _insertion_outcome(self, params: dict, decision: dict, entries, contacts, drift, xp):
+        """Return the insertion's outcome where ``decision`` inserts, its fill elsewhere.
+
+        ``entries``, ``contacts``: the grasp at the reading after the decision, which is the
+        insertion's; ``drift`` the object's drift toward fingertip 1 (m). The insertion test
+        runs only for the inserting environments of a batch
+        (:func:`~visco_gym.tasks.common.where_needed`).
+        """
+        pad_1 = contacts[0]
 
         def play(pick):
             p = {key: pick(params[key]) for key in INSERTION_PARAMS}
@@ -945,19 +968,7 @@ class TactileRegraspTask(tactile.Sensed, Task):
             "insertion_high": 0.0,
             "expected_success": 0.0,
         }
-        outcome = common.where_needed(insert, play, fill, xp)
-        return {
-            "G1": g1,
-            "G2": g2,
-            "G3": g3,
-            "K_n": k_n,
-            "K_t": k_t,
-            "contact_radius": a,
-            "drift": drift,
-            "reading": reading,
-            "time": t,
-            **outcome,
-        }
+        return common.where_needed(decision["insert"], play, fill, xp)
 
     def score(self, params: dict, decision: dict, measured: dict, xp=NUMPY) -> StepResult:
         """Return the decision's reward terms; the new reading joins the history."""

@@ -1,4 +1,4 @@
-"""What writing Tactile Preload's vector step out by hand would buy, and what its noise costs.
+"""What writing a tactile vector step out by hand would buy, and what its noise costs.
 
 A diagnostic for the vector speed goal (issue 13), which needs a tenth (Tactile Preload) to a
 sixth (Tactile Regrasp) of a step's time gone where no single change saves more than ~1 %: does
@@ -14,10 +14,13 @@ kernels, the placement's list of conditions), get there? Two parts:
    creep, contact radius and stiffnesses, the grasp's entries and metrics G1-G3, the reading
    with its Box-Muller noise and quantization; the placement test the task's own), the
    placement test of the carrying environments (its sixteen conditions written into their
-   stacks), and the decision and the score (``fused_transition``). Reported for each: whether
-   it gives the same observations, rewards and ``info`` as the task's own over the first 150
-   steps (bitwise), the CPU time per step (medians) and the median of the paired ratios
-   against the task's own (> 1: faster).
+   stacks), and the decision and the score (``fused_transition``); for Tactile Regrasp
+   (``--env visco_gym/TactileRegraspAnalytic-v0``) its reading path (``fused_measure_regrasp``:
+   fingertip 1's hidden pad, the three fingertips' radial stiffness and its metrics, fingertip
+   1's shear in closed form, the reading's noise; the insertion test the task's own). Reported
+   for each: whether it gives the same observations, rewards and ``info`` as the task's own
+   over the first 150 steps (bitwise), the CPU time per step (medians) and the median of the
+   paired ratios against the task's own (> 1: faster).
 2. **The noise in single precision**: the released noise stream's cost
    (:func:`~visco_gym.tasks.rng.normals_columns`, double precision, the C library's ``log``
    and ``cos``) against the same Box-Muller transform in ``float32`` (numpy's SIMD ``log`` and
@@ -28,7 +31,8 @@ The written-out step copies the task's formulas for this measurement only (the d
 config: one creeping material, a noisy quantized sensor); if the task changes, part 1 reports
 that they no longer agree.
 
-Run:  python benchmarks/fused_step.py [--num-envs 1024] [--rounds 40] [--chunk 40]
+Run:  python benchmarks/fused_step.py [--env ID ...] [--num-envs 1024] [--rounds 40]
+      [--chunk 40] [--json out.json]     (default: Tactile Preload alone)
 """
 
 from __future__ import annotations
@@ -52,7 +56,7 @@ from visco_gym.tasks import rng  # noqa: E402
 from visco_gym.tasks.common import TORSION_FRICTION_FACTOR  # noqa: E402
 
 feasible_block = NUMPY.feasible_block
-ENV_ID = "visco_gym/TactilePreloadAnalytic-v0"
+PRELOAD, REGRASP = "visco_gym/TactilePreloadAnalytic-v0", "visco_gym/TactileRegraspAnalytic-v0"
 CHECKED_STEPS = 150
 
 
@@ -124,39 +128,62 @@ def fused_placement(task):
     return placement
 
 
-def fused_measure(task):
-    """Return ``measure(params, decision, xp)`` of ``task`` with its reading path written out."""
+def _written_out_kernels(task, deviates):
+    """Return ``(pad, noisy)``: the sensed pad and the reading's noise, written out.
+
+    ``pad(params, force, t_n, t_t, radius)``: ``(a, K_n, K_t, K_m)`` of the episode's hidden
+    pad at the ages (Eqs. 11, 13-15); ``noisy(reading, params, tick)``: the reading with its
+    ``deviates`` Box-Muller deviates and its quantization, in place.
+    """
     m, creep = task.material, task.creep
-    nu, e0, inv_eg = m.nu, m.initial_modulus(creep), 1.0 / m.e_glassy
     if creep != "exact" or m.is_elastic or len(getattr(task, "materials", ())) > 1:
-        raise SystemExit("fused_measure: written for the default config (one creeping material)")
+        raise SystemExit("fused_step: written for the default config (one creeping material)")
+    sensor = task.sensor
+    if not (sensor._noisy and sensor._quantized_all and sensor.deviates_per_reading == deviates):
+        raise SystemExit("fused_step: written for the default sensor (noisy, quantized)")
+    nu, e0, inv_eg = m.nu, m.initial_modulus(creep), 1.0 / m.e_glassy
     spectrum = m._spectrum_floats
-    inv_r_f = 1.0 / task.config["fingertip_radius"]
     radius_factor, radius_den = 3.0 * (1.0 - nu**2), 4.0 * e0
     shear0 = e0 / (2.0 * (1.0 + nu))
-    sensor = task.sensor
     noise, quantum = sensor._noise_columns
-    if not (sensor._noisy and sensor._quantized_all and sensor.deviates_per_reading == 8):
-        raise SystemExit("fused_measure: written for the default sensor (noisy, quantized)")
+
+    def pad(params, force, t_n, t_t, radius):
+        scale = params["stiffness_scale"]
+        ages = np.array((t_n, t_t)) / params["time_scale"]
+        compliance = None
+        for lam_k, c_k in spectrum:
+            term = c_k * np.expm1(-lam_k * ages)
+            compliance = inv_eg - term if compliance is None else compliance - term
+        g_n, g_t = inv_eg / compliance
+        a = np.cbrt(radius_factor * (force / scale) * radius / radius_den) / np.sqrt(g_n)
+        k_n = 2.0 * a * (e0 * g_n) / (1.0 - nu**2) * scale
+        k_t = 4.0 * a * (shear0 * g_t) / (2.0 - nu) * scale
+        k_m = (16.0 / 3.0) * (a * a * a) * (shear0 * g_t) * scale
+        return a, k_n, k_t, k_m
+
+    def noisy(reading, params, tick):
+        start = (float(deviates) * tick).astype(np.uint64)
+        z = rng.normals_columns(params["noise_key"].astype(np.uint64), start, deviates)
+        reading += np.multiply(z, noise, out=z)
+        reading /= quantum
+        np.rint(reading, out=reading)
+        reading *= quantum
+        return reading
+
+    return pad, noisy
+
+
+def fused_measure(task):
+    """Return Tactile Preload's ``measure(params, decision, xp)`` with its reading written out."""
+    pad, noisy = _written_out_kernels(task, 8)
+    inv_r_f = 1.0 / task.config["fingertip_radius"]
 
     def measure(params, decision, xp):
         carry, lifted = decision["carry"], decision["state"]["lifted"]
         t_t = lifted * decision["held"] + carry * decision["transport_time"]
         t = decision["preload"] + t_t
         force, offset = decision["force"], decision["offset"]
-        scale = params["stiffness_scale"]
-        # the pads: g at both ages (Eq. 11), the radius (Eqs. 14-15), the stiffnesses (Eq. 13)
-        ages = np.array((t, t_t)) / params["time_scale"]
-        compliance = None
-        for lam_k, c_k in spectrum:
-            term = c_k * np.expm1(-lam_k * ages)
-            compliance = inv_eg - term if compliance is None else compliance - term
-        g_n, g_t = inv_eg / compliance
-        radius = 1.0 / (inv_r_f + params["curvature"])
-        a = np.cbrt(radius_factor * (force / scale) * radius / radius_den) / np.sqrt(g_n)
-        k_n = 2.0 * a * (e0 * g_n) / (1.0 - nu**2) * scale
-        k_t = 4.0 * a * (shear0 * g_t) / (2.0 - nu) * scale
-        k_m = (16.0 / 3.0) * (a * a * a) * (shear0 * g_t) * scale
+        a, k_n, k_t, k_m = pad(params, force, t, t_t, 1.0 / (inv_r_f + params["curvature"]))
         # the mirror pads' grasp stiffness and its metrics (pivots k00, k11, k22 - k02^2 / k00)
         w = params["half_width"]
         k_n_x = k_n * offset
@@ -176,15 +203,7 @@ def fused_measure(task):
         reading[2] = reading[3] = a
         reading[4] = reading[5] = lifted * params["mass"] * GRAVITY / (2.0 * k_t)
         reading[6] = reading[7] = force
-        tick = decision["state"]["step"] - 1.0
-        z = rng.normals_columns(
-            params["noise_key"].astype(np.uint64), (8.0 * tick).astype(np.uint64), 8
-        )
-        reading += np.multiply(z, noise, out=z)
-        reading /= quantum
-        np.rint(reading, out=reading)
-        reading *= quantum
-
+        noisy(reading, params, decision["state"]["step"] - 1.0)
         return {
             "G1": g1,
             "G2": g2,
@@ -195,6 +214,76 @@ def fused_measure(task):
             "reading": reading,
             "time": t,
             **task._placement_outcome(params, decision, (k_n, k_t, k_m, a), xp),
+        }
+
+    return measure
+
+
+def fused_measure_regrasp(task):
+    """Return Tactile Regrasp's ``measure(params, decision, xp)`` with its reading written out.
+
+    Fingertip 1's hidden pad, the three fingertips' radial grasp stiffness and its metrics
+    (``K_xz = K_x theta = 0``: pivots ``K_xx``, ``K_zz``, ``K_theta theta - K_z theta^2 /
+    K_zz``), fingertip 1's shear in closed form, the reading's noise; the insertion test the
+    task's own.
+    """
+    pad, noisy = _written_out_kernels(task, 4)
+    cos_grid, sin_grid = task._cos_grid, task._sin_grid
+    hold_excess, hold_cbrt = task._hold_excess, task._hold_cbrt
+
+    def measure(params, decision, xp):
+        state = decision["state"]
+        insert, lifted = decision["insert"], state["lifted"]
+        t_t = lifted * state["held"] + insert * params["transport"]
+        t = state["preload"] + t_t
+        sliding = 1.0 - decision["arrived"]
+        fraction = 1.0 + sliding * hold_excess
+        scale = np.where(sliding > 0, hold_cbrt, 1.0)
+        r, mu = params["radius"], params["friction"]
+        i = state["theta_index"].astype(np.intp)
+        cos, sin = cos_grid[i], sin_grid[i]
+        force = params["force"] * fraction
+        force_1 = 2.0 * force * cos
+        a_1, k_n1, k_t1, k_m1 = pad(params, force_1, t, t_t, params["effective_radius"])
+        a_2, k_n2 = params["elastic_contact_radius"] * scale, params["elastic_k_n"] * scale
+        k_t2, k_m2 = params["elastic_k_t"] * scale, params["elastic_k_m"] * fraction
+        cos_2, sin_2 = cos * cos, sin * sin
+        k_xx = k_n1 + 2.0 * (k_n2 * cos_2 + k_t2 * sin_2)
+        k_zz = k_t1 + 2.0 * (k_n2 * sin_2 + k_t2 * cos_2)
+        k_zt = r * (2.0 * k_t2 * cos - k_t1)
+        k_tt = r * r * (k_t1 + 2.0 * k_t2) + k_m1 + 2.0 * k_m2
+        entries = (k_xx, 0.0, 0.0, k_zz, k_zt, k_tt)
+        d3 = k_tt - k_zt * (k_zt / k_zz)
+        det_ff = np.abs(k_xx * k_zz)
+        k_mm = np.abs(k_tt)
+        g1 = np.cbrt(np.abs(k_xx * k_zz * d3))
+        sigma_max = np.abs(0.5 * (k_xx + k_zz)) + np.abs(0.5 * (k_xx - k_zz))
+        g2 = np.sqrt(det_ff / sigma_max * k_mm)
+        g3 = np.sqrt(det_ff) / k_mm
+        reading = np.empty((4, len(force)))
+        reading[0] = force_1 / k_n1
+        reading[1] = a_1
+        reading[2] = lifted * (
+            params["mass"] * GRAVITY * (r * k_zt + k_tt) / (k_zz * k_tt - k_zt * k_zt)
+        )
+        reading[3] = force_1
+        noisy(reading, params, state["step"])
+        contacts = (
+            (r, 0.0, -1.0, 0.0, k_n1, k_t1, k_m1, force_1, mu, a_1),
+            (-r * cos, -r * sin, cos, sin, k_n2, k_t2, k_m2, force, mu, a_2),
+        )
+        drift = force_1 / k_n1 - params["initial_indentation"]
+        return {
+            "G1": g1,
+            "G2": g2,
+            "G3": g3,
+            "K_n": k_n1,
+            "K_t": k_t1,
+            "contact_radius": a_1,
+            "drift": drift,
+            "reading": reading,
+            "time": t,
+            **task._insertion_outcome(params, decision, entries, contacts, drift, xp),
         }
 
     return measure
@@ -291,7 +380,11 @@ def fused_transition(task):
     return transition
 
 
-VARIANTS = ("task", "task again", "reading", "reading+test", "transition")
+# each id's variants: the task's own first, then a null copy, then the written-out ones
+VARIANTS = {
+    PRELOAD: ("task", "task again", "reading", "reading+test", "transition"),
+    REGRASP: ("task", "task again", "reading"),
+}
 LABELS = {
     "task again": "the task's again (null)",
     "reading": "reading path written out",
@@ -300,9 +393,9 @@ LABELS = {
 }
 
 
-def _vector_env(num_envs: int, variant: str):
+def _vector_env(env_id: str, num_envs: int, variant: str):
     env = gym.make_vec(
-        ENV_ID,
+        env_id,
         num_envs=num_envs,
         vectorization_mode="vector_entry_point",
         autoreset_mode="SameStep",
@@ -314,7 +407,7 @@ def _vector_env(num_envs: int, variant: str):
     if variant == "transition":
         task.transition = fused_transition(task)
     elif variant.startswith("reading"):
-        task.measure = fused_measure(task)
+        task.measure = (fused_measure if env_id == PRELOAD else fused_measure_regrasp)(task)
     return env
 
 
@@ -326,9 +419,10 @@ def _same(a, b) -> bool:
     return np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True)
 
 
-def fused_comparison(num_envs: int, rounds: int, chunk: int) -> dict:
-    """Whole vector steps of the task's own step and of each variant of :data:`VARIANTS`."""
-    envs = [_vector_env(num_envs, variant) for variant in VARIANTS]
+def fused_comparison(env_id: str, num_envs: int, rounds: int, chunk: int) -> dict:
+    """Whole vector steps of the task's own step and of each of its :data:`VARIANTS`."""
+    variants = VARIANTS[env_id]
+    envs = [_vector_env(env_id, num_envs, variant) for variant in variants]
     shape = envs[0].action_space.shape
     actions = np.random.default_rng(0).uniform(-1, 1, (CHECKED_STEPS, *shape)).astype(np.float32)
     outs = [env.reset(seed=0) for env in envs]
@@ -346,7 +440,7 @@ def fused_comparison(num_envs: int, rounds: int, chunk: int) -> dict:
                 env.step(action)
             times[side].append((time.process_time() - start) / chunk)
     out = {"task_us": 1e6 * float(np.median(times[0]))}
-    for variant, ok, own in zip(VARIANTS[1:], same, times[1:], strict=True):
+    for variant, ok, own in zip(variants[1:], same, times[1:], strict=True):
         ratios = np.array(times[0]) / np.array(own)
         out[variant] = {
             "same_numbers": bool(ok),
@@ -406,21 +500,26 @@ def main(argv=None) -> None:
     parser.add_argument("--num-envs", type=int, default=1024)
     parser.add_argument("--rounds", type=int, default=40)
     parser.add_argument("--chunk", type=int, default=40)
+    parser.add_argument(
+        "--env", action="append", choices=list(VARIANTS), help="these ids (default: Preload's)"
+    )
     parser.add_argument("--json", help="also write the results to this file")
     args = parser.parse_args(argv)
     if args.num_envs < 1 or args.rounds < 1 or args.chunk < 1:
         parser.error("--num-envs, --rounds and --chunk must be positive")
-    fused = fused_comparison(args.num_envs, args.rounds, args.chunk)
-    print(f"{ENV_ID}  x{args.num_envs}, SameStep, {args.rounds} rounds of {args.chunk} steps")
-    print(f"  the task's step            {fused['task_us']:7.0f} us (median)")
-    for variant in VARIANTS[1:]:
-        row = fused[variant]
-        low, high = row["ratio_quartiles"]
-        print(
-            f"  {LABELS[variant]:<26} {row['us']:7.0f} us, paired ratio "
-            f"x{row['ratio']:.3f} (quartiles {low:.3f}-{high:.3f}); the same numbers over "
-            f"the first {CHECKED_STEPS} steps: {row['same_numbers']}"
-        )
+    results = {}
+    for env_id in args.env or [PRELOAD]:
+        fused = results[env_id] = fused_comparison(env_id, args.num_envs, args.rounds, args.chunk)
+        print(f"{env_id}  x{args.num_envs}, SameStep, {args.rounds} rounds of {args.chunk} steps")
+        print(f"  the task's step            {fused['task_us']:7.0f} us (median)")
+        for variant in VARIANTS[env_id][1:]:
+            row = fused[variant]
+            low, high = row["ratio_quartiles"]
+            print(
+                f"  {LABELS[variant]:<26} {row['us']:7.0f} us, paired ratio "
+                f"x{row['ratio']:.3f} (quartiles {low:.3f}-{high:.3f}); the same numbers over "
+                f"the first {CHECKED_STEPS} steps: {row['same_numbers']}"
+            )
     noise = noise_comparison(args.num_envs, args.rounds)
     print(f"the noise of {args.num_envs} readings (8 deviates each), medians:")
     print(f"  released, double    {noise['double_us']:7.1f} us")
@@ -428,7 +527,7 @@ def main(argv=None) -> None:
     print(f"  largest difference of a deviate: {noise['largest_difference']:.2e}")
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"env": ENV_ID, "num_envs": args.num_envs, "step": fused, "noise": noise}, f)
+            json.dump({"num_envs": args.num_envs, "steps": results, "noise": noise}, f)
 
 
 if __name__ == "__main__":

@@ -173,6 +173,22 @@ def _written_out_kernels(task, deviates):
     return pad, noisy
 
 
+def _metrics(d1, d2, d3, k22):
+    """G1-G3 of a planar grasp stiffness with ``K_xz = 0`` from its pivots, written out.
+
+    ``d1 = K_xx``, ``d2 = K_zz`` (the force block diagonal), ``d3`` the moment's pivot and
+    ``k22 = K_theta theta``: :func:`~visco_gym.model.grasp.planar_metrics`' operations.
+    """
+    det_ff = np.abs(d1 * d2)
+    k_mm = np.abs(k22)
+    sigma_max = np.abs(0.5 * (d1 + d2)) + np.abs(0.5 * (d1 - d2))
+    return (
+        np.cbrt(np.abs(d1 * d2 * d3)),
+        np.sqrt(det_ff / sigma_max * k_mm),
+        np.sqrt(det_ff) / k_mm,
+    )
+
+
 def fused_measure(task):
     """Return Tactile Preload's ``measure(params, decision, xp)`` with its reading written out."""
     pad, noisy = _written_out_kernels(task, 8)
@@ -190,13 +206,7 @@ def fused_measure(task):
         normal, tangential = k_n_x * offset, k_t * w * w
         k00, k02, k11 = 2.0 * k_n, 2.0 * k_n_x, 2.0 * k_t
         k22 = normal + tangential + k_m + normal + tangential + k_m
-        d3 = k22 - k02 * (k02 / k00)
-        det_ff = np.abs(k00 * k11)
-        k_mm = np.abs(k22)
-        g1 = np.cbrt(np.abs(k00 * k11 * d3))
-        sigma_max = np.abs(0.5 * (k00 + k11)) + np.abs(0.5 * (k00 - k11))
-        g2 = np.sqrt(det_ff / sigma_max * k_mm)
-        g3 = np.sqrt(det_ff) / k_mm
+        g1, g2, g3 = _metrics(k00, k11, k22 - k02 * (k02 / k00), k22)
         # the reading: each quantity for both pads, the noise, the quantization
         reading = np.empty((8, len(force)))
         reading[0] = reading[1] = force / k_n
@@ -253,13 +263,7 @@ def fused_measure_regrasp(task):
         k_zt = r * (2.0 * k_t2 * cos - k_t1)
         k_tt = r * r * (k_t1 + 2.0 * k_t2) + k_m1 + 2.0 * k_m2
         entries = (k_xx, 0.0, 0.0, k_zz, k_zt, k_tt)
-        d3 = k_tt - k_zt * (k_zt / k_zz)
-        det_ff = np.abs(k_xx * k_zz)
-        k_mm = np.abs(k_tt)
-        g1 = np.cbrt(np.abs(k_xx * k_zz * d3))
-        sigma_max = np.abs(0.5 * (k_xx + k_zz)) + np.abs(0.5 * (k_xx - k_zz))
-        g2 = np.sqrt(det_ff / sigma_max * k_mm)
-        g3 = np.sqrt(det_ff) / k_mm
+        g1, g2, g3 = _metrics(k_xx, k_zz, k_tt - k_zt * (k_zt / k_zz), k_tt)
         reading = np.empty((4, len(force)))
         reading[0] = force_1 / k_n1
         reading[1] = a_1

@@ -14,7 +14,7 @@ import visco_gym  # noqa: F401  (registers the ids)
 from tests.strategies import assert_equal_to_rounding, scaled_material
 from visco_gym.constants import GRAVITY
 from visco_gym.model import Material, grasp_metrics, planar_grasp_stiffness
-from visco_gym.model.backend import NUMPY
+from visco_gym.model.backend import NUMPY, SCALAR
 from visco_gym.model.contact import contact_stiffness, hertz_radius
 from visco_gym.model.grasp import planar_entries
 from visco_gym.tasks.regrasp import KEEP, LIFT, REGRASP
@@ -309,8 +309,6 @@ def test_an_insertion_succeeds_for_the_presses_the_direct_test_admits():
     with the clearance, another path than the step's windows in press fractions) while the
     grasp holds, and ``expected_success`` is their share that insert; three plans on each of
     six tasks, most of them inserting some of the presses and not others."""
-    from visco_gym.model.backend import SCALAR
-
     spread = TASK.config["insertion"]["spread"]
     success = TASK.config["reward"]["success"]
     tol = TASK.config["placement"]["translation"]
@@ -534,7 +532,6 @@ def test_radial_interval_equals_the_general_survival_interval():
     """The insertion's closed form (tactile_regrasp.radial_interval) against the general
     survival_interval of the same three contacts: arrays over every grid angle, ages and
     press directions, and floats, over bounded, half-open and empty intervals."""
-    from visco_gym.model.backend import SCALAR
     from visco_gym.tasks import common
     from visco_gym.tasks.tactile_regrasp import radial_interval
 
@@ -587,7 +584,6 @@ def test_pad_shear_equals_the_general_solve():
     """Fingertip 1's shear reading in closed form (``pad_shear``) against the general planar
     solve of the weight and the pad's deformation, over grid angles, ages, masses and moves
     (fingertips 2-3 pressing with a fraction of the force), on arrays and on floats."""
-    from visco_gym.model.backend import SCALAR
     from visco_gym.model.grasp import planar_solve
     from visco_gym.tasks import common
 
